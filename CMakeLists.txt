@@ -1,0 +1,67 @@
+cmake_minimum_required(VERSION 3.22)
+project(imacatch VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(IMACATCH_WERROR "Treat warnings as errors" ON)
+option(IMACATCH_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(IMACATCH_BUILD_BENCH "Build the Google Benchmark programs" ON)
+
+# Warnings for the project's own targets only (third-party headers are SYSTEM).
+add_library(imacatch_warnings INTERFACE)
+target_compile_options(imacatch_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow=local)
+if(IMACATCH_WERROR)
+  target_compile_options(imacatch_warnings INTERFACE -Werror)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(mujoco REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+
+# Where the installed-less binaries find the project's data files.
+set(IMACATCH_SOURCE_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
+set(IMACATCH_MODEL_DIR "${CMAKE_CURRENT_SOURCE_DIR}/models")
+set(IMACATCH_CONFIG_DIR "${CMAKE_CURRENT_SOURCE_DIR}/configs")
+set(IMACATCH_SHARED_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared")
+
+include(cmake/ImacatchTargets.cmake)
+
+# One folder per block of the paper (DESIGN.md); each owns its CMakeLists.txt.
+set(IMACATCH_BLOCKS qp perception estimation planning learning control sim catcher metrics)
+foreach(block IN LISTS IMACATCH_BLOCKS)
+  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/src/${block}/CMakeLists.txt")
+    add_subdirectory(src/${block})
+  endif()
+endforeach()
+
+add_subdirectory(apps/imacatch)
+
+if(IMACATCH_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_subdirectory(tests/common)
+  foreach(dir IN LISTS IMACATCH_BLOCKS ITEMS apps)
+    if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/tests/${dir}/CMakeLists.txt")
+      add_subdirectory(tests/${dir})
+    endif()
+  endforeach()
+endif()
+
+if(IMACATCH_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  foreach(block IN LISTS IMACATCH_BLOCKS)
+    if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/bench/${block}/CMakeLists.txt")
+      add_subdirectory(bench/${block})
+    endif()
+  endforeach()
+endif()

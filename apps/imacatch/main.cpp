@@ -1,0 +1,35 @@
+// imacatch: runs the IMA-Catcher experiments on the MuJoCo testbed, scores logs, solves QPs and
+// processes event-camera recordings. Sub-commands register themselves (command_registry.hpp).
+#include "command_registry.hpp"
+
+#include <algorithm>
+#include <exception>
+#include <iostream>
+
+int main(int argc, char** argv) {
+  using namespace imacatch::app;
+  CLI::App app{"imacatch - impact-aware nonprehensile catching (IMA-Catcher) in C++"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "imacatch 0.1.0");
+
+  auto& entries = command_registry();
+  std::sort(entries.begin(), entries.end(),
+            [](const CommandEntry& a, const CommandEntry& b) { return a.name < b.name; });
+  for (auto& e : entries) {
+    CLI::App* sub = app.add_subcommand(e.name, e.help);
+    e.setup(*sub);
+  }
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const CommandError& e) {
+    std::cerr << "imacatch: error: " << e.what() << "\n";
+    return e.code;
+  } catch (const std::exception& e) {
+    std::cerr << "imacatch: error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

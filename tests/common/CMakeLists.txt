@@ -1,0 +1,6 @@
+add_library(imacatch_test_common INTERFACE)
+target_include_directories(imacatch_test_common INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(imacatch_test_common INTERFACE IMACATCH_TEST_SOURCE_DIR="${IMACATCH_SOURCE_DIR}")
+
+add_library(imacatch_alloc_counter OBJECT alloc_counter.cpp)
+target_include_directories(imacatch_alloc_counter PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
