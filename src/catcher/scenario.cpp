@@ -1,0 +1,161 @@
+#include "imacatch/catcher/scenario.hpp"
+
+#include "yaml_reader.hpp"
+
+#include <fstream>
+#include <sstream>
+
+namespace imacatch::catcher {
+
+const std::vector<std::string>& known_methods() {
+  static const std::vector<std::string> methods = [] {
+    std::vector<std::string> m{"HOLD"};
+    for (const char* base : {"FP-KL", "FP-KH", "VM-KL", "VM-KH", "VM-SIC", "VM-VIC"}) {
+      m.emplace_back(base);
+      m.emplace_back(std::string(base) + "-DIM");
+    }
+    return m;
+  }();
+  return methods;
+}
+
+bool is_known_method(const std::string& method) {
+  for (const auto& m : known_methods())
+    if (m == method) return true;
+  return false;
+}
+
+Overrides parse_overrides(const std::vector<std::string>& assignments) {
+  Overrides out;
+  for (const auto& a : assignments) {
+    const auto eq = a.find('=');
+    if (eq == std::string::npos || eq == 0) {
+      throw ScenarioError("--set '" + a + "': expected key=value (e.g. ball.restitution=0.5)");
+    }
+    out.emplace_back(a.substr(0, eq), a.substr(eq + 1));
+  }
+  return out;
+}
+
+namespace {
+
+void apply_override(YAML::Node& root, const std::string& source, const std::string& key, const std::string& value) {
+  std::vector<std::string> parts;
+  std::stringstream ss(key);
+  for (std::string p; std::getline(ss, p, '.');) {
+    if (p.empty()) throw ScenarioError(source + ": --set " + key + ": empty key component");
+    parts.push_back(p);
+  }
+  YAML::Node parsed;
+  try {
+    parsed = YAML::Load(value);
+  } catch (const YAML::Exception& e) {
+    throw ScenarioError(source + ": --set " + key + ": cannot parse value '" + value + "': " + e.msg);
+  }
+  // Walk with explicit node copies (yaml-cpp nodes are handles).
+  std::vector<YAML::Node> chain{root};
+  for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+    YAML::Node cur = chain.back();
+    if (!cur.IsMap() && !cur.IsNull()) {
+      throw ScenarioError(source + ": --set " + key + ": '" + parts[i] + "' is inside a non-mapping value");
+    }
+    YAML::Node next = cur[parts[i]];
+    if (!next) {
+      cur[parts[i]] = YAML::Node(YAML::NodeType::Map);
+      next = cur[parts[i]];
+    }
+    chain.push_back(next);
+  }
+  YAML::Node parent = chain.back();
+  if (!parent.IsMap() && !parent.IsNull()) {
+    throw ScenarioError(source + ": --set " + key + ": parent is not a mapping");
+  }
+  parent[parts.back()] = parsed;
+}
+
+Eigen::VectorXd v3(const Eigen::Vector3d& v) { return Eigen::VectorXd(v); }
+
+Scenario read(YAML::Node root, const std::string& source) {
+  Scenario s;
+  s.source_file = source;
+  YamlReader top(root, source, "");
+  s.name = top.text("scenario", "unnamed");
+  s.method = top.choice("method", s.method, known_methods());
+  s.duration_s = top.number("duration_s", s.duration_s, 0.01, 60.0);
+  s.seed = static_cast<std::uint64_t>(top.integer("seed", 1, 0, 1'000'000'000'000));
+
+  {
+    YamlReader c = top.child("catch");
+    s.catch_height_m = c.number("height_m", s.catch_height_m, 0.0, 2.0);
+    c.finish();
+  }
+  {
+    YamlReader r = top.child("robot");
+    if (r.has("q0_rad")) {
+      const Eigen::VectorXd q = r.vector("q0_rad", Eigen::VectorXd::Zero(7), -3.8, 3.8);
+      s.q0_rad = q;
+    }
+    s.safety_enabled = r.boolean("safety", s.safety_enabled);
+    r.finish();
+  }
+  {
+    YamlReader b = top.child("ball");
+    auto& ball = s.ball;
+    ball.mass_kg = b.number("mass_kg", ball.mass_kg, 1e-3, 5.0);
+    ball.radius_m = b.number("radius_m", ball.radius_m, 0.005, 0.2);
+    ball.restitution = b.number("restitution", ball.restitution, 0.05, 0.95);
+    ball.release_over_basket = b.boolean("release_over_basket", ball.release_over_basket);
+    ball.release_position_m = b.vector("release_position_m", v3(ball.release_position_m), -5.0, 5.0);
+    ball.release_velocity_mps = b.vector("release_velocity_mps", v3(ball.release_velocity_mps), -20.0, 20.0);
+    ball.release_time_s = b.number("release_time_s", ball.release_time_s, 0.0, 10.0);
+    b.finish();
+  }
+  {
+    YamlReader f = top.child("ft_sensor");
+    auto& ft = s.ft_sensor;
+    ft.noise_force_N = f.number("noise_force_N", ft.noise_force_N, 0.0, 100.0);
+    ft.noise_torque_Nm = f.number("noise_torque_Nm", ft.noise_torque_Nm, 0.0, 10.0);
+    ft.bandwidth_hz = f.number("bandwidth_hz", ft.bandwidth_hz, 0.0, 5000.0);
+    f.finish();
+  }
+  {
+    YamlReader p = top.child("poc");
+    auto& poc = s.poc;
+    poc.t_poc_s = p.number("t_poc_s", poc.t_poc_s, 0.01, 5.0);
+    poc.d_lim_m = p.number("d_lim_m", poc.d_lim_m, 0.0, 1.0);
+    poc.force_threshold_N = p.number("force_threshold_N", poc.force_threshold_N, 0.01, 1000.0);
+    p.finish();
+  }
+  top.finish();
+
+  if (s.ball.release_time_s >= s.duration_s) {
+    throw ScenarioError(source + ": ball.release_time_s: " + std::to_string(s.ball.release_time_s) +
+                        " must be before the end of the trial (duration_s = " + std::to_string(s.duration_s) + ")");
+  }
+  return s;
+}
+
+}  // namespace
+
+Scenario parse_scenario(const std::string& yaml_text, const std::string& source, const Overrides& overrides) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::ParserException& e) {
+    throw ScenarioError(source + ": YAML syntax error at line " + std::to_string(e.mark.line + 1) + ", column " +
+                        std::to_string(e.mark.column + 1) + ": " + e.msg);
+  }
+  if (!root || root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
+  for (const auto& [k, v] : overrides) apply_override(root, source, k, v);
+  return read(root, source);
+}
+
+Scenario load_scenario(const std::string& path, const Overrides& overrides) {
+  std::ifstream in(path);
+  if (!in) throw ScenarioError(path + ": cannot open scenario file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parse_scenario(ss.str(), path, overrides);
+}
+
+}  // namespace imacatch::catcher

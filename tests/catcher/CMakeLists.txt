@@ -1,0 +1,1 @@
+imacatch_add_test(test_scenario SOURCES test_scenario.cpp DEPS imacatch_catcher)

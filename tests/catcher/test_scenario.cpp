@@ -1,0 +1,117 @@
+// Scenario files: the shipped configs load, and bad files name the bad field.
+#include "imacatch/catcher/scenario.hpp"
+
+#include "test_paths.hpp"
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+using namespace imacatch::catcher;
+
+namespace {
+// Returns the error message of parsing `text`, or "" if it parsed.
+std::string error_of(const std::string& text, const Overrides& ov = {}) {
+  try {
+    parse_scenario(text, "t.yaml", ov);
+  } catch (const ScenarioError& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST(Scenario, ReferenceDropMatchesThePaper) {
+  const Scenario s = load_scenario((imacatch::test::config_dir() / "drop-1d.yaml").string());
+  EXPECT_EQ(s.name, "drop-1d");
+  EXPECT_DOUBLE_EQ(s.ball.release_position_m.z(), 0.67);  // release 0.67 m (paper sec:exp1D)
+  EXPECT_DOUBLE_EQ(s.catch_height_m, 0.35);
+  EXPECT_DOUBLE_EQ(s.ball.mass_kg, 0.1);
+  EXPECT_DOUBLE_EQ(s.ball.radius_m, 0.031);
+  EXPECT_DOUBLE_EQ(s.poc.t_poc_s, 0.2);
+  EXPECT_DOUBLE_EQ(s.poc.d_lim_m, 0.13);
+  EXPECT_DOUBLE_EQ(s.poc.force_threshold_N, 3.0);
+}
+
+TEST(Scenario, HigherDropIsTenCentimetresHigher) {
+  const Scenario a = load_scenario((imacatch::test::config_dir() / "drop-1d.yaml").string());
+  const Scenario b = load_scenario((imacatch::test::config_dir() / "drop-1d-high.yaml").string());
+  EXPECT_NEAR(b.ball.release_position_m.z() - a.ball.release_position_m.z(), 0.10, 1e-12);
+}
+
+TEST(Scenario, DefaultsWhenEmpty) {
+  const Scenario s = parse_scenario("{}", "t.yaml");
+  EXPECT_EQ(s.method, "HOLD");
+  EXPECT_DOUBLE_EQ(s.ball.restitution, 0.6);
+}
+
+TEST(Scenario, UnknownKeyIsNamed) {
+  const std::string e = error_of("ball:\n  mas_kg: 0.1\n");
+  EXPECT_NE(e.find("ball.mas_kg"), std::string::npos) << e;
+  EXPECT_NE(e.find("unknown key"), std::string::npos) << e;
+  EXPECT_NE(e.find("line 2"), std::string::npos) << e;
+}
+
+TEST(Scenario, UnknownTopLevelKeyIsNamed) {
+  const std::string e = error_of("duraton_s: 1\n");
+  EXPECT_NE(e.find("duraton_s: unknown key"), std::string::npos) << e;
+}
+
+TEST(Scenario, WrongTypeIsNamed) {
+  std::string e = error_of("ball:\n  mass_kg: heavy\n");
+  EXPECT_NE(e.find("ball.mass_kg: expected a number, got 'heavy'"), std::string::npos) << e;
+  e = error_of("ball: 3\n");
+  EXPECT_NE(e.find("ball: expected a mapping"), std::string::npos) << e;
+  e = error_of("ball:\n  release_position_m: [0, 0]\n");
+  EXPECT_NE(e.find("ball.release_position_m: expected 3 numbers, got 2"), std::string::npos) << e;
+  e = error_of("robot:\n  safety: maybe\n");
+  EXPECT_NE(e.find("robot.safety: expected true or false"), std::string::npos) << e;
+}
+
+TEST(Scenario, OutOfRangeIsNamed) {
+  std::string e = error_of("ball:\n  restitution: 1.4\n");
+  EXPECT_NE(e.find("ball.restitution: 1.4 is out of range"), std::string::npos) << e;
+  e = error_of("duration_s: -1\n");
+  EXPECT_NE(e.find("duration_s: -1 is out of range"), std::string::npos) << e;
+  e = error_of("ball:\n  release_velocity_mps: [0, 0, 99]\n");
+  EXPECT_NE(e.find("ball.release_velocity_mps[2]: 99 is out of range"), std::string::npos) << e;
+}
+
+TEST(Scenario, UnknownMethodIsNamed) {
+  const std::string e = error_of("method: VM-XYZ\n");
+  EXPECT_NE(e.find("method: 'VM-XYZ' is not one of"), std::string::npos) << e;
+  EXPECT_TRUE(is_known_method("VM-VIC-DIM"));
+  EXPECT_TRUE(is_known_method("FP-KL"));
+  EXPECT_FALSE(is_known_method("VM-VIC-DIM-DIM"));
+}
+
+TEST(Scenario, SyntaxErrorGivesLine) {
+  const std::string e = error_of("ball:\n  mass_kg: [0.1\n");
+  EXPECT_NE(e.find("YAML syntax error at line"), std::string::npos) << e;
+}
+
+TEST(Scenario, OverridesApplyBeforeValidation) {
+  const Scenario s = parse_scenario("ball:\n  mass_kg: 0.1\n", "t.yaml",
+                                    parse_overrides({"ball.mass_kg=0.2", "ft_sensor.bandwidth_hz=500", "seed=7"}));
+  EXPECT_DOUBLE_EQ(s.ball.mass_kg, 0.2);
+  EXPECT_DOUBLE_EQ(s.ft_sensor.bandwidth_hz, 500.0);
+  EXPECT_EQ(s.seed, 7u);
+  EXPECT_NE(error_of("{}", parse_overrides({"ball.colour=red"})).find("ball.colour: unknown key"), std::string::npos);
+  EXPECT_NE(error_of("{}", parse_overrides({"ball.mass_kg=-3"})).find("ball.mass_kg: -3 is out of range"),
+            std::string::npos);
+  EXPECT_THROW(parse_overrides({"novalue"}), ScenarioError);
+}
+
+TEST(Scenario, ReleaseMustPrecedeEnd) {
+  const std::string e = error_of("duration_s: 0.5\nball:\n  release_time_s: 0.6\n");
+  EXPECT_NE(e.find("ball.release_time_s"), std::string::npos) << e;
+}
+
+TEST(Scenario, MissingFileIsNamed) {
+  try {
+    load_scenario("/nonexistent/x.yaml");
+    FAIL();
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/x.yaml: cannot open"), std::string::npos);
+  }
+}

@@ -1,0 +1,1 @@
+imacatch_add_test(test_metrics SOURCES test_metrics.cpp DEPS imacatch_metrics)

@@ -1,0 +1,121 @@
+// Metrics against hand-computed values on synthetic logs with known contacts and forces.
+#include "imacatch/metrics/metrics.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <sstream>
+
+using namespace imacatch::metrics;
+
+namespace {
+// 1 kHz log of 0.5 s: contact from 100 ms; the ball loses contact for 10 ms at 150..159 ms and
+// for 5 ms at 200..204 ms; F_z = 8 N during 100..109 ms, otherwise the ball weight while in contact.
+TrialLog two_bounce_log() {
+  TrialLog log;
+  log.dt_s = 0.001;
+  log.ball_mass_kg = 0.1;
+  log.t_release_s = 0.0;
+  for (int k = 0; k < 500; ++k) {
+    LogRow r;
+    r.t_s = k * 0.001;
+    const bool contact = k >= 100 && !(k >= 150 && k < 160) && !(k >= 200 && k < 205);
+    r.in_contact = contact;
+    r.F_N.z() = contact ? (k < 110 ? 8.0 : 0.981) : 0.0;
+    r.ball_v_mps.z() = k < 100 ? -2.0 : 0.0;
+    r.v_mps.z() = k < 100 ? -0.6 : 0.0;
+    for (int j = 0; j < 7; ++j) r.tau_Nm[j] = (j == 3) ? -20.0 : 1.0;
+    if (k == 300) r.tau_Nm[4] = 11.5;
+    log.rows.push_back(r);
+  }
+  return log;
+}
+}  // namespace
+
+TEST(Metrics, ImpactIsFirstContact) {
+  const TrialLog log = two_bounce_log();
+  const auto idx = impact_index(log, {});
+  ASSERT_TRUE(idx.has_value());
+  EXPECT_EQ(*idx, 100u);
+}
+
+TEST(Metrics, HandComputedValues) {
+  const TrialLog log = two_bounce_log();
+  const TrialMetrics m = compute_metrics(log, {});
+  ASSERT_TRUE(m.t_contact_s && m.F_max_N && m.LOI_Ns && m.BTI_ms && m.VME_mps && m.tau_max_Nm && m.tau_rms_sum_Nm);
+  EXPECT_NEAR(*m.t_contact_s, 0.100, 1e-12);
+  EXPECT_NEAR(*m.F_max_N, 8.0, 1e-12);
+  // Window 100..299 ms: 10 ticks at |8 − 0.981|, 15 ticks without contact at |0 − 0.981|, the rest 0.
+  EXPECT_NEAR(*m.LOI_Ns, (10 * (8.0 - 0.981) + 15 * 0.981) * 1e-3, 1e-9);
+  EXPECT_NEAR(*m.BTI_ms, 15.0, 1e-9);
+  EXPECT_NEAR(*m.VME_mps, 0.0, 1e-12);  // at k = 100 both velocities are 0 in this log
+  EXPECT_NEAR(*m.tau_max_Nm, 20.0, 1e-12);
+  // RMS: joint 4 = 20, joints 1,2,3,6,7 = 1, joint 5 = sqrt((499 + 11.5²)/500).
+  const double rms5 = std::sqrt((499.0 + 11.5 * 11.5) / 500.0);
+  EXPECT_NEAR(*m.tau_rms_sum_Nm, 20.0 + 5.0 + rms5, 1e-9);
+  EXPECT_TRUE(m.success);  // in contact at the end, at rest relative to the basket
+  EXPECT_FALSE(m.DRI.has_value());
+  EXPECT_FALSE(m.x_err_m.has_value());  // no estimated catch point in the log
+}
+
+TEST(Metrics, VelocityMatchingErrorAtImpact) {
+  TrialLog log = two_bounce_log();
+  log.rows[100].ball_v_mps = Eigen::Vector3d(0, 0, -2.4);
+  log.rows[100].v_mps = Eigen::Vector3d(0.3, 0, -1.0);
+  log.x_c_est_m = Eigen::Vector3d(0.0, 0.0, 0.35);
+  log.rows[100].x_m = Eigen::Vector3d(0.0, 0.03, 0.39);
+  const TrialMetrics m = compute_metrics(log, {});
+  EXPECT_NEAR(*m.VME_mps, std::sqrt(0.09 + 1.96), 1e-12);
+  EXPECT_NEAR(*m.x_err_m, 0.05, 1e-12);
+}
+
+TEST(Metrics, SafetyLockVoidsLoiAndSuccess) {
+  TrialLog log = two_bounce_log();
+  log.safety_lock = true;
+  log.lock_reason = "joint_reflex: joint 5";
+  for (std::size_t k = 120; k < log.rows.size(); ++k) log.rows[k].safety_locked = true;
+  const TrialMetrics m = compute_metrics(log, {});
+  EXPECT_FALSE(m.success);
+  EXPECT_TRUE(m.safety_lock);
+  EXPECT_EQ(m.lock_reason, "joint_reflex: joint 5");
+  EXPECT_FALSE(m.LOI_Ns.has_value());
+  EXPECT_FALSE(m.BTI_ms.has_value());
+  EXPECT_TRUE(m.F_max_N.has_value());
+}
+
+TEST(Metrics, NoContactNoImpactMetrics) {
+  TrialLog log = two_bounce_log();
+  for (auto& r : log.rows) {
+    r.in_contact = false;
+    r.F_N.setZero();
+  }
+  const TrialMetrics m = compute_metrics(log, {});
+  EXPECT_FALSE(m.t_contact_s.has_value());
+  EXPECT_FALSE(m.F_max_N.has_value());
+  EXPECT_FALSE(m.success);
+}
+
+TEST(Metrics, WindowCutByEndOfLogLeavesLoiEmpty) {
+  TrialLog log = two_bounce_log();
+  log.rows.resize(200);  // the log ends 100 ms after the impact: Δt_poc = 0.2 s not covered
+  const TrialMetrics m = compute_metrics(log, {});
+  EXPECT_FALSE(m.LOI_Ns.has_value());
+}
+
+TEST(TrialLog, CsvHasContractColumnsAndEmptyForNan) {
+  TrialLog log = two_bounce_log();
+  log.rows.resize(2);
+  std::ostringstream os;
+  write_csv(log, os);
+  const std::string s = os.str();
+  const std::string header = s.substr(0, s.find('\n'));
+  for (const char* col : {"t_s", "phase", "x_m", "y_m", "z_m", "vx_mps", "vy_mps", "vz_mps", "xd_m", "yd_m", "zd_m",
+                          "ball_x_m", "ball_y_m", "ball_z_m", "ball_vx_mps", "ball_vy_mps", "ball_vz_mps", "Fx_N",
+                          "Fy_N", "Fz_N", "in_contact", "Kp_z", "tau1_Nm", "tau7_Nm", "w_fd"}) {
+    EXPECT_NE(header.find(col), std::string::npos) << col;
+  }
+  // Row 1: t = 0.001, PRC, ..., Kp_z empty.
+  const std::string row1 = s.substr(s.find('\n') + 1, s.find('\n', s.find('\n') + 1) - s.find('\n') - 1);
+  EXPECT_EQ(row1.substr(0, 6), "0,PRC,");
+  EXPECT_NE(row1.find(",0,,1,"), std::string::npos) << row1;  // in_contact 0, Kp_z empty, tau1 = 1
+}
