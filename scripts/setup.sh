@@ -10,6 +10,8 @@ PACKAGES=(
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   gnuplot-nox
+  libpng-dev zlib1g-dev
+  clang libclang-rt-14-dev
 )
 
 missing=()
