@@ -1,0 +1,154 @@
+#pragma once
+// Dense convex QP solver (Goldfarb-Idnani dual active set):
+//
+//   minimise 1/2 x'Hx + g'x   s.t.  lb <= x <= ub,   bl <= A x <= bu
+//
+// Method. The dual active-set method of Goldfarb & Idnani (Math. Prog. 27, 1983): start at the
+// unconstrained minimum, repeatedly add the most violated constraint, dropping constraints whose
+// multiplier would turn negative; every iterate is dual feasible, so the first primal-feasible
+// iterate is optimal. The factorisation J = L^{-T} Q, Jᵀ N = [R; 0] is updated with Givens
+// rotations (O(n^2) per change). Two-sided rows are two one-sided constraints of which at most one is
+// in the working set; rows with bl == bu (and variables with lb == ub) are equalities.
+//
+// Semidefinite H. If H is not numerically positive definite (estimated 1/cond below pd_tol), H + eps I is
+// factorised instead (eps = eps_reg * max(1, max diag H)) and the exact problem is recovered by
+// proximal-point refinement: x_{k+1} = argmin 1/2 x'Hx + g'x + eps/2 |x - x_k|^2 over the
+// constraints, warm-started round to round, until eps |x_{k+1} - x_k|_inf <= stat_tol (that is
+// the stationarity residual of the original problem). If H + eps I is not positive definite the
+// status is non_convex.
+//
+// Warm start. The working set of the previous solve (same n, m) is re-added first; constraints
+// whose multiplier comes out negative are then dropped (x moves to the minimiser of the reduced
+// set), which restores dual feasibility, and the ordinary iteration continues.
+//
+// Multipliers use OSQP's sign convention: H x + g + y_bounds + Aᵀ y_rows = 0, with y > 0 where the
+// upper side is active, y < 0 where the lower side is active, 0 when inactive.
+//
+// Real-time shape: resize(n, m) allocates everything; solve() does not allocate, throw or log
+// (except the one-off Cholesky of H for n larger than about 100, where Eigen's blocked
+// triangular solve may use heap scratch; not on warm solves with unchanged H).
+#include "imacatch/qp/status.hpp"
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <vector>
+
+namespace imacatch::qp {
+
+struct DenseQpSettings {
+  int max_iter = 2000;      // active-set changes per solve, over all refinement rounds
+  int max_refine = 200;     // proximal refinement rounds (semidefinite H only)
+  double eps_reg = 1e-6;    // proximal weight, relative to max(1, max diag H)
+  double pd_tol = 1e-10;    // 1/cond(H) (estimated as max diag H * trace H^-1) below: semidefinite
+  double stat_tol = 1e-12;  // refinement stop: eps*|dx|_inf <= stat_tol * max(1, |g|_inf)
+  double feas_tol = 1e-10;  // primal violation accepted, per unit row norm, relative to max(1,|b|)
+  double dep_tol = 1e-12;   // |Z'n|^2 / |n|^2_{H^-1} below which a row counts as dependent
+  bool warm_start = true;
+};
+
+// Read-only view of one problem; sizes n = H.rows(), m = A.rows() up to the capacity.
+struct QpView {
+  Eigen::Ref<const Eigen::MatrixXd> H;
+  Eigen::Ref<const Eigen::VectorXd> g;
+  Eigen::Ref<const Eigen::VectorXd> lb;
+  Eigen::Ref<const Eigen::VectorXd> ub;
+  Eigen::Ref<const Eigen::MatrixXd> A;  // m x n (m may be 0)
+  Eigen::Ref<const Eigen::VectorXd> bl;
+  Eigen::Ref<const Eigen::VectorXd> bu;
+};
+
+// Which side of a bound or row is in the working set.
+enum class Active : std::int8_t { inactive = 0, lower = 1, upper = 2, equality = 3 };
+
+class DenseQp {
+public:
+  DenseQp() = default;
+  explicit DenseQp(int n, int m, const DenseQpSettings& settings = {});
+
+  // Allocates workspace for problems up to n variables and m rows and sizes the owned problem data
+  // (H = 0, g = 0, bounds and rows unbounded). Forgets the warm start.
+  void resize(int n, int m);
+  int n() const { return n_cap_; }
+  int m() const { return m_cap_; }
+  DenseQpSettings& settings() { return settings_; }
+  const DenseQpSettings& settings() const { return settings_; }
+
+  // Owned problem data (OSQP-like "update"): write into these between solves.
+  // Touching the non-const H() marks the factorisation stale.
+  Eigen::MatrixXd& H() { h_dirty_ = true; return H_; }
+  const Eigen::MatrixXd& H() const { return H_; }
+  Eigen::VectorXd& g() { return g_; }
+  Eigen::VectorXd& lb() { return lb_; }
+  Eigen::VectorXd& ub() { return ub_; }
+  Eigen::MatrixXd& A() { return A_; }
+  Eigen::VectorXd& bl() { return bl_; }
+  Eigen::VectorXd& bu() { return bu_; }
+  const Eigen::VectorXd& g() const { return g_; }
+  const Eigen::VectorXd& lb() const { return lb_; }
+  const Eigen::VectorXd& ub() const { return ub_; }
+  const Eigen::MatrixXd& A() const { return A_; }
+  const Eigen::VectorXd& bl() const { return bl_; }
+  const Eigen::VectorXd& bu() const { return bu_; }
+
+  // Solves the owned problem. Never allocates, throws or logs.
+  Status solve() noexcept;
+  // Solves an external problem of size up to the capacity. h_changed = false reuses the last
+  // factorisation (valid only if H and its size are unchanged since the last solve).
+  Status solve(const QpView& problem, bool h_changed) noexcept;
+
+  // Forget the working set and solution used for warm starting.
+  void reset_warm_start() noexcept;
+
+  // Results of the last solve (vectors are capacity-sized; the first n / m entries are valid).
+  Eigen::Ref<const Eigen::VectorXd> x() const { return x_.head(n_); }
+  Eigen::Ref<const Eigen::VectorXd> y_bounds() const { return y_bounds_.head(n_); }
+  Eigen::Ref<const Eigen::VectorXd> y_rows() const { return y_rows_.head(m_); }
+  // Working set: entry k < n is bound k, entry n + i is row i.
+  Active active(int k) const { return state_[static_cast<std::size_t>(k)]; }
+  int active_count() const { return q_; }
+  const Info& info() const { return info_; }
+
+private:
+  Status validate(const QpView& p) noexcept;
+  Status factorize(const QpView& p) noexcept;
+  Status gi_solve(const QpView& p, int& iters) noexcept;  // Goldfarb-Idnani on g_eff_
+  bool add_to_working_set(int k, int side) noexcept;       // updates J, R with d_
+  void drop_from_working_set(int pos) noexcept;
+  void compute_d(const QpView& p, int k, int side) noexcept;  // d = Jᵀ n_k
+  void compute_step(int q) noexcept;                          // z = J2 d2, r = R^{-1} d1
+  double row_dot(const QpView& p, int k, const Eigen::VectorXd& v) const noexcept;
+  double rhs(int k, int side) const noexcept { return side > 0 ? lo_[k] : -up_[k]; }
+  void refine_working_set(const QpView& p) noexcept;
+  void finish(const QpView& p) noexcept;
+
+  DenseQpSettings settings_{};
+  int n_cap_ = 0, m_cap_ = 0;
+  int n_ = 0, m_ = 0;          // size of the current / last problem
+  int fact_n_ = -1;            // size the factorisation belongs to
+  bool h_dirty_ = true;
+  bool regularized_ = false;
+  double eps_ = 0.0;
+
+  // Owned problem.
+  Eigen::MatrixXd H_, A_;
+  Eigen::VectorXd g_, lb_, ub_, bl_, bu_;
+
+  // Workspace (capacity-sized).
+  Eigen::MatrixXd J0_, J_, R_;
+  Eigen::VectorXd x_, xc_, g_eff_, d_, z_, r_, u_, tmp_;
+  Eigen::VectorXd lo_, up_, norm_;     // per constraint k in [0, n+m)
+  Eigen::VectorXd y_bounds_, y_rows_;
+  std::vector<int> act_k_;             // working set: constraint index
+  std::vector<int> act_side_;          // +1: n = a_k (lower or equality), -1: n = -a_k (upper)
+  std::vector<Active> state_;          // per constraint k
+  std::vector<std::uint8_t> kind_;     // 0 free, 1 one/two-sided inequality, 2 equality, 3 ignored
+  std::vector<int> warm_k_, warm_side_;
+  int q_ = 0, n_eq_ = 0;
+  int warm_count_ = 0;
+  int warm_n_ = -1, warm_m_ = -1;
+  bool have_x_ = false;
+  Info info_{};
+};
+
+}  // namespace imacatch::qp

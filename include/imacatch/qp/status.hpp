@@ -1,0 +1,40 @@
+#pragma once
+// Result codes and per-solve information shared by the QP solvers of imacatch::qp.
+#include <string_view>
+
+namespace imacatch::qp {
+
+// Values with |v| >= kInfinity (or non-finite +-inf) are treated as "no bound".
+inline constexpr double kInfinity = 1e20;
+
+enum class Status {
+  optimal,          // KKT conditions hold to the solver tolerances
+  infeasible,       // the constraints admit no point (primal infeasible)
+  iteration_limit,  // Settings::max_iter (or max_refine) reached; x is the last iterate
+  non_convex,       // H has a negative eigenvalue larger than the regularisation
+  invalid_input,    // NaN in the data, lb > ub, bl > bu, or sizes above capacity
+  not_solved,       // no solve() yet
+};
+
+constexpr std::string_view to_string(Status s) noexcept {
+  switch (s) {
+    case Status::optimal: return "optimal";
+    case Status::infeasible: return "infeasible";
+    case Status::iteration_limit: return "iteration_limit";
+    case Status::non_convex: return "non_convex";
+    case Status::invalid_input: return "invalid_input";
+    case Status::not_solved: return "not_solved";
+  }
+  return "unknown";
+}
+
+struct Info {
+  Status status = Status::not_solved;
+  int iterations = 0;       // active-set changes (adds + drops), summed over refinement rounds
+  int refinements = 0;      // proximal refinement rounds (0 when H is positive definite)
+  bool regularized = false; // H was only semidefinite: the proximal term eps*I was used
+  double objective = 0.0;   // 1/2 x'Hx + g'x with the original H
+  double solve_time_s = 0.0;
+};
+
+}  // namespace imacatch::qp

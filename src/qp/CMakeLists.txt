@@ -1,0 +1,3 @@
+imacatch_add_library(qp
+  SOURCES dense_qp.cpp
+  DEPS Eigen3::Eigen)

@@ -1,0 +1,548 @@
+// Goldfarb-Idnani dual active-set QP solver; see include/imacatch/qp/dense_qp.hpp.
+#include "imacatch/qp/dense_qp.hpp"
+
+#include <Eigen/Cholesky>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+namespace imacatch::qp {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+double clean_lower(double v) { return (std::isfinite(v) && std::abs(v) < kInfinity) ? v : -kInf; }
+double clean_upper(double v) { return (std::isfinite(v) && std::abs(v) < kInfinity) ? v : kInf; }
+
+// Rotates columns a and b of J (length n): a <- c a + s b, b <- -s a + c b.
+inline void rotate_columns(double* a, double* b, int n, double c, double s) noexcept {
+  for (int i = 0; i < n; ++i) {
+    const double t1 = a[i];
+    const double t2 = b[i];
+    a[i] = c * t1 + s * t2;
+    b[i] = -s * t1 + c * t2;
+  }
+}
+
+enum Kind : std::uint8_t { kFree = 0, kInequality = 1, kEquality = 2, kIgnored = 3 };
+
+}  // namespace
+
+DenseQp::DenseQp(int n, int m, const DenseQpSettings& settings) : settings_(settings) {
+  resize(n, m);
+}
+
+void DenseQp::resize(int n, int m) {
+  n = std::max(n, 0);
+  m = std::max(m, 0);
+  n_cap_ = n;
+  m_cap_ = m;
+  n_ = n;
+  m_ = m;
+  H_.setZero(n, n);
+  A_.setZero(m, n);
+  g_.setZero(n);
+  lb_.setConstant(n, -kInf);
+  ub_.setConstant(n, kInf);
+  bl_.setConstant(m, -kInf);
+  bu_.setConstant(m, kInf);
+  J0_.setZero(n, n);
+  J_.setZero(n, n);
+  R_.setZero(n, n);
+  x_.setZero(n);
+  xc_.setZero(n);
+  g_eff_.setZero(n);
+  d_.setZero(n);
+  z_.setZero(n);
+  tmp_.setZero(std::max(n, m));
+  r_.setZero(n + 1);
+  u_.setZero(n + 1);
+  lo_.setZero(n + m);
+  up_.setZero(n + m);
+  norm_.setOnes(n + m);
+  y_bounds_.setZero(n);
+  y_rows_.setZero(m);
+  act_k_.assign(static_cast<std::size_t>(n + 1), 0);
+  act_side_.assign(static_cast<std::size_t>(n + 1), 0);
+  state_.assign(static_cast<std::size_t>(n + m), Active::inactive);
+  kind_.assign(static_cast<std::size_t>(n + m), kFree);
+  warm_k_.assign(static_cast<std::size_t>(n + 1), 0);
+  warm_side_.assign(static_cast<std::size_t>(n + 1), 0);
+  h_dirty_ = true;
+  fact_n_ = -1;
+  q_ = 0;
+  n_eq_ = 0;
+  reset_warm_start();
+  info_ = Info{};
+}
+
+void DenseQp::reset_warm_start() noexcept {
+  warm_count_ = 0;
+  warm_n_ = -1;
+  warm_m_ = -1;
+  have_x_ = false;
+}
+
+Status DenseQp::solve() noexcept {
+  const bool h_changed = h_dirty_;
+  h_dirty_ = false;
+  return solve(QpView{H_, g_, lb_, ub_, A_, bl_, bu_}, h_changed);
+}
+
+Status DenseQp::validate(const QpView& p) noexcept {
+  const auto n = p.H.rows();
+  const auto m = p.A.rows();
+  if (n < 1 || n > n_cap_ || m > m_cap_ || p.H.cols() != n || p.g.size() != n ||
+      p.lb.size() != n || p.ub.size() != n || (m > 0 && p.A.cols() != n) || p.bl.size() != m ||
+      p.bu.size() != m) {
+    return Status::invalid_input;
+  }
+  n_ = static_cast<int>(n);
+  m_ = static_cast<int>(m);
+  if (!p.H.allFinite() || !p.g.allFinite() || (m_ > 0 && !p.A.allFinite())) {
+    return Status::invalid_input;
+  }
+  bool zero_row_infeasible = false;
+  for (int k = 0; k < n_ + m_; ++k) {
+    const double l = k < n_ ? p.lb(k) : p.bl(k - n_);
+    const double u = k < n_ ? p.ub(k) : p.bu(k - n_);
+    if (std::isnan(l) || std::isnan(u) || l > u) return Status::invalid_input;
+    lo_[k] = clean_lower(l);
+    up_[k] = clean_upper(u);
+    norm_[k] = k < n_ ? 1.0 : p.A.row(k - n_).norm();
+    const bool has_lo = lo_[k] > -kInf;
+    const bool has_up = up_[k] < kInf;
+    std::uint8_t kind = kFree;
+    if (has_lo && has_up && lo_[k] == up_[k]) {
+      kind = kEquality;
+    } else if (has_lo || has_up) {
+      kind = kInequality;
+    }
+    if (kind != kFree && norm_[k] == 0.0) {  // 0 in [lo, up] or nothing can help
+      const double tol = settings_.feas_tol;
+      if ((has_lo && lo_[k] > tol * std::max(1.0, std::abs(lo_[k]))) ||
+          (has_up && up_[k] < -tol * std::max(1.0, std::abs(up_[k])))) {
+        zero_row_infeasible = true;
+      }
+      kind = kIgnored;
+    }
+    kind_[static_cast<std::size_t>(k)] = kind;
+  }
+  return zero_row_infeasible ? Status::infeasible : Status::optimal;  // optimal = "input ok"
+}
+
+Status DenseQp::factorize(const QpView& p) noexcept {
+  const int n = n_;
+  auto L = J_.topLeftCorner(n, n);
+  auto J0 = J0_.topLeftCorner(n, n);
+  const double max_diag = p.H.diagonal().maxCoeff();
+  // Cholesky H = L Lᵀ in place, then J0 = L^{-T} (triangular solve, transposed in place).
+  auto factor = [&](double shift) {
+    L = p.H;
+    L.diagonal().array() += shift;
+    Eigen::Ref<Eigen::MatrixXd> Lref(L);
+    Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> llt(Lref);
+    if (llt.info() != Eigen::Success) return false;
+    J0.setIdentity();
+    L.triangularView<Eigen::Lower>().solveInPlace(J0);
+    for (int j = 0; j < n; ++j) {
+      for (int i = j + 1; i < n; ++i) std::swap(J0(i, j), J0(j, i));
+    }
+    return true;
+  };
+  regularized_ = false;
+  // |J0|_F^2 = trace(H^{-1}) is within a factor n of 1/lambda_min: a cheap condition estimate.
+  bool ok = max_diag > 0.0 && factor(0.0) &&
+            J0.squaredNorm() * max_diag * settings_.pd_tol < 1.0;
+  if (!ok) {
+    eps_ = settings_.eps_reg * std::max(1.0, max_diag);
+    if (!factor(eps_)) {
+      fact_n_ = -1;
+      return Status::non_convex;
+    }
+    regularized_ = true;
+  }
+  fact_n_ = n;
+  return Status::optimal;
+}
+
+double DenseQp::row_dot(const QpView& p, int k, const Eigen::VectorXd& v) const noexcept {
+  if (k < n_) return v[k];
+  return p.A.row(k - n_).dot(v.head(n_));
+}
+
+void DenseQp::compute_d(const QpView& p, int k, int side) noexcept {
+  const int n = n_;
+  const auto J = J_.topLeftCorner(n, n);
+  if (k < n) {
+    for (int i = 0; i < n; ++i) d_[i] = side * J(k, i);
+  } else {
+    const auto a = p.A.row(k - n);
+    for (int i = 0; i < n; ++i) d_[i] = side * J.col(i).dot(a.transpose());
+  }
+}
+
+void DenseQp::compute_step(int q) noexcept {
+  const int n = n_;
+  if (q < n) {
+    z_.head(n).noalias() = J_.topLeftCorner(n, n).rightCols(n - q) * d_.segment(q, n - q);
+  } else {
+    z_.head(n).setZero();
+  }
+  for (int i = q - 1; i >= 0; --i) {
+    double s = d_[i];
+    for (int j = i + 1; j < q; ++j) s -= R_(i, j) * r_[j];
+    r_[i] = s / R_(i, i);
+  }
+}
+
+bool DenseQp::add_to_working_set(int k, int side) noexcept {
+  const int n = n_;
+  const int q = q_;
+  for (int j = n - 1; j > q; --j) {
+    const double a = d_[j - 1];
+    const double b = d_[j];
+    if (b == 0.0) continue;
+    const double h = std::hypot(a, b);
+    const double c = a / h;
+    const double s = b / h;
+    d_[j - 1] = h;
+    d_[j] = 0.0;
+    rotate_columns(&J_(0, j - 1), &J_(0, j), n, c, s);
+  }
+  if (d_[q] == 0.0) return false;
+  for (int i = 0; i <= q; ++i) R_(i, q) = d_[i];
+  act_k_[static_cast<std::size_t>(q)] = k;
+  act_side_[static_cast<std::size_t>(q)] = side;
+  ++q_;
+  return true;
+}
+
+void DenseQp::drop_from_working_set(int pos) noexcept {
+  const int n = n_;
+  state_[static_cast<std::size_t>(act_k_[static_cast<std::size_t>(pos)])] = Active::inactive;
+  for (int j = pos; j < q_ - 1; ++j) {
+    for (int i = 0; i <= j + 1; ++i) R_(i, j) = R_(i, j + 1);
+    act_k_[static_cast<std::size_t>(j)] = act_k_[static_cast<std::size_t>(j + 1)];
+    act_side_[static_cast<std::size_t>(j)] = act_side_[static_cast<std::size_t>(j + 1)];
+    u_[j] = u_[j + 1];
+  }
+  --q_;
+  for (int j = pos; j < q_; ++j) {  // R is upper Hessenberg from column pos: restore triangular
+    const double a = R_(j, j);
+    const double b = R_(j + 1, j);
+    if (b == 0.0) continue;
+    const double h = std::hypot(a, b);
+    const double c = a / h;
+    const double s = b / h;
+    R_(j, j) = h;
+    R_(j + 1, j) = 0.0;
+    for (int col = j + 1; col < q_; ++col) {
+      const double t1 = R_(j, col);
+      const double t2 = R_(j + 1, col);
+      R_(j, col) = c * t1 + s * t2;
+      R_(j + 1, col) = -s * t1 + c * t2;
+    }
+    rotate_columns(&J_(0, j), &J_(0, j + 1), n, c, s);
+  }
+}
+
+Status DenseQp::gi_solve(const QpView& p, int& iters) noexcept {
+  const int n = n_;
+  const int m = m_;
+  const int K = n + m;
+  const DenseQpSettings& st = settings_;
+  auto J = J_.topLeftCorner(n, n);
+  J = J0_.topLeftCorner(n, n);
+  // Unconstrained minimum x = -H^{-1} g = -J Jᵀ g.
+  d_.head(n).noalias() = J.transpose() * g_eff_.head(n);
+  x_.head(n).noalias() = -J * d_.head(n);
+  q_ = 0;
+  n_eq_ = 0;
+  std::fill(state_.begin(), state_.begin() + K, Active::inactive);
+
+  // Accepted violation (distance units): relative tolerance plus the round-off a step of size
+  // |x|_inf leaves behind (large when H is nearly singular and x started far away).
+  double noise = 0.0;
+  auto update_noise = [&] {
+    noise = 1e-14 * std::sqrt(static_cast<double>(n)) * x_.head(n).lpNorm<Eigen::Infinity>();
+  };
+  auto feas_tol_of = [&](int k, double b) {
+    return st.feas_tol * std::max(1.0, std::abs(b) / norm_[k]) + noise;
+  };
+  // Adds constraint (k, side) with a full step onto it (used for equalities and warm starts).
+  // Returns false if the constraint is linearly dependent on the working set.
+  auto force_add = [&](int k, int side, double& residual_out) {
+    compute_d(p, k, side);
+    compute_step(q_);
+    const double dd = d_.head(n).squaredNorm();
+    const double zz = q_ < n ? d_.segment(q_, n - q_).squaredNorm() : 0.0;
+    const double res = rhs(k, side) - side * row_dot(p, k, x_);
+    residual_out = res;
+    if (zz <= st.dep_tol * dd) return false;
+    const double t = res / zz;
+    x_.head(n) += t * z_.head(n);
+    u_.head(q_) -= t * r_.head(q_);
+    u_[q_] = t;
+    return add_to_working_set(k, side);
+  };
+
+  // 1. Equalities (never leave the working set; multipliers of any sign).
+  update_noise();
+  for (int k = 0; k < K; ++k) {
+    if (kind_[static_cast<std::size_t>(k)] != kEquality) continue;
+    double res = 0.0;
+    if (force_add(k, +1, res)) {
+      state_[static_cast<std::size_t>(k)] = Active::equality;
+      ++n_eq_;
+    } else if (std::abs(res) > feas_tol_of(k, lo_[k])) {
+      return Status::infeasible;  // dependent and inconsistent equalities
+    }
+  }
+
+  // 2. Warm start: previous working set, then drop negative multipliers (restores dual
+  // feasibility: x moves to the minimiser on the reduced set).
+  for (int w = 0; w < warm_count_; ++w) {
+    const int k = warm_k_[static_cast<std::size_t>(w)];
+    const int side = warm_side_[static_cast<std::size_t>(w)];
+    if (k >= K || kind_[static_cast<std::size_t>(k)] != kInequality ||
+        state_[static_cast<std::size_t>(k)] != Active::inactive || q_ >= n) {
+      continue;
+    }
+    if ((side > 0 && lo_[k] == -kInf) || (side < 0 && up_[k] == kInf)) continue;
+    double res = 0.0;
+    if (force_add(k, side, res)) {
+      state_[static_cast<std::size_t>(k)] = side > 0 ? Active::lower : Active::upper;
+    }
+  }
+  for (;;) {
+    int worst = -1;
+    double worst_u = 0.0;
+    for (int j = n_eq_; j < q_; ++j) {
+      if (u_[j] < worst_u) {
+        worst_u = u_[j];
+        worst = j;
+      }
+    }
+    if (worst < 0) break;
+    const int k = act_k_[static_cast<std::size_t>(worst)];
+    const int side = act_side_[static_cast<std::size_t>(worst)];
+    drop_from_working_set(worst);
+    compute_d(p, k, side);
+    compute_step(q_);
+    x_.head(n) -= worst_u * z_.head(n);
+    u_.head(q_) += worst_u * r_.head(q_);
+  }
+
+  // 3. Goldfarb-Idnani iterations.
+  int refined_for = -1;
+  for (;;) {
+    // Step 1: most violated constraint (distance units).
+    if (m > 0) tmp_.head(m).noalias() = p.A * x_.head(n);
+    update_noise();
+    int pk = -1;
+    int pside = 0;
+    double worst = 0.0;
+    for (int k = 0; k < K; ++k) {
+      if (kind_[static_cast<std::size_t>(k)] != kInequality ||
+          state_[static_cast<std::size_t>(k)] != Active::inactive) {
+        continue;
+      }
+      const double ax = k < n ? x_[k] : tmp_[k - n];
+      if (lo_[k] > -kInf) {
+        const double v = (lo_[k] - ax) / norm_[k];
+        if (v > feas_tol_of(k, lo_[k]) && v > worst) {
+          worst = v;
+          pk = k;
+          pside = +1;
+        }
+      }
+      if (up_[k] < kInf) {
+        const double v = (ax - up_[k]) / norm_[k];
+        if (v > feas_tol_of(k, up_[k]) && v > worst) {
+          worst = v;
+          pk = k;
+          pside = -1;
+        }
+      }
+    }
+    if (pk < 0) break;
+    if (iters >= st.max_iter) return Status::iteration_limit;
+    if (pk != refined_for) refined_for = -1;
+
+    double s = pside * row_dot(p, pk, x_) - rhs(pk, pside);  // < 0
+    double u_plus = 0.0;
+    for (;;) {  // Step 2: move towards satisfying constraint pk.
+      compute_d(p, pk, pside);
+      compute_step(q_);
+      const double dd = d_.head(n).squaredNorm();
+      const double zz = q_ < n ? d_.segment(q_, n - q_).squaredNorm() : 0.0;
+      const double rtol = 1e-14 * std::sqrt(dd);
+      double t1 = kInf;
+      int l = -1;
+      for (int j = n_eq_; j < q_; ++j) {
+        if (r_[j] > rtol) {
+          const double ratio = u_[j] / r_[j];
+          if (ratio < t1) {
+            t1 = ratio;
+            l = j;
+          }
+        }
+      }
+      const double t2 = zz > st.dep_tol * dd ? -s / zz : kInf;
+      if (t1 == kInf && t2 == kInf) {
+        // pk depends on the working set and nothing can be dropped: infeasible, unless the
+        // violation was only round-off in the working-set residuals.
+        if (refined_for == pk || u_plus != 0.0) return Status::infeasible;
+        refine_working_set(p);
+        refined_for = pk;
+        break;
+      }
+      ++iters;
+      if (t2 == kInf) {  // pure dual step: constraint pk is dependent on the working set
+        u_.head(q_) -= t1 * r_.head(q_);
+        u_plus += t1;
+        drop_from_working_set(l);
+        if (iters >= st.max_iter) return Status::iteration_limit;
+        continue;
+      }
+      const double t = std::min(t1, t2);
+      x_.head(n) += t * z_.head(n);
+      u_.head(q_) -= t * r_.head(q_);
+      u_plus += t;
+      if (t2 <= t1) {  // full step: pk joins the working set
+        u_[q_] = u_plus;
+        if (add_to_working_set(pk, pside)) {
+          state_[static_cast<std::size_t>(pk)] = pside > 0 ? Active::lower : Active::upper;
+        }
+        break;
+      }
+      drop_from_working_set(l);  // partial step
+      s = pside * row_dot(p, pk, x_) - rhs(pk, pside);
+      if (iters >= st.max_iter) return Status::iteration_limit;
+    }
+  }
+
+  refine_working_set(p);
+
+  // Remember the inequality part of the working set for the next (warm) solve.
+  warm_count_ = 0;
+  for (int j = n_eq_; j < q_; ++j) {
+    warm_k_[static_cast<std::size_t>(warm_count_)] = act_k_[static_cast<std::size_t>(j)];
+    warm_side_[static_cast<std::size_t>(warm_count_)] = act_side_[static_cast<std::size_t>(j)];
+    ++warm_count_;
+  }
+  return Status::optimal;
+}
+
+// Iterative refinement on the working set: with residual e_j = b_j - n_jᵀ x of the active
+// constraints, dx = J1 R^{-T} e is the H-norm-minimal correction (N_Wᵀ dx = e) and the
+// multipliers change by R^{-1} R^{-T} e, keeping H x + g = N_W u. Removes the round-off that an
+// ill-conditioned (regularised) H leaves in the active constraints.
+void DenseQp::refine_working_set(const QpView& p) noexcept {
+  const int n = n_;
+  const int q = q_;
+  if (q == 0) return;
+  for (int pass = 0; pass < 2; ++pass) {
+    for (int j = 0; j < q; ++j) {
+      const int k = act_k_[static_cast<std::size_t>(j)];
+      const int side = act_side_[static_cast<std::size_t>(j)];
+      z_[j] = rhs(k, side) - side * row_dot(p, k, x_);
+    }
+    // w = R^{-T} e (forward substitution), x += J1 w, u += R^{-1} w.
+    for (int i = 0; i < q; ++i) {
+      double s = z_[i];
+      for (int j = 0; j < i; ++j) s -= R_(j, i) * d_[j];
+      d_[i] = s / R_(i, i);
+    }
+    x_.head(n).noalias() += J_.topLeftCorner(n, q) * d_.head(q);
+    for (int i = q - 1; i >= 0; --i) {
+      double s = d_[i];
+      for (int j = i + 1; j < q; ++j) s -= R_(i, j) * r_[j];
+      r_[i] = s / R_(i, i);
+    }
+    u_.head(q) += r_.head(q);
+  }
+}
+
+void DenseQp::finish(const QpView& p) noexcept {
+  const int n = n_;
+  const int m = m_;
+  y_bounds_.head(n).setZero();
+  y_rows_.head(m).setZero();
+  for (int j = 0; j < q_; ++j) {
+    const int k = act_k_[static_cast<std::size_t>(j)];
+    const double y = -act_side_[static_cast<std::size_t>(j)] * u_[j];
+    if (k < n) {
+      y_bounds_[k] += y;
+    } else {
+      y_rows_[k - n] += y;
+    }
+  }
+  tmp_.head(n).noalias() = p.H * x_.head(n);
+  info_.objective = 0.5 * x_.head(n).dot(tmp_.head(n)) + p.g.dot(x_.head(n));
+}
+
+Status DenseQp::solve(const QpView& p, bool h_changed) noexcept {
+  const auto t0 = std::chrono::steady_clock::now();
+  info_ = Info{};
+  Status status = validate(p);
+  if (status == Status::optimal) {
+    if (!settings_.warm_start || n_ != warm_n_ || m_ != warm_m_) {
+      warm_count_ = 0;
+      have_x_ = false;
+    }
+    if (h_changed || fact_n_ != n_) status = factorize(p);
+  } else {
+    q_ = 0;
+  }
+  if (status == Status::optimal) {
+    const int n = n_;
+    int iters = 0;
+    if (!regularized_) {
+      g_eff_.head(n) = p.g;
+      status = gi_solve(p, iters);
+    } else {
+      if (have_x_) {
+        xc_.head(n) = x_.head(n);
+      } else {
+        xc_.head(n).setZero();
+      }
+      const double gscale = std::max({1.0, p.g.lpNorm<Eigen::Infinity>(), eps_ / settings_.eps_reg});
+      status = Status::iteration_limit;
+      for (int round = 0; round < settings_.max_refine; ++round) {
+        g_eff_.head(n) = p.g - eps_ * xc_.head(n);
+        const Status s = gi_solve(p, iters);
+        info_.refinements = round + 1;
+        if (s != Status::optimal) {
+          status = s;
+          break;
+        }
+        const double dx = (x_.head(n) - xc_.head(n)).lpNorm<Eigen::Infinity>();
+        xc_.head(n) = x_.head(n);
+        if (eps_ * dx <= settings_.stat_tol * gscale) {
+          status = Status::optimal;
+          break;
+        }
+      }
+    }
+    info_.iterations = iters;
+    info_.regularized = regularized_;
+    finish(p);
+    if (status == Status::optimal || status == Status::iteration_limit) {
+      warm_n_ = n_;
+      warm_m_ = m_;
+      have_x_ = true;
+    } else {
+      reset_warm_start();
+    }
+  }
+  info_.status = status;
+  info_.solve_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return status;
+}
+
+}  // namespace imacatch::qp

@@ -1,0 +1,1 @@
+imacatch_add_test(test_qp_dense SOURCES test_dense_qp.cpp DEPS imacatch_qp)
