@@ -1,0 +1,206 @@
+#pragma once
+// The simulated lab (issue 2): MuJoCo 2.2.2 plant of the Panda with the basket on an F/T sensor,
+// the 0.1 kg ball, and a model of the real robot's safety reflexes. It stands where the real
+// robot stands in the 1 kHz loop: measure() -> controller -> step(tau).
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <random>
+#include <string>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <mujoco/mujoco.h>
+
+#include "imacatch/control/mujoco_robot_model.hpp"
+
+namespace imacatch::sim {
+
+using Vec7 = Eigen::Matrix<double, 7, 1>;
+
+// Restitution of the ball/basket contact (hard 3D-printed plastic on hard 3D-printed plastic):
+// e = 0.6. Reason: measured coefficients of restitution of printed PLA/ABS parts and of hard
+// plastic balls on rigid plastic plates lie around 0.5-0.7 at 1-3 m/s; 0.6 is the middle of that
+// band (no value is given in the paper). It is a config value: sweep it.
+inline constexpr double kDefaultRestitution = 0.6;
+
+// Direct ("negative") MuJoCo solref for a ball contact with restitution e and stiffness k
+// (N/m per kg of effective mass): {-k, -2 zeta sqrt(k)}. zeta is the damping ratio whose
+// unilateral spring-damper (it opens when the contact force reaches zero, as MuJoCo's does)
+// rebounds with e; for e = 0.6: zeta = 0.124 (the two-sided formula of DESIGN.md,
+// -ln e / sqrt(pi^2 + ln^2 e) = 0.160, gives e = 0.64 in MuJoCo; for e = 0.3 it gives 0.40).
+// Throws std::invalid_argument unless 0 < e < 1 and k > 0.
+std::array<double, 2> restitution_solref(double restitution, double stiffness);
+// Rebound speed ratio of that unilateral spring-damper for damping ratio zeta (exposed for tests).
+double unilateral_restitution(double zeta);
+
+struct BallConfig {
+  double mass_kg = 0.1;        // paper: 0.1 kg
+  double radius_m = 0.031;     // paper: diameter 62 mm
+  double restitution = kDefaultRestitution;
+  // Contact stiffness k of the ball contacts (N/m per kg). 1e6 with the 0.25 ms physics step:
+  // sqrt(k) dt = 0.25 (DESIGN.md: k = 1e6 needs a sub-ms step; measured peak ~210 N at 2.5 m/s).
+  double contact_stiffness = 1e6;
+  double friction = 0.4;       // sliding friction, plastic on plastic
+  Eigen::Vector3d position_m{0.45, 0.0, 0.67};   // release position (1-D drop: z = 0.67 m)
+  Eigen::Vector3d velocity_mps{0.0, 0.0, 0.0};   // release velocity (throws)
+  double release_time_s = 0.0;  // the ball is held fixed (frozen) at position_m until then
+};
+
+struct ForceSensorConfig {
+  double noise_force_N = 0.0;     // std. dev. of white Gaussian noise per axis (sensor frame)
+  double noise_torque_Nm = 0.0;
+  double bandwidth_hz = 0.0;      // first-order low-pass at the 1 kHz sample rate; 0 = none
+  std::uint64_t seed = 1;
+};
+
+// The real robot's safety behaviour (PANDA.md "Safety behaviour"). Sources next to each number.
+struct SafetyConfig {
+  bool enabled = true;
+  // tau_j_range_violation: measured link-side joint torque |tau_J| above the joint torque limits.
+  // PANDA.md limits table (tau_max).
+  Vec7 tau_max_Nm = (Vec7() << 87, 87, 87, 87, 12, 12, 12).finished();
+  // controller_torque_discontinuity: commanded torque rate above 1000 N m/s (PANDA.md, and
+  // libfranka rate_limiting.h kMaxTorqueRate), checked on the torque the robot receives
+  // (user torque without gravity, after libfranka's filter and rate limiter).
+  Vec7 tau_rate_max_Nm_per_s = Vec7::Constant(1000.0);
+  // libfranka Robot::control(..., limit_rate = true, cutoff_frequency = kDefaultCutoffFrequency
+  // = 100 Hz): by default libfranka low-passes the user torque and then clips its rate to
+  // kMaxTorqueRate, so a torque-controlled robot never sees a rate violation. Both are modelled
+  // and on by default; cutoff >= 1000 Hz (libfranka kMaxCutoffFrequency) or 0 disables the filter.
+  bool limit_rate = true;
+  double command_cutoff_hz = 100.0;
+  // Not a documented libfranka error: lock if a commanded torque (with gravity) exceeds tau_max
+  // instead of letting the motor saturate it (ctrlrange). Off by default (the real motors
+  // saturate; what then trips is a velocity, tau_J or reflex check).
+  bool lock_on_commanded_torque_limit = false;
+  // joint_reflex: |tau_ext_hat| above the upper collision thresholds. libfranka examples
+  // (setDefaultBehavior / setCollisionBehavior, PANDA.md): upper torque thresholds 20 N m per
+  // joint "while accelerating" (10 N m "nominal"; which phase the robot is in is not public, the
+  // testbed uses the 20 N m set, as issue 2 asks).
+  Vec7 collision_torque_Nm = Vec7::Constant(20.0);
+  // cartesian_reflex: |F_ext_hat| components at the end effector above 20 N (forces) / 20 N m
+  // (torques): libfranka examples upper force thresholds {20, 20, 20, 20, 20, 20} (PANDA.md).
+  Eigen::Matrix<double, 6, 1> collision_wrench = Eigen::Matrix<double, 6, 1>::Constant(20.0);
+  // The robot's external torque estimate: generalized-momentum observer (De Luca & Mattone 2003;
+  // the scheme of Haddadin et al. 2017 "Robot collisions: a survey") on the link-side torque
+  // sensors and the robot's own model (arm + configured 0.47 kg end effector, no ball).
+  // First-order response with gain K_O (1/s). Franka does not publish the filter of
+  // tau_ext_hat_filtered; 100 1/s (time constant 10 ms, -3 dB at 16 Hz) is the testbed's
+  // assumption, reported next to the outcome (tests/sim: drop onto the held basket).
+  double observer_gain_per_s = 100.0;
+  // joint_velocity_violation: PANDA.md q_dot_max (libfranka kSoftMaxJointVelocity; libfranka 0.9
+  // kMaxJointVelocity is 10 % higher: 2.3925 / 2.871).
+  Vec7 dq_max_radps = (Vec7() << 2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61).finished();
+  // cartesian_velocity_violation at the end effector: PANDA.md 1.7 m/s, 2.5 rad/s.
+  double ee_lin_vel_max_mps = 1.7;
+  double ee_ang_vel_max_radps = 2.5;
+};
+
+struct TestbedConfig {
+  std::string model_file = std::string(IMACATCH_MODEL_DIR) + "/panda_basket.xml";
+  double control_dt_s = 0.001;
+  // Found offline (tests/sim/q0_test.cpp re-derives it): catching point at (0.45, 0, 0.47) m,
+  // basket normal = world +z, >= 0.6 rad from every joint limit, and the same orientation stays
+  // reachable down to z = 0.22 m (0.35 m catch height - 0.13 m d_lim) with >= 0.38 rad margin.
+  Vec7 q0 = (Vec7() << 1.609690, -0.948165, -1.669117, -2.462592, 1.930682, 1.042681, 0.0).finished();
+  BallConfig ball;
+  ForceSensorConfig ft;
+  SafetyConfig safety;
+};
+
+struct Measurements {
+  double t_s = 0.0;
+  Vec7 q = Vec7::Zero(), dq = Vec7::Zero();
+  Vec7 tau_J = Vec7::Zero();        // link-side joint torque sensors (N m)
+  Vec7 tau_ext_hat = Vec7::Zero();  // the robot's own external-torque estimate (N m)
+  Eigen::Matrix<double, 6, 1> wrench_ext_hat = Eigen::Matrix<double, 6, 1>::Zero();  // at EE, world
+  // F/T reading (after noise and low-pass): force/torque the robot side exerts on the basket,
+  // torque about the sensor's measuring point. At rest: + (basket part below the sensor + ball)
+  // weight along world +z.
+  Eigen::Vector3d force_world_N = Eigen::Vector3d::Zero(), torque_world_Nm = Eigen::Vector3d::Zero();
+  Eigen::Vector3d force_sensor_N = Eigen::Vector3d::Zero(), torque_sensor_Nm = Eigen::Vector3d::Zero();
+};
+
+struct Truth {
+  double t_s = 0.0;
+  Eigen::Vector3d ball_pos_m, ball_vel_mps, catch_pos_m, catch_vel_mps;
+  Eigen::Quaterniond catch_quat;
+  bool in_contact = false;  // the ball touches the basket
+  Vec7 tau_applied_Nm;      // joint torque the motors applied (after filter, rate limit, saturation)
+};
+
+enum class StepStatus { ok, safety_lock, sim_error };
+
+struct SafetyState {
+  bool locked = false;
+  std::string reason;  // e.g. "joint_reflex: joint 5 external torque 23.1 Nm > 20 Nm"
+  double t_lock_s = -1;
+};
+
+class Testbed {
+public:
+  explicit Testbed(const TestbedConfig& cfg);
+  ~Testbed();
+  Testbed(const Testbed&) = delete;
+  Testbed& operator=(const Testbed&) = delete;
+
+  void reset();
+  const Measurements& measure() const noexcept { return meas_; }
+  StepStatus step(const Vec7& tau_cmd) noexcept;
+  Truth truth() const noexcept;
+  const SafetyState& safety() const noexcept { return safety_; }
+  double time() const noexcept { return meas_.t_s; }
+  const mjModel* model() const noexcept { return m_; }
+  std::string sim_error() const;
+
+  // Extras (tests, tools).
+  const TestbedConfig& config() const noexcept { return cfg_; }
+  const mjData* data() const noexcept { return d_; }
+  int physics_substeps() const noexcept { return substeps_; }
+  // Engage the brakes now (as a safety lock would), e.g. to use the basket as a fixed plate.
+  void engage_brakes(const char* reason) noexcept;
+  // Peak |F| of the raw (noise-free, unfiltered) F/T reading over all physics substeps since reset.
+  double peak_raw_force_N() const noexcept { return peak_raw_force_; }
+  // The robot's own model (arm + end effector), as used for gravity and the observer.
+  const control::MujocoRobotModel& robot_model() const noexcept { return *robot_; }
+
+private:
+  void physics_substep() noexcept;
+  void hold_ball() noexcept;
+  void apply_brakes() noexcept;
+  void read_sensors() noexcept;
+  void check_measured_limits() noexcept;
+  void lock(const char* kind, int joint, double value, double limit, const char* what) noexcept;
+  bool ball_touches_basket() const noexcept;
+
+  TestbedConfig cfg_;
+  mjModel* m_ = nullptr;
+  mjData* d_ = nullptr;
+  std::unique_ptr<control::MujocoRobotModel> robot_;
+  int substeps_ = 1;
+  int ball_body_ = -1, ball_geom_ = -1, ball_qpos_ = -1, ball_dof_ = -1;
+  int basket_body_ = -1, ft_site_ = -1, catch_site_ = -1;
+  int force_adr_ = -1, torque_adr_ = -1;
+  std::array<int, 7> arm_body_{};
+  bool released_ = false;
+
+  Measurements meas_;
+  SafetyState safety_;
+  Vec7 q_lock_ = Vec7::Zero();
+  Vec7 u_prev_ = Vec7::Zero();      // last user torque (without gravity) the robot received
+  Vec7 tau_applied_ = Vec7::Zero();
+  // Momentum observer state.
+  Vec7 obs_integral_ = Vec7::Zero(), obs_p0_ = Vec7::Zero();
+  control::Mat7 m_link_prev_ = control::Mat7::Zero();
+  bool obs_first_ = true;
+  // F/T filter and noise.
+  Eigen::Vector3d ft_f_filt_ = Eigen::Vector3d::Zero(), ft_t_filt_ = Eigen::Vector3d::Zero();
+  bool ft_first_ = true;
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> normal_{0.0, 1.0};
+  double peak_raw_force_ = 0.0;
+  std::array<char, 512> sim_error_{};
+};
+
+}  // namespace imacatch::sim
