@@ -1,0 +1,4 @@
+imacatch_add_test(control_robot_model_test
+  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/robot_model_test.cpp
+  DEPS imacatch_control
+  ALLOC_COUNTER TIMEOUT 60)
