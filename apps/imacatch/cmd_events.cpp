@@ -1,0 +1,123 @@
+// `imacatch events info FILE` and `imacatch events convert IN OUT` (event-camera recordings).
+#include "command_registry.hpp"
+
+#include "imacatch/perception/event_reader.hpp"
+#include "imacatch/perception/event_writer.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <iostream>
+#include <limits>
+#include <vector>
+
+namespace {
+
+using namespace imacatch::perception;
+
+struct Scan {
+  std::uint64_t events = 0, on = 0;
+  std::int64_t t_min = std::numeric_limits<std::int64_t>::max(), t_max = std::numeric_limits<std::int64_t>::min();
+  int x_max = -1, y_max = -1;
+};
+
+Scan scan_file(const std::string& path, StreamInfo& info) {
+  auto r = open_event_file(path);
+  info = r->info();
+  Scan s;
+  std::vector<Event> buf(1 << 16);
+  while (std::size_t n = r->read(buf)) {
+    for (std::size_t i = 0; i < n; ++i) {
+      const Event& e = buf[i];
+      s.on += e.p;
+      s.t_min = std::min(s.t_min, e.t);
+      s.t_max = std::max(s.t_max, e.t);
+      s.x_max = std::max<int>(s.x_max, e.x);
+      s.y_max = std::max<int>(s.y_max, e.y);
+    }
+    s.events += n;
+  }
+  return s;
+}
+
+void run_info(const std::string& path) {
+  StreamInfo info;
+  const Scan s = scan_file(path, info);
+  nlohmann::json j;
+  j["format"] = std::string(format_name(info.format));
+  // Files without a geometry in their header report the bounding size of their events.
+  j["width"] = info.width > 0 ? info.width : s.x_max + 1;
+  j["height"] = info.height > 0 ? info.height : s.y_max + 1;
+  j["geometry_from_header"] = info.width > 0;
+  j["events"] = s.events;
+  j["on_events"] = s.on;
+  j["off_events"] = s.events - s.on;
+  j["duration_s"] = s.events ? static_cast<double>(s.t_max - s.t_min) / 1e6 : 0.0;
+  j["t_first_us"] = s.events ? nlohmann::json(s.t_min) : nlohmann::json(nullptr);
+  j["t_last_us"] = s.events ? nlohmann::json(s.t_max) : nlohmann::json(nullptr);
+  std::cout << j.dump(2) << "\n";
+}
+
+void run_convert(const std::string& in_path, const std::string& out_path) {
+  StreamInfo info;
+  int w = 0, h = 0;
+  {
+    auto r = open_event_file(in_path);
+    info = r->info();
+    w = info.width;
+    h = info.height;
+  }
+  if (w <= 0 || h <= 0) {  // no geometry in the header: one pass for the bounds
+    const Scan s = scan_file(in_path, info);
+    w = s.x_max + 1;
+    h = s.y_max + 1;
+  }
+  auto r = open_event_file(in_path);
+  auto wr = make_event_writer(out_path, w, h);
+  std::vector<Event> buf(1 << 16);
+  std::uint64_t total = 0;
+  while (std::size_t n = r->read(buf)) {
+    try {
+      wr->write(std::span<const Event>(buf.data(), n));
+    } catch (const FormatError& e) {
+      throw imacatch::app::CommandError(out_path + ": cannot write event " +
+                                        std::to_string(total + e.offset()) + " of " + in_path + ": " + e.what());
+    }
+    total += n;
+  }
+  wr->finish();
+  std::cerr << "converted " << total << " events (" << format_name(info.format) << " -> " << out_path << ")\n";
+}
+
+void setup(CLI::App& sub) {
+  sub.require_subcommand(1);
+  auto* info = sub.add_subcommand("info", "Print JSON facts of an event file: format, width, height, events, duration_s");
+  auto* file = new std::string;  // owned for the process lifetime (CLI11 binds by reference)
+  info->add_option("FILE", *file, "event file (EVT 2.0/3.0 RAW, DAT, YARP data.log, text)")->required();
+  info->callback([file] {
+    try {
+      run_info(*file);
+    } catch (const FormatError& e) {
+      throw imacatch::app::CommandError(e.what());
+    }
+  });
+  auto* conv = sub.add_subcommand("convert", "Convert an event file; OUT's extension picks .raw (EVT 2.0) or .txt");
+  auto* in = new std::string;
+  auto* out = new std::string;
+  conv->add_option("IN", *in, "input event file")->required();
+  conv->add_option("OUT", *out, "output file (.raw or .txt)")->required();
+  conv->callback([in, out] {
+    try {
+      run_convert(*in, *out);
+    } catch (const FormatError& e) {
+      throw imacatch::app::CommandError(e.what());
+    } catch (const std::runtime_error& e) {
+      if (dynamic_cast<const imacatch::app::CommandError*>(&e)) throw;
+      throw imacatch::app::CommandError(e.what());
+    }
+  });
+}
+
+const imacatch::app::CommandRegistrar reg{"events", "Event-camera files: info, convert", &setup};
+
+}  // namespace

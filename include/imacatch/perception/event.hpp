@@ -1,0 +1,44 @@
+#pragma once
+// The event of an event camera, the file formats the readers know, and the error every reader
+// and writer throws at the file boundary (it names the byte or line offset).
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+
+namespace imacatch::perception {
+
+// One change event: pixel (x, y), polarity p (1 = ON, brighter; 0 = OFF), time t in µs.
+struct Event {
+  std::int64_t t = 0;
+  std::uint16_t x = 0;
+  std::uint16_t y = 0;
+  std::uint8_t p = 0;
+};
+
+enum class EventFormat {
+  unknown,
+  evt2,      // Prophesee RAW, EVT 2.0 (32-bit words)
+  evt3,      // Prophesee RAW, EVT 3.0 (16-bit words)
+  dat,       // Prophesee DAT (v2, 8-byte CD records)
+  yarp_log,  // IIT event-driven YARP data.log (AE packets, 80 ns ticks)
+  rpg_text,  // RPG events.txt: "t x y p", t in seconds (decimal point)
+  text_us,   // imacatch text: "t_us x y p", integer microseconds
+};
+
+std::string_view format_name(EventFormat f) noexcept;
+
+// Corrupt, truncated or unsupported input. offset() is a byte offset for binary formats and a
+// 1-based line number for text formats (is_line() tells which); what() names both.
+class FormatError : public std::runtime_error {
+public:
+  FormatError(const std::string& source, std::uint64_t offset, bool is_line, const std::string& why);
+  std::uint64_t offset() const noexcept { return offset_; }
+  bool is_line() const noexcept { return is_line_; }
+
+private:
+  std::uint64_t offset_;
+  bool is_line_;
+};
+
+}  // namespace imacatch::perception

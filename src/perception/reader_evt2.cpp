@@ -1,0 +1,99 @@
+// Prophesee RAW EVT 2.0 reader: 32-bit little-endian words, type in bits 31..28.
+#include "chunked_input.hpp"
+#include "reader_impl.hpp"
+
+#include <algorithm>
+#include <cstring>
+#include <optional>
+
+namespace imacatch::perception::detail {
+namespace {
+
+class Evt2Reader final : public EventReader {
+public:
+  Evt2Reader(std::unique_ptr<std::istream> in, const std::string& source, StreamInfo info)
+      : in_(std::move(in), info.header_bytes), source_(source) {
+    info_ = info;
+    max_x_ = info.width > 0 ? static_cast<std::uint32_t>(info.width) : 2048u;
+    max_y_ = info.height > 0 ? static_cast<std::uint32_t>(info.height) : 2048u;
+  }
+
+  std::size_t read(std::span<Event> out) override {
+    if (error_) throw *error_;
+    if (out.size() < 16) throw std::invalid_argument("EventReader::read needs room for 16 events");
+    std::size_t n = 0;
+    const std::size_t cap = out.size();
+    Event* o = out.data();
+    while (n < cap) {
+      const std::size_t words = in_.size() / 4;
+      if (words == 0) {
+        if (!in_.refill()) {
+          if (in_.size() != 0) fail(in_.offset(), "truncated: partial 32-bit word at end of file");
+          break;
+        }
+        continue;
+      }
+      const char* p = in_.data();
+      std::int64_t th = time_high_;
+      std::size_t k = 0;
+      const std::size_t limit = std::min(words, cap - n);
+      for (; k < limit; ++k) {
+        std::uint32_t w;
+        std::memcpy(&w, p + 4 * k, 4);
+        const std::uint32_t type = w >> 28;
+        if (type <= 1u) {
+          const std::uint32_t x = (w >> 11) & 0x7FFu, y = w & 0x7FFu;
+          if (th < 0 || x >= max_x_ || y >= max_y_) {
+            time_high_ = th;
+            in_.consume(4 * k);
+            fail(in_.offset(), th < 0 ? "CD event before the first EVT_TIME_HIGH"
+                                      : "CD event outside the sensor (x " + std::to_string(x) + ", y " +
+                                            std::to_string(y) + ")");
+          }
+          Event& e = o[n++];
+          e.t = (th << 6) | static_cast<std::int64_t>((w >> 22) & 0x3Fu);
+          e.x = static_cast<std::uint16_t>(x);
+          e.y = static_cast<std::uint16_t>(y);
+          e.p = static_cast<std::uint8_t>(type);
+        } else if (type == 0x8u) {
+          const std::int64_t nh = w & 0x0FFFFFFFu;
+          if (nh < th) {
+            in_.consume(4 * k);
+            fail(in_.offset(), "EVT_TIME_HIGH goes backwards");
+          }
+          th = nh;
+        } else if (type == 0xAu || type >= 0xDu) {
+          // EXT_TRIGGER, IMU, OTHERS, CONTINUED: not change events.
+        } else {
+          time_high_ = th;
+          in_.consume(4 * k);
+          fail(in_.offset(), "unknown EVT 2.0 word type 0x" + std::string(1, "0123456789ABCDEF"[type]));
+        }
+      }
+      time_high_ = th;
+      in_.consume(4 * k);
+    }
+    return n;
+  }
+
+private:
+  [[noreturn]] void fail(std::uint64_t offset, const std::string& why) {
+    error_.emplace(source_, offset, false, why);
+    throw *error_;
+  }
+
+  ChunkedInput in_;
+  std::string source_;
+  std::optional<FormatError> error_;
+  std::int64_t time_high_ = -1;
+  std::uint32_t max_x_ = 2048, max_y_ = 2048;
+};
+
+}  // namespace
+
+std::unique_ptr<EventReader> make_evt2_reader(std::unique_ptr<std::istream> in, const std::string& source, StreamInfo info) {
+  in->rdbuf()->pubseekpos(static_cast<std::streamoff>(info.header_bytes), std::ios::in);
+  return std::make_unique<Evt2Reader>(std::move(in), source, info);
+}
+
+}  // namespace imacatch::perception::detail

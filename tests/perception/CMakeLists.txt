@@ -1,0 +1,2 @@
+imacatch_add_test(test_perception_formats SOURCES test_formats.cpp test_format_faults.cpp
+  DEPS imacatch_perception TIMEOUT 60)
