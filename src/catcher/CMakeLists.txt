@@ -1,7 +1,7 @@
 set(CATCHER_SOURCES scenario.cpp yaml_reader.cpp)
 set(CATCHER_DEPS Eigen3::Eigen yaml-cpp imacatch_metrics)
 if(TARGET imacatch_sim)
-  list(APPEND CATCHER_SOURCES drop_trial.cpp)
+  list(APPEND CATCHER_SOURCES trial.cpp)
   list(APPEND CATCHER_DEPS imacatch_sim imacatch_control)
 endif()
 imacatch_add_library(catcher SOURCES ${CATCHER_SOURCES} DEPS ${CATCHER_DEPS})

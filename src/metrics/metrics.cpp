@@ -48,8 +48,10 @@ TrialMetrics compute_metrics(const TrialLog& log, const MetricParams& params) {
   if (imp) {
     const auto& c = log.rows[*imp];
     m.t_contact_s = c.t_s;
-    // VME: basket minus ball velocity at the effective impact.
-    m.VME_mps = (c.v_mps - c.ball_v_mps).norm();
+    // VME: basket minus ball velocity at the effective impact, taken on the last tick before the
+    // contact (a contact lasts a few ms: on the first contact tick the ball is already braking).
+    const auto& pre = log.rows[*imp > 0 ? *imp - 1 : *imp];
+    m.VME_mps = (pre.v_mps - pre.ball_v_mps).norm();
     if (log.x_c_est_m) m.x_err_m = (c.x_m - *log.x_c_est_m).norm();
 
     // Window [t_impact, t_impact + Δt_poc): F_max, LOI = ∫|F_z − F_w| dt, BTI = Σ Δt without contact.

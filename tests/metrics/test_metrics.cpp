@@ -48,7 +48,7 @@ TEST(Metrics, HandComputedValues) {
   // Window 100..299 ms: 10 ticks at |8 − 0.981|, 15 ticks without contact at |0 − 0.981|, the rest 0.
   EXPECT_NEAR(*m.LOI_Ns, (10 * (8.0 - 0.981) + 15 * 0.981) * 1e-3, 1e-9);
   EXPECT_NEAR(*m.BTI_ms, 15.0, 1e-9);
-  EXPECT_NEAR(*m.VME_mps, 0.0, 1e-12);  // at k = 100 both velocities are 0 in this log
+  EXPECT_NEAR(*m.VME_mps, 1.4, 1e-12);  // tick 99, before the contact: |-0.6 - (-2.0)|
   EXPECT_NEAR(*m.tau_max_Nm, 20.0, 1e-12);
   // RMS: joint 4 = 20, joints 1,2,3,6,7 = 1, joint 5 = sqrt((499 + 11.5²)/500).
   const double rms5 = std::sqrt((499.0 + 11.5 * 11.5) / 500.0);
@@ -60,8 +60,9 @@ TEST(Metrics, HandComputedValues) {
 
 TEST(Metrics, VelocityMatchingErrorAtImpact) {
   TrialLog log = two_bounce_log();
-  log.rows[100].ball_v_mps = Eigen::Vector3d(0, 0, -2.4);
-  log.rows[100].v_mps = Eigen::Vector3d(0.3, 0, -1.0);
+  log.rows[99].ball_v_mps = Eigen::Vector3d(0, 0, -2.4);  // the tick before the contact
+  log.rows[99].v_mps = Eigen::Vector3d(0.3, 0, -1.0);
+  log.rows[100].ball_v_mps = Eigen::Vector3d(0, 0, -1.0);  // already braking: must not be used
   log.x_c_est_m = Eigen::Vector3d(0.0, 0.0, 0.35);
   log.rows[100].x_m = Eigen::Vector3d(0.0, 0.03, 0.39);
   const TrialMetrics m = compute_metrics(log, {});

@@ -1,0 +1,57 @@
+// imacatch run SCENARIO.yaml [--method M] [--out DIR] [--seed N] [--set key=value]...
+#include "command_registry.hpp"
+#include "support_outputs.hpp"
+
+#include "imacatch/catcher/scenario.hpp"
+#include "imacatch/catcher/trial.hpp"
+
+#include <iostream>
+
+namespace {
+
+struct RunOptions {
+  std::string scenario;
+  std::string method;
+  std::string out;
+  std::int64_t seed = -1;
+  std::vector<std::string> set;
+};
+
+void setup_run(CLI::App& sub) {
+  auto opts = std::make_shared<RunOptions>();
+  sub.add_option("scenario", opts->scenario, "scenario file (configs/*.yaml)")->required();
+  sub.add_option("--method", opts->method, "method: HOLD, FP-KL, FP-KH, VM-KL, VM-KH, VM-SIC, VM-VIC, each optionally -DIM");
+  sub.add_option("--out", opts->out, "output folder (default out/<scenario>)");
+  sub.add_option("--seed", opts->seed, "random seed (overrides the scenario's)")->check(CLI::NonNegativeNumber);
+  sub.add_option("--set", opts->set, "override a scenario field, e.g. --set ball.restitution=0.5")->take_all();
+  sub.callback([opts] {
+    using namespace imacatch;
+    catcher::Overrides ov = catcher::parse_overrides(opts->set);
+    if (!opts->method.empty()) ov.emplace_back("method", opts->method);
+    if (opts->seed >= 0) ov.emplace_back("seed", std::to_string(opts->seed));
+    catcher::Scenario sc;
+    try {
+      sc = catcher::load_scenario(opts->scenario, ov);
+    } catch (const catcher::ScenarioError& e) {
+      throw app::CommandError(e.what(), 2);
+    }
+    const std::filesystem::path dir = opts->out.empty() ? std::filesystem::path("out") / sc.name : std::filesystem::path(opts->out);
+    catcher::TrialResult result;
+    try {
+      result = catcher::run_trial(sc);
+    } catch (const catcher::ScenarioError& e) {
+      throw app::CommandError(e.what(), 2);
+    }
+    const nlohmann::json metrics = app::write_trial_outputs(result, sc, dir);
+    const std::string title = sc.name + " / " + sc.method + (metrics["success"].get<bool>() ? " - caught" : " - not caught") +
+                              (sc.safety_enabled && metrics["safety_lock"].get<bool>() ? " (safety lock)" : "");
+    const std::string plot_error = app::write_report_png(dir, metrics, title);
+    std::cout << metrics.dump(2) << "\n";
+    if (!plot_error.empty()) throw app::CommandError("report.png not written: " + plot_error + " (metrics.json and log.csv are written)");
+    if (!result.sim_error.empty()) throw app::CommandError("trial failed in the physics: " + result.sim_error, 3);
+  });
+}
+
+const imacatch::app::CommandRegistrar reg{"run", "run one trial of a scenario; writes metrics.json, log.csv, report.png", &setup_run};
+
+}  // namespace
