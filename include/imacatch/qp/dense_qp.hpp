@@ -41,7 +41,7 @@ struct DenseQpSettings {
   int max_refine = 200;     // proximal refinement rounds (semidefinite H only)
   double eps_reg = 1e-6;    // proximal weight, relative to max(1, max diag H)
   double pd_tol = 1e-10;    // 1/cond(H) (estimated as max diag H * trace H^-1) below: semidefinite
-  double stat_tol = 1e-12;  // refinement stop: eps*|dx|_inf <= stat_tol * max(1, |g|_inf)
+  double stat_tol = 1e-14;  // refinement stop: eps*|dx|_inf <= stat_tol * max(1, |g|_inf)
   double feas_tol = 1e-10;  // primal violation accepted, per unit row norm, relative to max(1,|b|)
   double dep_tol = 1e-12;   // |Z'n|^2 / |n|^2_{H^-1} below which a row counts as dependent
   bool warm_start = true;
