@@ -281,6 +281,18 @@ void Testbed::physics_substep() noexcept {
   }
   if (!released_) hold_ball();
   if (safety_.locked) apply_brakes();
+  if (cfg_.gaz_friction) {
+    // Gaz et al. 2019: tau_f = phi1 / (1 + exp(-phi2 (dq + phi3))) - phi1 / (1 + exp(-phi2 phi3)),
+    // the torque the motor spends on friction; it acts against the joint as a generalized force.
+    static constexpr double phi1[7] = {0.54615, 0.87224, 0.64068, 1.2794, 0.83904, 0.30301, 0.56489};
+    static constexpr double phi2[7] = {5.1181, 9.0657, 10.136, 5.5903, 8.3469, 17.133, 10.336};
+    static constexpr double phi3[7] = {0.039533, 0.025882, -0.04607, 0.036194, 0.026226, -0.021047, 0.0035526};
+    for (int i = 0; i < kArm; ++i) {
+      const double v = d_->qvel[i];
+      d_->qfrc_applied[i] = -(phi1[i] / (1.0 + std::exp(-phi2[i] * (v + phi3[i]))) -
+                              phi1[i] / (1.0 + std::exp(-phi2[i] * phi3[i])));
+    }
+  }
   mj_step1(m_, d_);
   mj_step2(m_, d_);
   if (!released_) hold_ball();

@@ -105,6 +105,57 @@ TEST(Testbed, HoldsPoseWithin1mmFor2sAndSafetyStaysQuiet) {
   std::printf("hold: max catch-point error over 2 s: %.3g m\n", max_err);
 }
 
+TEST(Testbed, HoldsPoseWithin1mmWithTheBallSettlingInTheBasket) {
+  TestbedConfig c = base_config();
+  c.ball.position_m = Eigen::Vector3d(0.45, 0.0, 0.47 + c.ball.radius_m + 0.002);
+  Testbed tb(c);
+  Holder h(tb);
+  const Eigen::Vector3d p0 = tb.truth().catch_pos_m;
+  double max_err = 0.0;
+  for (int k = 0; k < 2000; ++k) {
+    ASSERT_EQ(tb.step(h.command(tb, c.q0)), StepStatus::ok) << tb.safety().reason << tb.sim_error();
+    max_err = std::max(max_err, (tb.truth().catch_pos_m - p0).norm());
+  }
+  EXPECT_LT(max_err, 1e-3);
+  EXPECT_TRUE(tb.truth().in_contact);
+  std::printf("hold with the ball settling from 2 mm: max catch-point error %.3g m\n", max_err);
+}
+
+TEST(Testbed, GazFrictionActsBeforeTheTorqueSensors) {
+  // With the optional Gaz 2019 friction the same torque step accelerates joint 6 less, and the
+  // robot's link-side external-torque estimate still reads (almost) nothing: friction is on the
+  // motor side of the torque sensor.
+  double dq6[2] = {0.0, 0.0};
+  for (int f = 0; f < 2; ++f) {
+    TestbedConfig c = no_ball_config();
+    c.gaz_friction = f == 1;
+    Testbed tb(c);
+    Holder h(tb);
+    for (int k = 0; k < 20; ++k) {
+      Vec7 tau = h.command(tb, c.q0);
+      tau(5) = tb.robot_model().gravity()(5) + 10.0;
+      ASSERT_EQ(tb.step(tau), StepStatus::ok) << tb.safety().reason;
+      EXPECT_LT(tb.measure().tau_ext_hat.cwiseAbs().maxCoeff(), 0.5);
+    }
+    dq6[f] = tb.measure().dq(5);
+  }
+  EXPECT_GT(dq6[0], 0.1);
+  EXPECT_LT(dq6[1], dq6[0]);
+}
+
+TEST(Testbed, BadAccelerationFailsTheTrial) {
+  Testbed tb(no_ball_config());
+  // Corrupt the plant (negative rotor inertia -> indefinite M) to provoke MuJoCo's bad-qacc path.
+  auto* m = const_cast<mjModel*>(tb.model());
+  for (int i = 0; i < 7; ++i) m->dof_armature[i] = -50.0;
+  StepStatus s = StepStatus::ok;
+  for (int k = 0; k < 200 && s == StepStatus::ok; ++k) s = tb.step(tb.robot_model().gravity() + Vec7::Constant(1.0));
+  EXPECT_EQ(s, StepStatus::sim_error);
+  EXPECT_FALSE(tb.sim_error().empty());
+  std::printf("sim_error: %s\n", tb.sim_error().c_str());
+  EXPECT_EQ(tb.step(Vec7::Zero()), StepStatus::sim_error);  // stays failed until reset
+}
+
 TEST(Testbed, ForceSensorReadsBasketThenBasketPlusBallWeight) {
   TestbedConfig c = base_config();
   c.ball.position_m = Eigen::Vector3d(0.45, 0.0, 0.47 + 0.031 + 0.002);  // 2 mm above the plate
@@ -244,12 +295,15 @@ TEST(Testbed, BallDroppedOnHeldBasket) {
   // raw F/T peak ~157 N, the robot's Cartesian external-force estimate passes 20 N in z a few ms
   // after the impact and the cartesian_reflex locks the robot; the joint estimates stay below
   // 20 Nm. With K_O = 25 1/s nothing trips; see the printout for the sensitivity.
-  for (double ko : {25.0, 100.0, 400.0}) {
+  for (double ko : {25.0, 100.0, 400.0, 0.0}) {
     TestbedConfig c = base_config();
     c.ball.position_m = Eigen::Vector3d(0.45, 0.0, 0.47 + c.ball.radius_m + 0.2);
     c.ball.release_time_s = 0.1;
-    c.safety.observer_gain_per_s = ko;
+    c.safety.observer_gain_per_s = ko > 0.0 ? ko : 100.0;
+    c.safety.enabled = ko > 0.0;  // last run: safety off, to see the deflection of the hold
     Testbed tb(c);
+    const Eigen::Vector3d p0 = tb.truth().catch_pos_m;
+    double max_dev = 0.0;
     Holder h(tb);
     double peak_f = 0.0, peak_ext_f = 0.0, peak_tau_j5 = 0.0;
     Vec7 peak_ext = Vec7::Zero();
@@ -262,12 +316,16 @@ TEST(Testbed, BallDroppedOnHeldBasket) {
       peak_ext = peak_ext.cwiseMax(m.tau_ext_hat.cwiseAbs());
       peak_ext_f = std::max(peak_ext_f, m.wrench_ext_hat.head<3>().norm());
       peak_tau_j5 = std::max(peak_tau_j5, std::abs(m.tau_J(4)));
+      max_dev = std::max(max_dev, (tb.truth().catch_pos_m - p0).norm());
     }
     std::printf("drop 0.2 m, K_O %.0f: F/T peak %.1f N (1 kHz), raw %.1f N; |tau_ext_hat| max per joint %.2f %.2f %.2f %.2f %.2f %.2f %.2f Nm; "
-                "|F_ext_hat| max %.1f N; |tau_J5| max %.2f Nm; safety: %s\n",
-                ko, peak_f, tb.peak_raw_force_N(), peak_ext(0), peak_ext(1), peak_ext(2), peak_ext(3), peak_ext(4), peak_ext(5),
-                peak_ext(6), peak_ext_f, peak_tau_j5, tb.safety().locked ? tb.safety().reason.c_str() : "no lock");
+                "|F_ext_hat| max %.1f N; |tau_J5| max %.2f Nm; max catch-point deviation %.2f mm; safety: %s\n",
+                c.safety.enabled ? ko : -1.0, peak_f, tb.peak_raw_force_N(), peak_ext(0), peak_ext(1), peak_ext(2), peak_ext(3), peak_ext(4), peak_ext(5),
+                peak_ext(6), peak_ext_f, peak_tau_j5, 1e3 * max_dev, tb.safety().locked ? tb.safety().reason.c_str() : "no lock");
     EXPECT_GT(tb.peak_raw_force_N(), 100.0);
+    if (ko == 0.0) {
+      EXPECT_FALSE(tb.safety().locked);
+    }
     if (ko == 100.0) {
       EXPECT_TRUE(tb.safety().locked);
       EXPECT_EQ(tb.safety().reason.rfind("cartesian_reflex: Fz", 0), 0u) << tb.safety().reason;

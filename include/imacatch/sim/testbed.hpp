@@ -18,10 +18,12 @@ namespace imacatch::sim {
 
 using Vec7 = Eigen::Matrix<double, 7, 1>;
 
-// Restitution of the ball/basket contact (hard 3D-printed plastic on hard 3D-printed plastic):
-// e = 0.6. Reason: measured coefficients of restitution of printed PLA/ABS parts and of hard
-// plastic balls on rigid plastic plates lie around 0.5-0.7 at 1-3 m/s; 0.6 is the middle of that
-// band (no value is given in the paper). It is a config value: sweep it.
+// Restitution of the ball/basket contact (hard 3D-printed plastic ball on a hard 3D-printed
+// basket): e = 0.6. The paper gives no value and the lab's parts were not measured; this is an
+// assumption: infilled hard prints are stiff but lossy (porous infill, layer interfaces), so a
+// ball-on-plate rebound well below that of hollow celluloid (~0.9) or steel on steel, and well
+// above that of soft polymers, is expected; 0.6 is the value DESIGN.md's rigid-body probe used,
+// which makes its impulse figures (0.39 N s at 2.5 m/s) comparable. Sweep it (BallConfig).
 inline constexpr double kDefaultRestitution = 0.6;
 
 // Direct ("negative") MuJoCo solref for a ball contact with restitution e and stiffness k
@@ -104,6 +106,10 @@ struct TestbedConfig {
   // basket normal = world +z, >= 0.6 rad from every joint limit, and the same orientation stays
   // reachable down to z = 0.22 m (0.35 m catch height - 0.13 m d_lim) with >= 0.38 rad margin.
   Vec7 q0 = (Vec7() << 1.609690, -0.948165, -1.669117, -2.462592, 1.930682, 1.042681, 0.0).finished();
+  // Optional joint friction of Gaz et al. 2019 (PANDA.md), applied on the motor side (before the
+  // link-side torque sensors) and NOT compensated by the testbed. Off by default: the real robot
+  // adds its own friction compensation to commanded torques, so the residual is unknown.
+  bool gaz_friction = false;
   BallConfig ball;
   ForceSensorConfig ft;
   SafetyConfig safety;
