@@ -64,9 +64,11 @@
   <worldbody>
     <light name="top" pos="0 0 3" dir="0 0 -1" directional="true"/>
     <geom name="floor" type="plane" size="3 3 0.05" pos="0 0 0" rgba="0.5 0.5 0.5 1"/>
-    <!-- Fixed camera normal to the world y-z plane, looking along -x at the drop region
-         (the multi-axis scenario's camera; the 1-D drop is also in its view). -->
-    <camera name="drop_cam" pos="1.8 0.0 0.6" xyaxes="0 1 0 0 0 1" fovy="45"/>
+    <!-- Fixed camera normal to the world y-z plane, looking along -x (the multi-axis scenario's
+         camera, DESIGN.md). At 2.05 m from the catching plane x = 0.45 m, fovy 45 deg and a
+         640x480 image see y in [-1.63, 0.63] m and z in [-0.25, 1.45] m: the 1-D drop at y = 0
+         and throws starting near y = -1.6 m are both in view. -->
+    <camera name="drop_cam" pos="2.5 -0.5 0.6" xyaxes="0 1 0 0 0 1" fovy="45"/>
 
     <body name="link0" pos="0 0 0">
       <inertial pos="-0.0172 0.0004 0.0745" mass="2.3966" fullinertia="0.0090 0.0115 0.0085 0 0.0020 0"/>

@@ -175,6 +175,24 @@ TEST(Testbed, ForceSensorReadsBasketThenBasketPlusBallWeight) {
   EXPECT_NEAR(tb.measure().wrench_ext_hat(2), -c.ball.mass_kg * kG, 0.05 * c.ball.mass_kg * kG);
 }
 
+TEST(Testbed, ForceSensorTorqueOfAnOffCentreBall) {
+  // Ball resting 3 cm off the basket centre (world +x): the sensor (robot side on basket, torque
+  // about its measuring point) reads r x (0, 0, m g) = (0, -0.03 m g, 0) on top of the basket's
+  // own (on-axis, zero) torque.
+  TestbedConfig c = base_config();
+  c.ball.position_m = Eigen::Vector3d(0.48, 0.0, 0.47 + c.ball.radius_m + 0.001);
+  Testbed tb(c);
+  Holder h(tb);
+  for (int k = 0; k < 1000; ++k) ASSERT_EQ(tb.step(h.command(tb, c.q0)), StepStatus::ok) << tb.safety().reason;
+  ASSERT_TRUE(tb.truth().in_contact);
+  const double dx = tb.truth().ball_pos_m.x() - tb.truth().catch_pos_m.x();
+  EXPECT_NEAR(dx, 0.03, 1e-3);  // the ball stays put on the horizontal plate
+  const double ty = -dx * c.ball.mass_kg * kG;
+  EXPECT_NEAR(tb.measure().torque_world_Nm.y(), ty, 0.02 * std::abs(ty));
+  EXPECT_LT(std::abs(tb.measure().torque_world_Nm.x()), 0.02 * std::abs(ty));
+  EXPECT_NEAR(tb.measure().torque_sensor_Nm.norm(), std::abs(ty), 0.02 * std::abs(ty));
+}
+
 double measured_restitution(double e) {
   TestbedConfig c = base_config();
   const double drop = 0.2;

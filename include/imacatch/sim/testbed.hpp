@@ -102,9 +102,12 @@ struct SafetyConfig {
 struct TestbedConfig {
   std::string model_file = std::string(IMACATCH_MODEL_DIR) + "/panda_basket.xml";
   double control_dt_s = 0.001;
-  // Found offline (tests/sim/q0_test.cpp re-derives it): catching point at (0.45, 0, 0.47) m,
-  // basket normal = world +z, >= 0.6 rad from every joint limit, and the same orientation stays
-  // reachable down to z = 0.22 m (0.35 m catch height - 0.13 m d_lim) with >= 0.38 rad margin.
+  // Found offline (tests/sim/find_q0.cpp, tool sim_find_q0; checked by the test
+  // Testbed.Q0PutsTheHorizontalBasketAtTheStartPoint): catching point at (0.45, 0, 0.47) m,
+  // basket normal = world +z (basket yaw 90.9 deg about z), >= 0.6 rad from every joint limit,
+  // manipulability sqrt(det(J J^T)) = 0.059, and the same orientation stays reachable straight
+  // down to z = 0.22 m (0.35 m catch height - 0.13 m d_lim) with >= 0.38 rad limit margin and
+  // manipulability >= 0.058. Elbow at z = 0.51 m, wrist (links 5-7) at 0.34 m, under the basket.
   Vec7 q0 = (Vec7() << 1.609690, -0.948165, -1.669117, -2.462592, 1.930682, 1.042681, 0.0).finished();
   // Optional joint friction of Gaz et al. 2019 (PANDA.md), applied on the motor side (before the
   // link-side torque sensors) and NOT compensated by the testbed. Off by default: the real robot
