@@ -42,6 +42,11 @@
 
   Physics step 0.25 ms (4 substeps per 1 kHz control period): with k = 1e6 N/(m kg) the contact
   oscillation is resolved (sqrt(k) dt = 0.25 <= 1), see DESIGN.md "MuJoCo 2.2.2 notes".
+  Measured (ball on the braked basket, e = 0.6 configured, 0.30..0.31 m drops = 2.43 m/s, i.e.
+  impacts at every phase within a step): restitution 0.57..0.63, peak contact force 181..197 N.
+  For comparison: 0.125 ms step 0.59..0.61 / 180..189 N; 1 ms with k = 2.5e5 0.55..0.67 /
+  93..110 N; 1 ms with k = 1e6 0.49..0.84 / 166..285 N (unusable). TestbedConfig::physics_dt_s
+  overrides the step.
 -->
 <mujoco model="panda_basket">
   <compiler angle="radian" autolimits="true"/>

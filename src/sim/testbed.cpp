@@ -155,6 +155,8 @@ Testbed::Testbed(const TestbedConfig& cfg) : cfg_(cfg) {
         bad_config("q0", "joint " + std::to_string(i + 1) + " value " + std::to_string(cfg.q0(i)) +
                              " outside its range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
     }
+    if (cfg.physics_dt_s < 0.0 || !std::isfinite(cfg.physics_dt_s)) bad_config("physics_dt_s", "must be >= 0");
+    if (cfg.physics_dt_s > 0.0) m_->opt.timestep = cfg.physics_dt_s;
     const double ts_phys = m_->opt.timestep;
     substeps_ = static_cast<int>(std::lround(cfg.control_dt_s / ts_phys));
     if (substeps_ < 1 || std::abs(substeps_ * ts_phys - cfg.control_dt_s) > 1e-9)

@@ -423,6 +423,13 @@ TEST(Testbed, BadInputGivesClearErrors) {
   c.control_dt_s = 0.0013;
   EXPECT_THROW(Testbed tb(c), std::invalid_argument);
   c = base_config();
+  c.physics_dt_s = 0.0003;  // 1 ms is not a multiple of it
+  EXPECT_THROW(Testbed tb(c), std::invalid_argument);
+  c = base_config();
+  c.physics_dt_s = 0.002;  // sqrt(k) dt = 2 > 1: contact not resolved
+  c.control_dt_s = 0.002;
+  EXPECT_THROW(Testbed tb(c), std::invalid_argument);
+  c = base_config();
   c.q0(3) = 0.5;  // joint 4 range is [-3.0718, -0.0698]
   try {
     Testbed tb(c);

@@ -102,6 +102,8 @@ struct SafetyConfig {
 struct TestbedConfig {
   std::string model_file = std::string(IMACATCH_MODEL_DIR) + "/panda_basket.xml";
   double control_dt_s = 0.001;
+  // Physics step override (s); 0 = the model's (0.25 ms). control_dt_s must be a multiple of it.
+  double physics_dt_s = 0.0;
   // Found offline (tests/sim/find_q0.cpp, tool sim_find_q0; checked by the test
   // Testbed.Q0PutsTheHorizontalBasketAtTheStartPoint): catching point at (0.45, 0, 0.47) m,
   // basket normal = world +z (basket yaw 90.9 deg about z), >= 0.6 rad from every joint limit,
