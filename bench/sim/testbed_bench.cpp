@@ -36,7 +36,7 @@ void BM_TestbedStep(benchmark::State& state) {
   state.counters["sim_s_per_wall_s"] =
       benchmark::Counter(static_cast<double>(steps) * cfg.control_dt_s, benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_TestbedStep)->Arg(0)->Arg(1)->ArgName("with_controller");
+BENCHMARK(BM_TestbedStep)->Arg(0)->Arg(1)->ArgName("with_controller")->UseRealTime();  // rate per wall second
 
 void BM_RobotModelUpdate(benchmark::State& state) {
   imacatch::sim::Testbed tb(imacatch::sim::TestbedConfig{});
