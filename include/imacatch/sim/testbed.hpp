@@ -29,8 +29,9 @@ inline constexpr double kDefaultRestitution = 0.6;
 // Direct ("negative") MuJoCo solref for a ball contact with restitution e and stiffness k
 // (N/m per kg of effective mass): {-k, -2 zeta sqrt(k)}. zeta is the damping ratio whose
 // unilateral spring-damper (it opens when the contact force reaches zero, as MuJoCo's does)
-// rebounds with e; for e = 0.6: zeta = 0.124 (the two-sided formula of DESIGN.md,
-// -ln e / sqrt(pi^2 + ln^2 e) = 0.160, gives e = 0.64 in MuJoCo; for e = 0.3 it gives 0.40).
+// rebounds with e. k = 1e6: e = 0.3 -> zeta 0.497 (solref -1e6 -994.5), e = 0.6 -> 0.181
+// (-1e6 -361.7), e = 0.8 -> 0.074 (-1e6 -148.7). The two-sided formula of DESIGN.md,
+// zeta = -ln e / sqrt(pi^2 + ln^2 e), under-damps: it gave e = 0.64 for 0.6 and 0.40 for 0.3.
 // Throws std::invalid_argument unless 0 < e < 1 and k > 0.
 std::array<double, 2> restitution_solref(double restitution, double stiffness);
 // Rebound speed ratio of that unilateral spring-damper for damping ratio zeta (exposed for tests).
@@ -41,7 +42,8 @@ struct BallConfig {
   double radius_m = 0.031;     // paper: diameter 62 mm
   double restitution = kDefaultRestitution;
   // Contact stiffness k of the ball contacts (N/m per kg). 1e6 with the 0.25 ms physics step:
-  // sqrt(k) dt = 0.25 (DESIGN.md: k = 1e6 needs a sub-ms step; measured peak ~210 N at 2.5 m/s).
+  // sqrt(k) dt = 0.25 (DESIGN.md: k = 1e6 needs a sub-ms step). Measured on the braked basket:
+  // peak contact force 157 N at 1.98 m/s, 181..197 N at 2.43 m/s (spread = impact phase).
   double contact_stiffness = 1e6;
   double friction = 0.4;       // sliding friction, plastic on plastic
   Eigen::Vector3d position_m{0.45, 0.0, 0.67};   // release position (1-D drop: z = 0.67 m)
@@ -72,9 +74,9 @@ struct SafetyConfig {
   // and on by default; cutoff >= 1000 Hz (libfranka kMaxCutoffFrequency) or 0 disables the filter.
   bool limit_rate = true;
   double command_cutoff_hz = 100.0;
-  // Not a documented libfranka error: lock if a commanded torque (with gravity) exceeds tau_max
-  // instead of letting the motor saturate it (ctrlrange). Off by default (the real motors
-  // saturate; what then trips is a velocity, tau_J or reflex check).
+  // Optional: lock if a commanded torque (with gravity) exceeds tau_max. libfranka documents no
+  // such error, so by default the testbed saturates the command at the motor limits
+  // (ctrlrange) and lets the measured signals (velocities, tau_J, reflexes) decide.
   bool lock_on_commanded_torque_limit = false;
   // joint_reflex: |tau_ext_hat| above the upper collision thresholds. libfranka examples
   // (setDefaultBehavior / setCollisionBehavior, PANDA.md): upper torque thresholds 20 N m per
@@ -120,6 +122,10 @@ struct TestbedConfig {
   SafetyConfig safety;
 };
 
+// What a controller may read at time t_s. q, dq are the state at t_s; tau_J, the F/T reading
+// and everything derived from them are MuJoCo's values of the last physics substep, i.e. they
+// belong to t_s - 0.25 ms (a one-substep sensor latency; MuJoCo's sensors after mj_step belong
+// to the start of that step).
 struct Measurements {
   double t_s = 0.0;
   Vec7 q = Vec7::Zero(), dq = Vec7::Zero();
@@ -143,6 +149,12 @@ struct Truth {
 
 enum class StepStatus { ok, safety_lock, sim_error };
 
+// Once locked, the robot stays locked until reset(): the arm is braked (its qpos/qvel are frozen
+// at the lock configuration every physics substep; the ball keeps moving physically) and
+// step() returns safety_lock. Reason names follow libfranka's error flags
+// (tau_j_range_violation, controller_torque_discontinuity, joint_reflex, cartesian_reflex,
+// joint_velocity_violation, cartesian_velocity_violation) plus commanded_torque_limit,
+// invalid_command and brakes (engage_brakes()).
 struct SafetyState {
   bool locked = false;
   std::string reason;  // e.g. "joint_reflex: joint 5 external torque 23.1 Nm > 20 Nm"
