@@ -68,6 +68,7 @@ void DenseQp::resize(int n, int m) {
   act_side_.assign(static_cast<std::size_t>(n + 1), 0);
   state_.assign(static_cast<std::size_t>(n + m), Active::inactive);
   kind_.assign(static_cast<std::size_t>(n + m), kFree);
+  skip_.assign(static_cast<std::size_t>(n + m), 0);
   warm_k_.assign(static_cast<std::size_t>(n + 1), 0);
   warm_side_.assign(static_cast<std::size_t>(n + 1), 0);
   h_dirty_ = true;
@@ -142,6 +143,7 @@ Status DenseQp::factorize(const QpView& p) noexcept {
   auto factor = [&](double shift) {
     L = p.H;
     L.diagonal().array() += shift;
+    h_trace_ = std::max(L.diagonal().sum(), std::numeric_limits<double>::min());
     Eigen::Ref<Eigen::MatrixXd> Lref(L);
     Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> llt(Lref);
     if (llt.info() != Eigen::Success) return false;
@@ -262,6 +264,7 @@ Status DenseQp::gi_solve(const QpView& p, int& iters) noexcept {
   q_ = 0;
   n_eq_ = 0;
   std::fill(state_.begin(), state_.begin() + K, Active::inactive);
+  std::fill(skip_.begin(), skip_.begin() + K, std::uint8_t{0});
 
   // Accepted violation (distance units): relative tolerance plus the round-off a step of size
   // |x|_inf leaves behind (large when H is nearly singular and x started far away).
@@ -277,11 +280,11 @@ Status DenseQp::gi_solve(const QpView& p, int& iters) noexcept {
   auto force_add = [&](int k, int side, double& residual_out) {
     compute_d(p, k, side);
     compute_step(q_);
-    const double dd = d_.head(n).squaredNorm();
     const double zz = q_ < n ? d_.segment(q_, n - q_).squaredNorm() : 0.0;
+    const double dep = st.dep_tol * norm_[k] * norm_[k] / h_trace_;
     const double res = rhs(k, side) - side * row_dot(p, k, x_);
     residual_out = res;
-    if (zz <= st.dep_tol * dd) return false;
+    if (zz <= dep) return false;
     const double t = res / zz;
     x_.head(n) += t * z_.head(n);
     u_.head(q_) -= t * r_.head(q_);
@@ -347,7 +350,7 @@ Status DenseQp::gi_solve(const QpView& p, int& iters) noexcept {
     double worst = 0.0;
     for (int k = 0; k < K; ++k) {
       if (kind_[static_cast<std::size_t>(k)] != kInequality ||
-          state_[static_cast<std::size_t>(k)] != Active::inactive) {
+          state_[static_cast<std::size_t>(k)] != Active::inactive || skip_[static_cast<std::size_t>(k)]) {
         continue;
       }
       const double ax = k < n ? x_[k] : tmp_[k - n];
@@ -391,14 +394,24 @@ Status DenseQp::gi_solve(const QpView& p, int& iters) noexcept {
           }
         }
       }
-      const double t2 = zz > st.dep_tol * dd ? -s / zz : kInf;
+      const double t2 = zz > st.dep_tol * norm_[pk] * norm_[pk] / h_trace_ ? -s / zz : kInf;
       if (t1 == kInf && t2 == kInf) {
         // pk depends on the working set and nothing can be dropped: infeasible, unless the
         // violation was only round-off in the working-set residuals.
-        if (refined_for == pk || u_plus != 0.0) return Status::infeasible;
-        refine_working_set(p);
-        refined_for = pk;
-        break;
+        if (refined_for != pk && u_plus == 0.0) {
+          refine_working_set(p);
+          refined_for = pk;
+          break;
+        }
+        // Still violated after refinement: a violation within infeas_tol is round-off of
+        // (nearly) redundant data (e.g. frozen rows of a higher HQP level): skip pk this solve.
+        const double viol = -s / norm_[pk];
+        if (u_plus == 0.0 &&
+            viol <= st.infeas_tol * std::max(1.0, std::abs(rhs(pk, pside)) / norm_[pk])) {
+          skip_[static_cast<std::size_t>(pk)] = 1;
+          break;
+        }
+        return Status::infeasible;
       }
       ++iters;
       if (t2 == kInf) {  // pure dual step: constraint pk is dependent on the working set

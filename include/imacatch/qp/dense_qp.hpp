@@ -43,7 +43,8 @@ struct DenseQpSettings {
   double pd_tol = 1e-10;    // 1/cond(H) (estimated as max diag H * trace H^-1) below: semidefinite
   double stat_tol = 1e-14;  // refinement stop: eps*|dx|_inf <= stat_tol * max(1, |g|_inf)
   double feas_tol = 1e-10;  // primal violation accepted, per unit row norm, relative to max(1,|b|)
-  double dep_tol = 1e-12;   // |Z'n|^2 / |n|^2_{H^-1} below which a row counts as dependent
+  double infeas_tol = 1e-8;  // a dependent row violated by less than this is redundant, not infeasible
+  double dep_tol = 1e-12;   // |Z'n|^2 trace(H) / |n|^2 below which a row counts as dependent
   bool warm_start = true;
 };
 
@@ -129,6 +130,7 @@ private:
   bool h_dirty_ = true;
   bool regularized_ = false;
   double eps_ = 0.0;
+  double h_trace_ = 1.0;       // trace(H + eps I) ~ lambda_max, for the dependency test
 
   // Owned problem.
   Eigen::MatrixXd H_, A_;
@@ -142,6 +144,7 @@ private:
   std::vector<int> act_k_;             // working set: constraint index
   std::vector<int> act_side_;          // +1: n = a_k (lower or equality), -1: n = -a_k (upper)
   std::vector<Active> state_;          // per constraint k
+  std::vector<std::uint8_t> skip_;      // redundant rows within infeas_tol (this solve)
   std::vector<std::uint8_t> kind_;     // 0 free, 1 one/two-sided inequality, 2 equality, 3 ignored
   std::vector<int> warm_k_, warm_side_;
   int q_ = 0, n_eq_ = 0;

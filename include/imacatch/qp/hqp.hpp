@@ -59,6 +59,7 @@ public:
   const Eigen::VectorXd& residual() const { return residual_; }
   const Eigen::VectorXd& slack() const { return slack_; }
   const Info& info() const { return qp_.info(); }
+  const DenseQp& qp() const { return qp_; }  // this level's QP as last solved (for dumps)
 
 private:
   friend class HierarchicalQp;
