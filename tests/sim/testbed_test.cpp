@@ -143,6 +143,33 @@ TEST(Testbed, GazFrictionActsBeforeTheTorqueSensors) {
   EXPECT_LT(dq6[1], dq6[0]);
 }
 
+TEST(Testbed, ExternalTorqueEstimateIsAFirstOrderResponseToAKnownForce) {
+  // A constant 5 N push down on the basket (MuJoCo xfrc_applied at the basket's COM) from t = 0:
+  // the momentum observer must approach J^T [F; (p_com - p_catch) x F] like 1 - exp(-K_O t).
+  TestbedConfig c = no_ball_config();
+  Testbed tb(c);
+  Holder h(tb);
+  auto* d = const_cast<mjData*>(tb.data());
+  const int basket = mj_name2id(tb.model(), mjOBJ_BODY, "basket");
+  const Eigen::Vector3d f(0.0, 0.0, -5.0);
+  for (int k = 0; k < 3; ++k) d->xfrc_applied[6 * basket + k] = f(k);
+  const Eigen::Vector3d p_com(d->xipos[3 * basket], d->xipos[3 * basket + 1], d->xipos[3 * basket + 2]);
+  Eigen::Matrix<double, 6, 1> w;
+  w << f, (p_com - tb.truth().catch_pos_m).cross(f);
+  const Vec7 tau_ext = tb.robot_model().jacobian().transpose() * w;
+  const double ko = c.safety.observer_gain_per_s;
+  for (int k = 1; k <= 300; ++k) {
+    ASSERT_EQ(tb.step(h.command(tb, c.q0)), StepStatus::ok) << tb.safety().reason;
+    if (k == 10 || k == 300) {
+      const double expected = 1.0 - std::exp(-ko * 0.001 * k);
+      const Vec7 r = tb.measure().tau_ext_hat;
+      EXPECT_LT((r - expected * tau_ext).norm(), 0.03 * tau_ext.norm()) << "t = " << 0.001 * k << " s: " << r.transpose()
+                                                                      << " vs " << (expected * tau_ext).transpose();
+    }
+  }
+  EXPECT_NEAR(tb.measure().wrench_ext_hat(2), -5.0, 0.1);
+}
+
 TEST(Testbed, BadAccelerationFailsTheTrial) {
   Testbed tb(no_ball_config());
   // Corrupt the plant (negative rotor inertia -> indefinite M) to provoke MuJoCo's bad-qacc path.
