@@ -3,6 +3,7 @@
 // with the default configuration (0.25 ms physics step, k = 1e6, e = 0.6).
 #include <cmath>
 #include <cstdio>
+#include <random>
 #include <stdexcept>
 
 #include <gtest/gtest.h>
@@ -168,6 +169,30 @@ TEST(Testbed, ExternalTorqueEstimateIsAFirstOrderResponseToAKnownForce) {
     }
   }
   EXPECT_NEAR(tb.measure().wrench_ext_hat(2), -5.0, 0.1);
+}
+
+TEST(Testbed, LinkSideTorqueIsMotorTorqueMinusRotorInertiaAndFriction) {
+  // The testbed's tau_J = cdof . cfrc_int (torque transmitted to the link) equals, away from the
+  // joint limits, the motor torque minus armature * qacc minus damping * qvel (the motor side).
+  Testbed tb(no_ball_config());
+  const mjModel* m = tb.model();
+  mjData* d = mj_makeData(m);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int trial = 0; trial < 10; ++trial) {
+    for (int i = 0; i < 7; ++i) {
+      d->qpos[i] = tb.config().q0(i) + 0.3 * u(rng);
+      d->qvel[i] = u(rng);
+      d->ctrl[i] = 5.0 * u(rng);
+    }
+    mj_forward(m, d);
+    for (int i = 0; i < 7; ++i) {
+      double t = 0.0;
+      for (int k = 0; k < 6; ++k) t += d->cdof[6 * i + k] * d->cfrc_int[6 * m->dof_bodyid[i] + k];
+      EXPECT_NEAR(t, d->ctrl[i] - m->dof_armature[i] * d->qacc[i] - m->dof_damping[i] * d->qvel[i], 1e-8);
+    }
+  }
+  mj_deleteData(d);
 }
 
 TEST(Testbed, BadAccelerationFailsTheTrial) {
