@@ -1,0 +1,59 @@
+#pragma once
+// EROS, the Exponentially Reduced Ordinal Surface of PUCK (Gava et al.; paper section
+// "Event-based perception"): per event, every pixel of the k x k patch around the event decays
+// by d = param^(1/k) and the event pixel is set to the maximum 1.0. Defaults: k = 7,
+// param = 0.3 (the lab's setting for fast objects; 0.1 forgets faster).
+//
+// Beside the surface, EROS keeps the time of the last event of every pixel (a time surface) and
+// the times of the last 4096 events, which PUCK uses to weight the surface by recency.
+// update() does not allocate, throw or log.
+#include "imacatch/perception/event.hpp"
+#include "imacatch/perception/surface_view.hpp"
+
+#include <cstdint>
+#include <vector>
+
+namespace imacatch::perception {
+
+struct ErosSettings {
+  int kernel_size = 7;        // k (odd, 3..15)
+  double decay_param = 0.3;   // d = decay_param^(1/k)
+};
+
+class Eros {
+public:
+  Eros(int width, int height, ErosSettings settings = {});  // throws std::invalid_argument
+
+  void update(int x, int y, std::int64_t t) noexcept;  // (x, y) must be inside the sensor
+  void update(const Event& e) noexcept { update(e.x, e.y, e.t); }
+  void clear() noexcept;
+
+  int width() const noexcept { return width_; }
+  int height() const noexcept { return height_; }
+  float at(int x, int y) const noexcept { return surface_[index(x, y)]; }
+  std::int64_t last_time(int x, int y) const noexcept { return times_[static_cast<std::size_t>(y) * width_ + x]; }
+  std::int64_t latest_time() const noexcept { return latest_; }
+  // Time of the n-th most recent event (n in 1..4096; older than all when fewer events came).
+  std::int64_t recent_time(int n) const noexcept;
+  // The whole surface as a view (valid until the next update from another thread);
+  // t_recent_global = recent_time(recent_n).
+  SurfaceView view(int recent_n = 1024) const noexcept;
+  double decay() const noexcept { return decay_; }
+
+private:
+  std::size_t index(int x, int y) const noexcept {
+    return static_cast<std::size_t>(y + pad_) * stride_ + static_cast<std::size_t>(x + pad_);
+  }
+
+  int width_, height_, k_, half_, pad_;
+  std::size_t stride_;
+  double decay_;
+  std::vector<float> surface_;     // padded: pad_ pixels on every side
+  std::vector<std::int64_t> times_;  // width x height, kNever where no event yet
+  static constexpr int kRecent = 4096;
+  std::vector<std::int64_t> recent_;
+  std::uint64_t count_ = 0;
+  std::int64_t latest_ = kNever;
+};
+
+}  // namespace imacatch::perception

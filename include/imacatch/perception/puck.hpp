@@ -1,0 +1,117 @@
+#pragma once
+// PUCK ball tracker (paper section "Event-based perception"): the likelihood L(u, v) is the
+// dot product of the EROS region centred on (u, v) with a ring template of the ball's projected
+// radius, evaluated only in a region of interest around the last position, Gaussian-weighted
+// around it; the estimate is argmax L (sub-pixel by a parabola through the neighbours).
+//
+// Fix of the known failure (EROS keeps a bright trail of old positions, which a small window
+// sticks to on sparse streams and bounces):
+//  1. Recency weighting: the surface is multiplied by max(0, 1 - age / (span * tau)), age = time
+//     since the pixel's last event, tau = age of the n-th most recent pixel in the ROI with n =
+//     the ring's perimeter (2 pi r). tau adapts to the event rate: 0.1 ms on dense streams,
+//     tens of ms on a sparse one, so the trail fades while a ball at rest keeps its ring.
+//  2. Motion prediction: an alpha-beta filter on (u, v) (beta = dt / velocity_tau) centres the ROI on the predicted position;
+//     it is updated only on ticks when new events arrived in the ROI. The recency-weighted ring
+//     shows the ball as it was on average `a` ago (a = weighted mean age of the ROI's pixels), so
+//     the output (not the filter's state: that feedback is unstable) is advanced by velocity x a,
+//     a capped at lag_compensation_max_us (lag compensation). While coasting (low
+//     confidence) the velocity decays by coast_velocity_decay per tick.
+//  Candidates are scored on a stride-2 grid, then at stride 1 around the best (coarse-to-fine).
+//  3. Confidence = the unweighted template score at the argmax (1 = fully lit ring, empty
+//     surround); below lost_confidence for lost_after_us the track is declared lost.
+//  4. Detection (at start, and after a loss) over the whole view: template correlation on 2x / 4x
+//     mean-pooled recency-weighted surfaces for a bank of radii (radius_min..radius_max, x1.25),
+//     refined at full resolution; this also picks the template size, so an unknown ball needs no
+//     parameter (PuckSettings::radius_px overrides it).
+// step() and detection allocate nothing, throw nothing and log nothing (buffers are sized at
+// construction for the sensor and radius_max).
+#include "imacatch/perception/ring_template.hpp"
+#include "imacatch/perception/surface_view.hpp"
+
+#include <cstdint>
+#include <vector>
+
+namespace imacatch::perception {
+
+struct PuckSettings {
+  double radius_px = 0.0;        // ball's projected radius; 0 = choose at detection from the bank
+  double radius_min_px = 3.0;    // detection bank
+  double radius_max_px = 40.0;
+  double ring_width_px = 0.0;    // 0 = max(2, r / 4)
+  int roi_px = 10;               // search half-width around the prediction (paper: ~10 px)
+  double sigma_px = 10.0;        // Gaussian weighting of the likelihood around the prediction
+  bool recency = true;           // fix 1 (false = the original PUCK on raw EROS)
+  double recency_span = 2.0;     // weight reaches 0 at span * tau
+  double recency_events = 0.0;   // n for tau; 0 = 2 pi r
+  std::int64_t tau_min_us = 100;
+  std::int64_t tau_max_us = 200000;
+  bool motion_prediction = true; // fix 2
+  double alpha = 0.8;                    // position gain per fresh measurement
+  std::int64_t velocity_tau_us = 20000;  // velocity gain: vel += residual / velocity_tau
+  double max_speed_px_s = 5000.0;
+  bool lag_compensation = true;  // output += velocity x mean age of the weighted ROI
+  std::int64_t lag_compensation_max_us = 10000;
+  double coast_velocity_decay = 0.7;  // per coasting tick
+  double lost_confidence = 0.06;   // fix 3
+  std::int64_t lost_after_us = 30000;
+  double detect_confidence = 0.15;
+  int detect_events = 1024;      // tau for detection = age of the n-th most recent event overall
+  std::int64_t detect_period_us = 2000;  // pipelines detect at most this often while searching
+};
+
+enum class PuckStatus : std::uint8_t { searching, tracking, coasting };
+
+struct PuckEstimate {
+  std::int64_t t_us = 0;
+  double u = 0.0, v = 0.0;     // pixel coordinates of the ball's centre
+  double confidence = 0.0;     // template score at the estimate, 0..1
+  double radius_px = 0.0;
+  PuckStatus status = PuckStatus::searching;
+  bool valid() const noexcept { return status != PuckStatus::searching; }
+};
+
+class PuckTracker {
+public:
+  PuckTracker(int sensor_width, int sensor_height, PuckSettings settings = {});  // throws std::invalid_argument
+
+  // One tracker tick on a view that covers requested_rect(): detects while searching, tracks
+  // otherwise. Never allocates or throws.
+  PuckEstimate step(const SurfaceView& view) noexcept;
+  // Detects over the view's rect (a given region) now; true when a ball was found.
+  bool detect(const SurfaceView& view) noexcept;
+  // Pixels the next step() reads: the whole sensor while searching, else the ROI + template.
+  PixelRect requested_rect() const noexcept;
+  PuckStatus status() const noexcept { return status_; }
+  const PuckSettings& settings() const noexcept { return s_; }
+  void reset() noexcept;
+  // Starts tracking at a known position (e.g. from an external detector).
+  void start(double u, double v, double radius_px, std::int64_t t_us) noexcept;
+
+private:
+  double ring_width(double r) const noexcept;
+  double tau_for_window(const SurfaceView& view, const PixelRect& r, double n, std::int64_t now) noexcept;
+  // Fills work_ (stride work_stride_) with the recency-weighted view over `r`, zero elsewhere.
+  // Returns the weighted mean age (µs) of the filled pixels.
+  double fill_weighted(const SurfaceView& view, const PixelRect& r, double tau, float* out, std::ptrdiff_t stride,
+                       int ox, int oy) const noexcept;
+  PuckEstimate track(const SurfaceView& view) noexcept;
+
+  PuckSettings s_;
+  int W_, H_;
+  // state
+  PuckStatus status_ = PuckStatus::searching;
+  double u_ = 0, v_ = 0, vu_ = 0, vv_ = 0, r_ = 0, confidence_ = 0;
+  std::int64_t t_prev_ = 0, t_good_ = 0;
+  // workspace
+  RingTemplate tmpl_;
+  std::vector<float> work_;
+  std::ptrdiff_t work_stride_ = 0;
+  int work_margin_ = 0, max_search_ = 0;
+  std::vector<std::int64_t> ages_;
+  std::vector<float> full_;                    // recency-weighted full frame, padded
+  std::vector<float> pool2_, pool4_;           // mean-pooled copies, padded
+  std::ptrdiff_t full_stride_ = 0, pool2_stride_ = 0, pool4_stride_ = 0;
+  int full_margin_ = 0, pool_margin_ = 0;
+};
+
+}  // namespace imacatch::perception

@@ -1,0 +1,39 @@
+#pragma once
+// The PUCK object template for a ball: a positive ring of the ball's projected radius r and
+// width w, with negative rings just inside and just outside (r -+ w); positive weights sum to 1,
+// negative to -1, so a fully lit ring on an empty surround scores 1 and flat regions score 0.
+// Offsets are precomputed for one image stride; score() is a sparse dot product.
+#include <cstddef>
+#include <vector>
+
+namespace imacatch::perception {
+
+class RingTemplate {
+public:
+  // Reserves room for radii up to max_radius (so that later build() calls do not allocate).
+  explicit RingTemplate(double max_radius = 48.0);
+  // Builds the template for radius r (> 0) and width w (> 0) for rows `stride` floats apart.
+  // Sub-sampled images: pass r and w in the sub-sampled pixels.
+  void build(double r, double w, std::ptrdiff_t stride) noexcept;
+  // Dot product with the image at `center` (the image must extend extent() around it).
+  float score(const float* center) const noexcept {
+    float s = 0.0f;
+    for (std::size_t k = 0; k < size_; ++k) s += weights_[k] * center[offsets_[k]];
+    return s;
+  }
+  int extent() const noexcept { return extent_; }
+  double radius() const noexcept { return radius_; }
+  double width() const noexcept { return width_; }
+  std::size_t size() const noexcept { return size_; }
+  std::size_t positive_count() const noexcept { return positives_; }  // entries [0, positive_count()) are the ring
+  std::ptrdiff_t offset(std::size_t k) const noexcept { return offsets_[k]; }
+
+private:
+  std::vector<std::ptrdiff_t> offsets_;
+  std::vector<float> weights_;
+  std::size_t size_ = 0, positives_ = 0, capacity_ = 0;
+  int extent_ = 0;
+  double radius_ = 0.0, width_ = 0.0;
+};
+
+}  // namespace imacatch::perception

@@ -1,0 +1,341 @@
+// PUCK tracker with recency weighting, motion prediction, confidence / loss detection and
+// multi-radius re-detection (see puck.hpp for the method).
+#include "imacatch/perception/puck.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+namespace imacatch::perception {
+
+namespace {
+
+PixelRect intersect(const PixelRect& a, const PixelRect& b) noexcept {
+  const int x0 = std::max(a.x0, b.x0), y0 = std::max(a.y0, b.y0);
+  const int x1 = std::min(a.x0 + a.w, b.x0 + b.w), y1 = std::min(a.y0 + a.h, b.y0 + b.h);
+  return {x0, y0, std::max(0, x1 - x0), std::max(0, y1 - y0)};
+}
+
+PixelRect around(int cx, int cy, int half) noexcept { return {cx - half, cy - half, 2 * half + 1, 2 * half + 1}; }
+
+int extent_bound(double r) { return static_cast<int>(std::ceil(r + 1.5 * std::max(2.0, r / 4.0))) + 2; }
+
+// Vertex offset of a parabola through (-1, l), (0, c), (1, r), clamped to +-0.5.
+double parabola(double l, double c, double r) noexcept {
+  const double den = l - 2.0 * c + r;
+  if (!(den < 0.0)) return 0.0;
+  return std::clamp(0.5 * (l - r) / den, -0.5, 0.5);
+}
+
+}  // namespace
+
+PuckTracker::PuckTracker(int sensor_width, int sensor_height, PuckSettings settings)
+    : s_(settings), W_(sensor_width), H_(sensor_height),
+      tmpl_(std::max(settings.radius_max_px, settings.radius_px) + 2.0) {
+  if (W_ <= 0 || H_ <= 0) throw std::invalid_argument("PuckTracker: sensor size must be positive");
+  if (!(s_.radius_min_px > 0.5) || !(s_.radius_max_px >= s_.radius_min_px) || s_.radius_px < 0.0)
+    throw std::invalid_argument("PuckTracker: radius_min_px > 0.5, radius_max_px >= radius_min_px, radius_px >= 0");
+  if (s_.roi_px < 1 || s_.roi_px > 200) throw std::invalid_argument("PuckTracker: roi_px must be 1..200");
+  if (!(s_.sigma_px > 0.0) || !(s_.recency_span > 0.0) || s_.tau_min_us <= 0 || s_.tau_max_us < s_.tau_min_us || s_.velocity_tau_us <= 0)
+    throw std::invalid_argument("PuckTracker: sigma_px, recency_span, tau_min_us must be positive, tau_max >= tau_min");
+  const double rmax = std::max(s_.radius_max_px, s_.radius_px) + 2.0;
+  const int E = extent_bound(rmax);
+  max_search_ = 3 * s_.roi_px;
+  work_margin_ = E;
+  const int side = 2 * (max_search_ + E + 2) + 1;
+  work_stride_ = side;
+  work_.assign(static_cast<std::size_t>(side) * side, 0.0f);
+  ages_.resize(static_cast<std::size_t>(std::max(side * side, 16)));
+  full_margin_ = E;
+  full_stride_ = W_ + 2 * E;
+  full_.assign(static_cast<std::size_t>(full_stride_) * (H_ + 2 * E), 0.0f);
+  pool_margin_ = E / 2 + 2;
+  pool2_stride_ = W_ / 2 + 2 * pool_margin_;
+  pool4_stride_ = W_ / 4 + 2 * pool_margin_;
+  pool2_.assign(static_cast<std::size_t>(pool2_stride_) * (H_ / 2 + 2 * pool_margin_), 0.0f);
+  pool4_.assign(static_cast<std::size_t>(pool4_stride_) * (H_ / 4 + 2 * pool_margin_), 0.0f);
+  r_ = s_.radius_px > 0 ? s_.radius_px : s_.radius_min_px;
+  tmpl_.build(r_, ring_width(r_), work_stride_);
+}
+
+double PuckTracker::ring_width(double r) const noexcept {
+  return s_.ring_width_px > 0.0 ? s_.ring_width_px : std::max(2.0, r / 4.0);
+}
+
+void PuckTracker::reset() noexcept {
+  status_ = PuckStatus::searching;
+  vu_ = vv_ = 0.0;
+  confidence_ = 0.0;
+}
+
+void PuckTracker::start(double u, double v, double radius_px, std::int64_t t_us) noexcept {
+  u_ = u;
+  v_ = v;
+  vu_ = vv_ = 0.0;
+  r_ = radius_px > 0.0 ? radius_px : r_;
+  tmpl_.build(r_, ring_width(r_), work_stride_);
+  t_prev_ = t_good_ = t_us;
+  status_ = PuckStatus::tracking;
+}
+
+PixelRect PuckTracker::requested_rect() const noexcept {
+  const PixelRect sensor{0, 0, W_, H_};
+  if (status_ == PuckStatus::searching) return sensor;
+  const int half = max_search_ + tmpl_.extent() + 2;
+  return intersect(around(static_cast<int>(std::lround(u_)), static_cast<int>(std::lround(v_)), half), sensor);
+}
+
+double PuckTracker::tau_for_window(const SurfaceView& view, const PixelRect& r, double n, std::int64_t now) noexcept {
+  const PixelRect q = intersect(r, view.rect);
+  std::size_t count = 0;
+  for (int y = q.y0; y < q.y0 + q.h; ++y) {
+    const std::int64_t* t = view.times + (y - view.rect.y0) * view.tstride + (q.x0 - view.rect.x0);
+    for (int x = 0; x < q.w; ++x)
+      if (t[x] > kNever && count < ages_.size()) ages_[count++] = now - t[x];
+  }
+  if (count == 0) return static_cast<double>(s_.tau_max_us);
+  const std::size_t k = std::min<std::size_t>(count, static_cast<std::size_t>(std::max(1.0, n))) - 1;
+  std::nth_element(ages_.begin(), ages_.begin() + static_cast<std::ptrdiff_t>(k), ages_.begin() + static_cast<std::ptrdiff_t>(count));
+  return std::clamp(static_cast<double>(ages_[k]), static_cast<double>(s_.tau_min_us), static_cast<double>(s_.tau_max_us));
+}
+
+double PuckTracker::fill_weighted(const SurfaceView& view, const PixelRect& r, double tau, float* out,
+                                  std::ptrdiff_t stride, int ox, int oy) const noexcept {
+  const PixelRect q = intersect(r, view.rect);
+  const double span = s_.recency_span * tau;
+  const float inv = static_cast<float>(1.0 / span);
+  const std::int64_t now = view.t_now;
+  double sw = 0.0, swa = 0.0;
+  for (int y = q.y0; y < q.y0 + q.h; ++y) {
+    const float* e = view.eros + (y - view.rect.y0) * view.stride + (q.x0 - view.rect.x0);
+    const std::int64_t* t = view.times + (y - view.rect.y0) * view.tstride + (q.x0 - view.rect.x0);
+    float* o = out + (y - oy) * stride + (q.x0 - ox);
+    if (!s_.recency) {
+      for (int x = 0; x < q.w; ++x) o[x] = e[x];
+      continue;
+    }
+    float rw = 0.0f, rwa = 0.0f;
+    for (int x = 0; x < q.w; ++x) {
+      const float age = static_cast<float>(now - t[x]);
+      const float w = e[x] * std::max(0.0f, 1.0f - age * inv);
+      o[x] = w;
+      rw += w;
+      rwa += w * age;
+    }
+    sw += rw;
+    swa += rwa;
+  }
+  return sw > 0.0 ? swa / sw : 0.0;
+}
+
+PuckEstimate PuckTracker::step(const SurfaceView& view) noexcept {
+  if (status_ == PuckStatus::searching) {
+    PuckEstimate e;
+    e.t_us = view.t_now;
+    if (!detect(view)) return e;
+    e.u = u_;
+    e.v = v_;
+    e.radius_px = r_;
+    e.confidence = confidence_;
+    e.status = status_;
+    return e;
+  }
+  return track(view);
+}
+
+PuckEstimate PuckTracker::track(const SurfaceView& view) noexcept {
+  const std::int64_t now = view.t_now;
+  const double dt = static_cast<double>(std::max<std::int64_t>(0, now - t_prev_));
+  double pu = u_, pv = v_;
+  if (s_.motion_prediction) {
+    pu += vu_ * dt;
+    pv += vv_ * dt;
+  }
+  pu = std::clamp(pu, 0.0, W_ - 1.0);
+  pv = std::clamp(pv, 0.0, H_ - 1.0);
+  const double speed = std::hypot(vu_, vv_);
+  const int s = std::min(max_search_, s_.roi_px + static_cast<int>(std::ceil(0.5 * speed * dt)));
+  const int ext = tmpl_.extent();
+  const int cx = static_cast<int>(std::lround(pu)), cy = static_cast<int>(std::lround(pv));
+  const int half = s + ext + 1;
+  const int ox = cx - half, oy = cy - half;
+  const int side = 2 * half + 1;
+  for (int y = 0; y < side; ++y) std::fill_n(work_.data() + y * work_stride_, side, 0.0f);
+  const PixelRect roi = around(cx, cy, s + static_cast<int>(std::ceil(r_)) + 1);
+  const double n = s_.recency_events > 0.0 ? s_.recency_events : 2.0 * std::numbers::pi * r_;
+  const double tau = s_.recency ? tau_for_window(view, roi, n, now) : 1.0;
+  const double mean_age = fill_weighted(view, around(cx, cy, half), tau, work_.data(), work_stride_, ox, oy);
+  // New events in the ROI since the previous tick?
+  bool fresh = false;
+  {
+    const PixelRect q = intersect(roi, view.rect);
+    for (int y = q.y0; y < q.y0 + q.h && !fresh; ++y) {
+      const std::int64_t* t = view.times + (y - view.rect.y0) * view.tstride + (q.x0 - view.rect.x0);
+      for (int x = 0; x < q.w; ++x)
+        if (t[x] > t_prev_) {
+          fresh = true;
+          break;
+        }
+    }
+  }
+  // Likelihood over the candidates, Gaussian-weighted around the prediction (separable).
+  const double inv2s2 = 1.0 / (2.0 * s_.sigma_px * s_.sigma_px);
+  float gx[2 * 200 * 3 + 1], gy[2 * 200 * 3 + 1];
+  for (int d = -s; d <= s; ++d) {
+    const double ddx = cx + d - pu, ddy = cy + d - pv;
+    gx[d + s] = static_cast<float>(std::exp(-ddx * ddx * inv2s2));
+    gy[d + s] = static_cast<float>(std::exp(-ddy * ddy * inv2s2));
+  }
+  float best = -1.0f, best_raw = 0.0f;
+  int bx = cx, by = cy;
+  auto weighted_at = [&](int x, int y) -> float {
+    if (x < 0 || y < 0 || x >= W_ || y >= H_ || std::abs(x - cx) > s || std::abs(y - cy) > s) return 0.0f;
+    const float raw = tmpl_.score(work_.data() + (y - oy) * work_stride_ + (x - ox));
+    return std::max(raw, 0.0f) * gx[x - cx + s] * gy[y - cy + s];
+  };
+  auto consider = [&](int x, int y) {
+    const float raw = tmpl_.score(work_.data() + (y - oy) * work_stride_ + (x - ox));
+    const float w = std::max(raw, 0.0f) * gx[x - cx + s] * gy[y - cy + s];
+    if (w > best) {
+      best = w;
+      best_raw = raw;
+      bx = x;
+      by = y;
+    }
+  };
+  const int ylo = std::max(0, cy - s), yhi = std::min(H_ - 1, cy + s);
+  const int xlo = std::max(0, cx - s), xhi = std::min(W_ - 1, cx + s);
+  for (int y = ylo; y <= yhi; y += 2)
+    for (int x = xlo; x <= xhi; x += 2) consider(x, y);
+  {
+    const int qx = bx, qy = by;
+    for (int y = std::max(ylo, qy - 1); y <= std::min(yhi, qy + 1); ++y)
+      for (int x = std::max(xlo, qx - 1); x <= std::min(xhi, qx + 1); ++x)
+        if (((x - xlo) | (y - ylo)) & 1) consider(x, y);
+  }
+  const double du = parabola(weighted_at(bx - 1, by), best, weighted_at(bx + 1, by));
+  const double dv = parabola(weighted_at(bx, by - 1), best, weighted_at(bx, by + 1));
+  confidence_ = best_raw;
+  if (confidence_ >= s_.lost_confidence && best > 0.0f) {
+    if (fresh || !s_.motion_prediction) {
+      const double zu = bx + du, zv = by + dv;
+      const double a = s_.motion_prediction ? s_.alpha : 1.0;
+      const double ru = zu - pu, rv = zv - pv;
+      u_ = pu + a * ru;
+      v_ = pv + a * rv;
+      if (s_.motion_prediction) {
+        // vel += residual / tau_v: the velocity averages over ~tau_v whatever the tick rate.
+        vu_ += ru / static_cast<double>(s_.velocity_tau_us);
+        vv_ += rv / static_cast<double>(s_.velocity_tau_us);
+        const double sp = std::hypot(vu_, vv_), vmax = s_.max_speed_px_s * 1e-6;  // px/µs
+        if (sp > vmax) vu_ *= vmax / sp, vv_ *= vmax / sp;
+      }
+      t_good_ = now;
+    } else {
+      u_ = pu;
+      v_ = pv;
+    }
+    status_ = PuckStatus::tracking;
+  } else {
+    u_ = pu;
+    v_ = pv;
+    vu_ *= s_.coast_velocity_decay;
+    vv_ *= s_.coast_velocity_decay;
+    status_ = PuckStatus::coasting;
+    if (now - t_good_ > s_.lost_after_us) status_ = PuckStatus::searching;
+  }
+  t_prev_ = now;
+  PuckEstimate e;
+  e.t_us = now;
+  e.u = u_;
+  e.v = v_;
+  if (s_.motion_prediction && s_.lag_compensation && status_ == PuckStatus::tracking) {
+    // Output only (feeding it back would make the filter unstable): advance by the mean age.
+    const double a = std::min(mean_age, static_cast<double>(s_.lag_compensation_max_us));
+    e.u = std::clamp(u_ + vu_ * a, 0.0, W_ - 1.0);
+    e.v = std::clamp(v_ + vv_ * a, 0.0, H_ - 1.0);
+  }
+  e.confidence = confidence_;
+  e.radius_px = r_;
+  e.status = status_;
+  return e;
+}
+
+bool PuckTracker::detect(const SurfaceView& view) noexcept {
+  const std::int64_t now = view.t_now;
+  const double tau = view.t_recent_global > kNever
+                         ? std::clamp(static_cast<double>(now - view.t_recent_global), static_cast<double>(s_.tau_min_us),
+                                      static_cast<double>(s_.tau_max_us))
+                         : static_cast<double>(s_.tau_max_us);
+  std::fill(full_.begin(), full_.end(), 0.0f);
+  const PixelRect region = intersect(view.rect, {0, 0, W_, H_});
+  fill_weighted(view, region, tau, full_.data() + full_margin_ * full_stride_ + full_margin_, full_stride_, 0, 0);
+  // Mean pooling 2x and 4x.
+  const int W2 = W_ / 2, H2 = H_ / 2, W4 = W_ / 4, H4 = H_ / 4;
+  float* p2 = pool2_.data() + pool_margin_ * pool2_stride_ + pool_margin_;
+  float* p4 = pool4_.data() + pool_margin_ * pool4_stride_ + pool_margin_;
+  const float* f0 = full_.data() + full_margin_ * full_stride_ + full_margin_;
+  for (int y = 0; y < H2; ++y)
+    for (int x = 0; x < W2; ++x) {
+      const float* a = f0 + (2 * y) * full_stride_ + 2 * x;
+      p2[y * pool2_stride_ + x] = 0.25f * (a[0] + a[1] + a[full_stride_] + a[full_stride_ + 1]);
+    }
+  for (int y = 0; y < H4; ++y)
+    for (int x = 0; x < W4; ++x) {
+      const float* a = p2 + (2 * y) * pool2_stride_ + 2 * x;
+      p4[y * pool4_stride_ + x] = 0.25f * (a[0] + a[1] + a[pool2_stride_] + a[pool2_stride_ + 1]);
+    }
+  const double rmax = std::min(s_.radius_max_px, std::min(W_, H_) / 3.0);
+  double best_score = -1.0, best_r = 0.0, best_u = 0.0, best_v = 0.0;
+  const double rfixed = s_.radius_px;
+  for (double r = rfixed > 0 ? rfixed : s_.radius_min_px; r <= (rfixed > 0 ? rfixed : rmax) + 1e-9; r *= 1.25) {
+    const int f = r < 8.0 ? 2 : 4;
+    const float* P = f == 2 ? p2 : p4;
+    const std::ptrdiff_t ps = f == 2 ? pool2_stride_ : pool4_stride_;
+    const int Wf = f == 2 ? W2 : W4, Hf = f == 2 ? H2 : H4;
+    const PixelRect cr = {region.x0 / f, region.y0 / f, (region.w + f - 1) / f, (region.h + f - 1) / f};
+    tmpl_.build(r / f, std::max(1.0, ring_width(r) / f), ps);
+    if (tmpl_.extent() > pool_margin_) continue;
+    float cbest = -1.0f;
+    int cxb = 0, cyb = 0;
+    for (int y = cr.y0; y < std::min(Hf, cr.y0 + cr.h); ++y)
+      for (int x = cr.x0; x < std::min(Wf, cr.x0 + cr.w); ++x) {
+        const float sc = tmpl_.score(P + y * ps + x);
+        if (sc > cbest) cbest = sc, cxb = x, cyb = y;
+      }
+    if (cbest <= 0.0f) continue;
+    // Refine at full resolution around the coarse peak.
+    tmpl_.build(r, ring_width(r), full_stride_);
+    if (tmpl_.extent() > full_margin_) continue;
+    const int ux = cxb * f + f / 2, uy = cyb * f + f / 2;
+    float fbest = -1.0f;
+    int fx = ux, fy = uy;
+    for (int y = std::max(0, uy - f - 1); y <= std::min(H_ - 1, uy + f + 1); ++y)
+      for (int x = std::max(0, ux - f - 1); x <= std::min(W_ - 1, ux + f + 1); ++x) {
+        const float sc = tmpl_.score(f0 + y * full_stride_ + x);
+        if (sc > fbest) fbest = sc, fx = x, fy = y;
+      }
+    auto at = [&](int x, int y) {
+      return (x < 0 || y < 0 || x >= W_ || y >= H_) ? 0.0f : tmpl_.score(f0 + y * full_stride_ + x);
+    };
+    if (fbest > best_score) {
+      best_score = fbest;
+      best_r = r;
+      best_u = fx + parabola(at(fx - 1, fy), fbest, at(fx + 1, fy));
+      best_v = fy + parabola(at(fx, fy - 1), fbest, at(fx, fy + 1));
+    }
+    if (rfixed > 0) break;
+  }
+  if (best_score >= s_.detect_confidence) {
+    start(best_u, best_v, best_r, now);
+    confidence_ = best_score;
+    return true;
+  }
+  tmpl_.build(r_, ring_width(r_), work_stride_);
+  status_ = PuckStatus::searching;
+  confidence_ = std::max(0.0, best_score);
+  return false;
+}
+
+}  // namespace imacatch::perception

@@ -1,0 +1,118 @@
+// EROS thread + tracker thread hand-off (see puck_pipeline.hpp).
+#include "imacatch/perception/puck_pipeline.hpp"
+
+#include <algorithm>
+#include <cstring>
+
+namespace imacatch::perception {
+
+PuckPipeline::PuckPipeline(int width, int height, ErosSettings eros, PuckSettings puck, PipelineSettings pipe, Sink sink)
+    : eros_(width, height, eros), puck_(width, height, puck), ps_(pipe), sink_(std::move(sink)) {
+  if (ps_.period_us <= 0) throw std::invalid_argument("PuckPipeline: period_us must be positive");
+  snap_eros_.assign(static_cast<std::size_t>(width) * height, 0.0f);
+  snap_times_.assign(static_cast<std::size_t>(width) * height, kNever);
+  if (ps_.threaded) thread_ = std::thread([this] { worker(); });
+}
+
+PuckPipeline::~PuckPipeline() {
+  if (thread_.joinable()) {
+    wait_idle();
+    state_.store(2, std::memory_order_release);
+    state_.notify_one();
+    thread_.join();
+  }
+}
+
+void PuckPipeline::wait_idle() noexcept {
+  int s;
+  while ((s = state_.load(std::memory_order_acquire)) == 1) state_.wait(1, std::memory_order_acquire);
+}
+
+void PuckPipeline::worker() noexcept {
+  for (;;) {
+    int s;
+    while ((s = state_.load(std::memory_order_acquire)) == 0) state_.wait(0, std::memory_order_acquire);
+    if (s == 2) return;
+    run_step();
+    state_.store(0, std::memory_order_release);
+    state_.notify_one();
+  }
+}
+
+void PuckPipeline::run_step() noexcept {
+  TrackOutput out;
+  out.estimate = puck_.step(snap_);
+  out.latency_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - snap_wall_).count();
+  if (sink_) sink_(out);
+}
+
+void PuckPipeline::take_snapshot(std::int64_t t) noexcept {
+  snap_wall_ = std::chrono::steady_clock::now();
+  const PixelRect r = puck_.requested_rect();
+  const SurfaceView live = eros_.view(puck_.settings().detect_events);
+  const int W = eros_.width();
+  for (int y = r.y0; y < r.y0 + r.h; ++y) {
+    std::memcpy(snap_eros_.data() + static_cast<std::size_t>(y) * W + r.x0, live.eros + y * live.stride + r.x0,
+                sizeof(float) * static_cast<std::size_t>(r.w));
+    std::memcpy(snap_times_.data() + static_cast<std::size_t>(y) * W + r.x0, live.times + y * live.tstride + r.x0,
+                sizeof(std::int64_t) * static_cast<std::size_t>(r.w));
+  }
+  snap_.eros = snap_eros_.data() + static_cast<std::size_t>(r.y0) * W + r.x0;
+  snap_.times = snap_times_.data() + static_cast<std::size_t>(r.y0) * W + r.x0;
+  snap_.stride = W;
+  snap_.tstride = W;
+  snap_.rect = r;
+  snap_.sensor_width = W;
+  snap_.sensor_height = eros_.height();
+  snap_.t_now = t;
+  snap_.t_recent_global = live.t_recent_global;
+}
+
+void PuckPipeline::tick(std::int64_t t) noexcept {
+  if (ps_.threaded) wait_idle();  // the tracker is idle from here on: its state may be read
+  if (puck_.status() == PuckStatus::searching) {
+    if (!detect_due_ && t - last_detect_ < puck_.settings().detect_period_us) return;
+    last_detect_ = t;
+    detect_due_ = false;
+  }
+  ++ticks_;
+  take_snapshot(t);
+  if (ps_.threaded) {
+    state_.store(1, std::memory_order_release);
+    state_.notify_one();
+  } else {
+    run_step();
+  }
+}
+
+void PuckPipeline::push(std::span<const Event> events) noexcept {
+  const int W = eros_.width(), H = eros_.height();
+  for (const Event& e : events) {
+    if (e.x >= W || e.y >= H) continue;
+    if (!started_) {
+      started_ = true;
+      next_tick_ = e.t + ps_.period_us;
+      last_detect_ = e.t;
+    }
+    if (e.t >= next_tick_) {
+      if (e.t - next_tick_ > 1000 * ps_.period_us)  // long gap: skip ahead
+        next_tick_ += ((e.t - next_tick_) / ps_.period_us - 10) * ps_.period_us;
+      while (e.t >= next_tick_) {
+        tick(next_tick_);
+        next_tick_ += ps_.period_us;
+      }
+    }
+    eros_.update(e);
+    last_event_ = e.t;
+  }
+}
+
+void PuckPipeline::finish() noexcept {
+  if (started_ && last_event_ > next_tick_ - ps_.period_us) {
+    detect_due_ = true;
+    tick(last_event_);
+  }
+  if (ps_.threaded) wait_idle();
+}
+
+}  // namespace imacatch::perception

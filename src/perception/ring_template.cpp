@@ -1,0 +1,59 @@
+// Ring template of PUCK (positive ring, negative inside and outside).
+#include "imacatch/perception/ring_template.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace imacatch::perception {
+
+namespace {
+int extent_for(double r, double w) { return static_cast<int>(std::ceil(r + 1.5 * w)) + 1; }
+}  // namespace
+
+RingTemplate::RingTemplate(double max_radius) {
+  const double w = std::max(2.0, max_radius / 4.0);
+  const int e = extent_for(max_radius, w);
+  capacity_ = static_cast<std::size_t>((2 * e + 1) * (2 * e + 1));
+  offsets_.resize(capacity_);
+  weights_.resize(capacity_);
+}
+
+void RingTemplate::build(double r, double w, std::ptrdiff_t stride) noexcept {
+  radius_ = r;
+  width_ = w;
+  extent_ = extent_for(r, w);
+  // Keep the extent within the reserved capacity.
+  while (static_cast<std::size_t>((2 * extent_ + 1) * (2 * extent_ + 1)) > capacity_ && extent_ > 1) --extent_;
+  std::size_t npos = 0, nin = 0, nout = 0;
+  const double h = 0.5 * w;
+  auto cls = [&](int dx, int dy) {
+    const double d = std::hypot(static_cast<double>(dx), static_cast<double>(dy));
+    if (std::abs(d - r) <= h) return 1;
+    if (d < r - h && d >= r - 3.0 * h) return 2;
+    if (d > r + h && d <= r + 3.0 * h) return 3;
+    return 0;
+  };
+  for (int dy = -extent_; dy <= extent_; ++dy)
+    for (int dx = -extent_; dx <= extent_; ++dx) {
+      const int c = cls(dx, dy);
+      npos += c == 1;
+      nin += c == 2;
+      nout += c == 3;
+    }
+  const float wp = npos ? 1.0f / static_cast<float>(npos) : 0.0f;
+  const float win = nin ? (nout ? -0.5f : -1.0f) / static_cast<float>(nin) : 0.0f;
+  const float wout = nout ? (nin ? -0.5f : -1.0f) / static_cast<float>(nout) : 0.0f;
+  std::size_t k = 0;
+  for (int pass = 1; pass <= 3; ++pass)
+    for (int dy = -extent_; dy <= extent_; ++dy)
+      for (int dx = -extent_; dx <= extent_; ++dx) {
+        if (cls(dx, dy) != pass || k >= capacity_) continue;
+        offsets_[k] = dy * stride + dx;
+        weights_[k] = pass == 1 ? wp : (pass == 2 ? win : wout);
+        ++k;
+      }
+  size_ = k;
+  positives_ = std::min(npos, k);
+}
+
+}  // namespace imacatch::perception
