@@ -1,0 +1,65 @@
+// No heap allocation in the per-event EROS update, the per-tick PUCK step (tracking and
+// detection) and the pipeline's per-event push.
+#include "alloc_counter.hpp"
+#include "imacatch/perception/eros.hpp"
+#include "imacatch/perception/puck.hpp"
+#include "imacatch/perception/puck_pipeline.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+namespace ip = imacatch::perception;
+
+namespace {
+// Events of a ring of radius r at (cx, cy) at time t.
+void ring(std::vector<ip::Event>& out, double cx, double cy, double r, std::int64_t t) {
+  for (int i = 0; i < 64; ++i) {
+    const double a = 2 * M_PI * i / 64;
+    ip::Event e;
+    e.t = t;
+    e.x = static_cast<std::uint16_t>(std::lround(cx + r * std::cos(a)));
+    e.y = static_cast<std::uint16_t>(std::lround(cy + r * std::sin(a)));
+    e.p = 1;
+    out.push_back(e);
+  }
+}
+}  // namespace
+
+TEST(PerceptionAllocation, ErosUpdateAndPuckStepAllocateNothing) {
+  ip::Eros eros(640, 480);
+  ip::PuckTracker puck(640, 480);
+  std::vector<ip::Event> ev;
+  ev.reserve(1 << 16);
+  for (int k = 0; k < 200; ++k) ring(ev, 100 + k, 200, 10, 1000 + k * 100);
+  {
+    imacatch::test::AllocationScope scope;
+    for (const auto& e : ev) eros.update(e);
+    EXPECT_EQ(scope.count(), 0u);
+  }
+  imacatch::test::AllocationScope scope;
+  ip::PuckEstimate est = puck.step(eros.view());  // detection
+  for (int k = 0; k < 100; ++k) est = puck.step(eros.view());
+  EXPECT_EQ(scope.count(), 0u);
+  EXPECT_TRUE(est.valid());
+  EXPECT_NEAR(est.u, 299, 3.0);
+  EXPECT_NEAR(est.v, 200, 3.0);
+}
+
+TEST(PerceptionAllocation, PipelinePushAllocatesNothing) {
+  std::vector<ip::Event> ev;
+  ev.reserve(1 << 16);
+  for (int k = 0; k < 400; ++k) ring(ev, 100 + 0.5 * k, 200, 10, 1000 + k * 50);
+  std::size_t outputs = 0;
+  for (bool threaded : {false, true}) {
+    ip::PipelineSettings ps;
+    ps.threaded = threaded;
+    ip::PuckPipeline pipe(640, 480, {}, {}, ps, [&](const ip::TrackOutput&) { ++outputs; });
+    imacatch::test::AllocationScope scope;
+    pipe.push(ev);
+    pipe.finish();
+    EXPECT_EQ(scope.count(), 0u) << (threaded ? "threaded" : "single thread");
+  }
+  EXPECT_GT(outputs, 100u);
+}
