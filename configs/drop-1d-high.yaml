@@ -12,7 +12,7 @@ catch:
 ball:
   mass_kg: 0.1
   radius_m: 0.031
-  restitution: 0.6    # see models/README.md for why
+  restitution: 0.6    # why: include/imacatch/sim/testbed.hpp (kDefaultRestitution)
   release_over_basket: true
   release_position_m: [0.0, 0.0, 0.77]   # x, y taken from the basket's start position
   release_velocity_mps: [0.0, 0.0, 0.0]

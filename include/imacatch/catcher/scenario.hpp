@@ -20,7 +20,7 @@ struct ScenarioError : std::runtime_error {
 struct BallScenario {
   double mass_kg = 0.1;        // paper: 3D-printed hard-plastic ball, 0.1 kg
   double radius_m = 0.031;     // Ø 62 mm
-  double restitution = 0.6;    // testbed default, see models/README.md
+  double restitution = 0.6;    // testbed default: sim::kDefaultRestitution (testbed.hpp)
   bool release_over_basket = true;  // x, y of the release taken from the basket's start position
   Eigen::Vector3d release_position_m{0.0, 0.0, 0.67};  // x, y ignored when release_over_basket
   Eigen::Vector3d release_velocity_mps = Eigen::Vector3d::Zero();
