@@ -1,0 +1,96 @@
+// Real-time shape: zero heap allocations across 10,000 warm solves of DenseQp (definite and
+// semidefinite H), of the 3-level HQP, and across receding-horizon AxisPlannerQp solves.
+#include "alloc_counter.hpp"
+#include "imacatch/qp/axis_planner_qp.hpp"
+#include "imacatch/qp/hqp.hpp"
+#include "qp_test_utils.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+namespace imacatch::qp {
+namespace {
+
+void dense_no_alloc(int rank) {
+  std::mt19937 rng(41);
+  test::GenOptions o;
+  o.n = 20;
+  o.m = 30;
+  o.rank = rank;
+  const test::Problem p = test::random_problem(rng, o);
+  DenseQp qp;
+  test::load(qp, p);
+  ASSERT_EQ(qp.solve(), Status::optimal);
+  int not_optimal = 0;
+  imacatch::test::AllocationScope scope;
+  for (int it = 0; it < 10000; ++it) {
+    for (int j = 0; j < p.n(); ++j) qp.g()(j) = p.g(j) + 0.05 * std::sin(0.01 * it + j);
+    if (it % 100 == 0) qp.H();  // also re-factorise now and then
+    if (qp.solve() != Status::optimal) ++not_optimal;
+  }
+  EXPECT_EQ(scope.count(), 0u);
+  EXPECT_EQ(not_optimal, 0);
+}
+
+TEST(QpAllocations, DenseQpWarmSolves) { dense_no_alloc(-1); }
+TEST(QpAllocations, DenseQpSemidefiniteWarmSolves) { dense_no_alloc(12); }
+
+TEST(QpAllocations, HqpWarmSolves) {
+  const int n = 7;
+  Eigen::MatrixXd J(6, n);
+  std::mt19937 rng(42);
+  std::normal_distribution<double> N(0.0, 1.0);
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j < n; ++j) J(i, j) = 0.3 * N(rng);
+  HierarchicalQp stack(n, 3 * n);
+  for (int b = 0; b < 3; ++b) stack.C().middleRows(b * n, n).setIdentity();
+  stack.cl().setConstant(-1.0);
+  stack.cu().setConstant(1.0);
+  stack.add_level("clik").task(J, Eigen::VectorXd::Zero(6));
+  stack.add_level("dim").task(Eigen::RowVectorXd::Ones(n), Eigen::VectorXd::Zero(1));
+  stack.add_level("regularisation").regularisation(1.0);
+  stack.setup();
+  HqpLevel& clik = stack.level(0);
+  ASSERT_EQ(stack.solve(), Status::optimal);
+  int not_optimal = 0;
+  imacatch::test::AllocationScope scope;
+  for (int it = 0; it < 10000; ++it) {
+    const double t = 1e-3 * it;
+    for (int i = 0; i < 6; ++i) {
+      for (int j = 0; j < n; ++j) clik.A()(i, j) = J(i, j) * (1.0 + 0.1 * std::sin(t + i + j));
+      clik.b()(i) = 0.8 * std::sin(2.0 * t + i);  // sometimes beyond the limits
+    }
+    stack.cl().segment(2 * n, n).setConstant(-0.5 - 0.3 * std::cos(t));
+    if (stack.solve() != Status::optimal) ++not_optimal;
+  }
+  EXPECT_EQ(scope.count(), 0u);
+  EXPECT_EQ(not_optimal, 0);
+}
+
+TEST(QpAllocations, AxisPlannerRecedingHorizon) {
+  AxisPlannerQp planner(100);
+  AxisPlannerProblem p;
+  p.T = 60;
+  p.v_max = 1.0;
+  p.a_max = 6.0;
+  p.x0 = 0.47;
+  p.x_target = 0.35;
+  p.v_target = -2.5;
+  p.x_min = 0.2;
+  p.x_max = 0.8;
+  ASSERT_EQ(planner.solve(p), Status::optimal);
+  int not_optimal = 0;
+  imacatch::test::AllocationScope scope;
+  for (int it = 0; it < 2000; ++it) {
+    p.T = 60 - (it % 200) / 10;  // horizon shrinks every 10 solves (60 .. 41)
+    p.x_target = 0.35 + 1e-4 * (it % 7);
+    if (planner.solve(p) != Status::optimal) ++not_optimal;
+  }
+  EXPECT_EQ(scope.count(), 0u);
+  EXPECT_EQ(not_optimal, 0);
+}
+
+}  // namespace
+}  // namespace imacatch::qp
