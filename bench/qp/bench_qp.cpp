@@ -14,6 +14,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -129,6 +130,12 @@ void BM_Hqp7Dof3Levels(benchmark::State& state) {
       }
       state.SkipWithError("HQP not optimal");
       break;
+    }
+    if (std::getenv("HQP_TRACE") && tick % 5000 == 7) {
+      for (int k = 0; k < 3; ++k) {
+        const auto& inf = stack.level(k).info();
+        std::fprintf(stderr, "tick %ld level %d it %d ref %d reg %d t %.2fus\n", tick, k, inf.iterations, inf.refinements, inf.regularized, inf.solve_time_s * 1e6);
+      }
     }
     qd_prev = stack.x();
     q += dt * qd_prev;

@@ -26,6 +26,8 @@ inline void rotate_columns(double* a, double* b, int n, double c, double s) noex
   }
 }
 
+constexpr int kSmall = 24;  // sizes factorised with plain loops
+
 enum Kind : std::uint8_t { kFree = 0, kInequality = 1, kEquality = 2, kIgnored = 3 };
 
 }  // namespace
@@ -106,13 +108,14 @@ Status DenseQp::validate(const QpView& p) noexcept {
     return Status::invalid_input;
   }
   bool zero_row_infeasible = false;
+  norm_.head(n_).setOnes();
+  if (m_ > 0) norm_.segment(n_, m_) = p.A.rowwise().norm();
   for (int k = 0; k < n_ + m_; ++k) {
     const double l = k < n_ ? p.lb(k) : p.bl(k - n_);
     const double u = k < n_ ? p.ub(k) : p.bu(k - n_);
     if (std::isnan(l) || std::isnan(u) || l > u) return Status::invalid_input;
     lo_[k] = clean_lower(l);
     up_[k] = clean_upper(u);
-    norm_[k] = k < n_ ? 1.0 : p.A.row(k - n_).norm();
     const bool has_lo = lo_[k] > -kInf;
     const bool has_up = up_[k] < kInf;
     std::uint8_t kind = kFree;
@@ -144,6 +147,30 @@ Status DenseQp::factorize(const QpView& p) noexcept {
     L = p.H;
     L.diagonal().array() += shift;
     h_trace_ = std::max(L.diagonal().sum(), std::numeric_limits<double>::min());
+    if (n <= kSmall) {  // plain loops: Eigen's blocked kernels cost more than the flops here
+      for (int j = 0; j < n; ++j) {
+        double djj = L(j, j);
+        for (int k = 0; k < j; ++k) djj -= L(j, k) * L(j, k);
+        if (!(djj > 0.0)) return false;
+        const double ljj = std::sqrt(djj);
+        L(j, j) = ljj;
+        for (int i = j + 1; i < n; ++i) {
+          double v = L(i, j);
+          for (int k = 0; k < j; ++k) v -= L(i, k) * L(j, k);
+          L(i, j) = v / ljj;
+        }
+      }
+      // J0 = L^{-T} (upper triangular): column j solves Lᵀ c = e_j.
+      J0.setZero();
+      for (int j = 0; j < n; ++j) {
+        for (int i = j; i >= 0; --i) {
+          double v = i == j ? 1.0 : 0.0;
+          for (int k = i + 1; k <= j; ++k) v -= L(k, i) * J0(k, j);
+          J0(i, j) = v / L(i, i);
+        }
+      }
+      return true;
+    }
     Eigen::Ref<Eigen::MatrixXd> Lref(L);
     Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> llt(Lref);
     if (llt.info() != Eigen::Success) return false;
@@ -207,7 +234,7 @@ bool DenseQp::add_to_working_set(int k, int side) noexcept {
     const double a = d_[j - 1];
     const double b = d_[j];
     if (b == 0.0) continue;
-    const double h = std::hypot(a, b);
+    const double h = std::sqrt(a * a + b * b);
     const double c = a / h;
     const double s = b / h;
     d_[j - 1] = h;
@@ -236,7 +263,7 @@ void DenseQp::drop_from_working_set(int pos) noexcept {
     const double a = R_(j, j);
     const double b = R_(j + 1, j);
     if (b == 0.0) continue;
-    const double h = std::hypot(a, b);
+    const double h = std::sqrt(a * a + b * b);
     const double c = a / h;
     const double s = b / h;
     R_(j, j) = h;
@@ -251,20 +278,47 @@ void DenseQp::drop_from_working_set(int pos) noexcept {
   }
 }
 
-Status DenseQp::gi_solve(const QpView& p, int& iters) noexcept {
+Status DenseQp::gi_solve(const QpView& p, int& iters, bool reuse_equalities) noexcept {
   const int n = n_;
   const int m = m_;
   const int K = n + m;
   const DenseQpSettings& st = settings_;
   auto J = J_.topLeftCorner(n, n);
-  J = J0_.topLeftCorner(n, n);
-  // Unconstrained minimum x = -H^{-1} g = -J Jᵀ g.
-  d_.head(n).noalias() = J.transpose() * g_eff_.head(n);
-  x_.head(n).noalias() = -J * d_.head(n);
-  q_ = 0;
-  n_eq_ = 0;
-  std::fill(state_.begin(), state_.begin() + K, Active::inactive);
   std::fill(skip_.begin(), skip_.begin() + K, std::uint8_t{0});
+  if (!reuse_equalities) {
+    J = J0_.topLeftCorner(n, n);
+    // Unconstrained minimum x = -H^{-1} g = -J Jᵀ g.
+    d_.head(n).noalias() = J.transpose() * g_eff_.head(n);
+    x_.head(n).noalias() = -J * d_.head(n);
+    q_ = 0;
+    n_eq_ = 0;
+    std::fill(state_.begin(), state_.begin() + K, Active::inactive);
+  } else {
+    // Same H and equality rows as the previous call, new g: J1 (first n_eq columns) and R's
+    // leading block are still those after the equality phase, J2 spans the same space. The
+    // minimiser on the equality manifold is x = J1 R^{-T} b - J2 J2ᵀ g with multipliers
+    // u = R^{-1} (R^{-T} b + J1ᵀ g).
+    q_ = n_eq_;
+    for (int k = 0; k < K; ++k) {
+      if (state_[static_cast<std::size_t>(k)] != Active::equality) {
+        state_[static_cast<std::size_t>(k)] = Active::inactive;
+      }
+    }
+    const int e = n_eq_;
+    d_.head(n).noalias() = J.transpose() * g_eff_.head(n);
+    for (int i = 0; i < e; ++i) {  // z = R^{-T} b
+      double v = lo_[act_k_[static_cast<std::size_t>(i)]];
+      for (int j = 0; j < i; ++j) v -= R_(j, i) * z_[j];
+      z_[i] = v / R_(i, i);
+    }
+    x_.head(n).noalias() = J.leftCols(e) * z_.head(e);
+    if (e < n) x_.head(n).noalias() -= J.rightCols(n - e) * d_.segment(e, n - e);
+    for (int i = e - 1; i >= 0; --i) {
+      double v = z_[i] + d_[i];
+      for (int j = i + 1; j < e; ++j) v -= R_(i, j) * u_[j];
+      u_[i] = v / R_(i, i);
+    }
+  }
 
   // Accepted violation (distance units): relative tolerance plus the round-off a step of size
   // |x|_inf leaves behind (large when H is nearly singular and x started far away).
@@ -296,6 +350,11 @@ Status DenseQp::gi_solve(const QpView& p, int& iters) noexcept {
   update_noise();
   for (int k = 0; k < K; ++k) {
     if (kind_[static_cast<std::size_t>(k)] != kEquality) continue;
+    if (reuse_equalities) {  // only check the ones skipped as dependent
+      if (state_[static_cast<std::size_t>(k)] == Active::equality) continue;
+      if (std::abs(lo_[k] - row_dot(p, k, x_)) > feas_tol_of(k, lo_[k])) return Status::infeasible;
+      continue;
+    }
     double res = 0.0;
     if (force_add(k, +1, res)) {
       state_[static_cast<std::size_t>(k)] = Active::equality;
@@ -438,8 +497,6 @@ Status DenseQp::gi_solve(const QpView& p, int& iters) noexcept {
     }
   }
 
-  refine_working_set(p);
-
   // Remember the inequality part of the working set for the next (warm) solve.
   warm_count_ = 0;
   for (int j = n_eq_; j < q_; ++j) {
@@ -516,7 +573,7 @@ Status DenseQp::solve(const QpView& p, bool h_changed) noexcept {
     int iters = 0;
     if (!regularized_) {
       g_eff_.head(n) = p.g;
-      status = gi_solve(p, iters);
+      status = gi_solve(p, iters, false);
     } else {
       if (have_x_) {
         xc_.head(n) = x_.head(n);
@@ -527,7 +584,7 @@ Status DenseQp::solve(const QpView& p, bool h_changed) noexcept {
       status = Status::iteration_limit;
       for (int round = 0; round < settings_.max_refine; ++round) {
         g_eff_.head(n) = p.g - eps_ * xc_.head(n);
-        const Status s = gi_solve(p, iters);
+        const Status s = gi_solve(p, iters, round > 0);
         info_.refinements = round + 1;
         if (s != Status::optimal) {
           status = s;
@@ -541,6 +598,7 @@ Status DenseQp::solve(const QpView& p, bool h_changed) noexcept {
         }
       }
     }
+    if (status == Status::optimal) refine_working_set(p);
     info_.iterations = iters;
     info_.regularized = regularized_;
     finish(p);

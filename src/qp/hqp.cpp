@@ -103,8 +103,8 @@ void HierarchicalQp::fill_level(int k) noexcept {
   DenseQp& qp = l.qp_;
   const int n = n_;
   const int r = l.inequality_rows();
-  qp.H().topLeftCorner(n, n).noalias() = l.A_.transpose() * l.A_;
-  qp.g().head(n).noalias() = -l.A_.transpose() * l.b_;
+  qp.H().topLeftCorner(n, n).noalias() = l.A_.transpose().lazyProduct(l.A_);
+  qp.g().head(n).noalias() = -(l.A_.transpose().lazyProduct(l.b_));
   qp.g().tail(r).setZero();
   qp.lb().head(n) = lb_;
   qp.ub().head(n) = ub_;

@@ -113,7 +113,7 @@ public:
 private:
   Status validate(const QpView& p) noexcept;
   Status factorize(const QpView& p) noexcept;
-  Status gi_solve(const QpView& p, int& iters) noexcept;  // Goldfarb-Idnani on g_eff_
+  Status gi_solve(const QpView& p, int& iters, bool reuse_equalities) noexcept;  // on g_eff_
   bool add_to_working_set(int k, int side) noexcept;       // updates J, R with d_
   void drop_from_working_set(int pos) noexcept;
   void compute_d(const QpView& p, int k, int side) noexcept;  // d = Jᵀ n_k
