@@ -186,7 +186,7 @@ EventFormat detect_format(std::string_view head, std::string_view file_name) {
 }
 
 std::unique_ptr<EventReader> open_event_stream(std::unique_ptr<std::istream> in, const std::string& source,
-                                               EventFormat format) {
+                                               EventFormat format, std::size_t chunk_bytes) {
   if (!in || !*in) throw FormatError(source, 0, false, "cannot open");
   std::string head(1u << 16, '\0');
   const std::streamsize got = in->rdbuf()->sgetn(head.data(), static_cast<std::streamsize>(head.size()));
@@ -196,6 +196,7 @@ std::unique_ptr<EventReader> open_event_stream(std::unique_ptr<std::istream> in,
   if (format == EventFormat::unknown) format = detect_format(head, source);
   StreamInfo info;
   info.format = format;
+  info.chunk_bytes = std::max<std::size_t>(chunk_bytes, 1024);
   if (!head.empty() && head[0] == '%') {
     detail::parse_percent_header(head, info);
     if (info.header_bytes == head.size() && head.size() == (1u << 16))
@@ -219,9 +220,9 @@ std::unique_ptr<EventReader> open_event_file(const std::filesystem::path& path, 
   return open_event_stream(std::move(in), path.string(), format);
 }
 
-std::unique_ptr<EventReader> open_event_memory(std::string_view bytes, EventFormat format) {
+std::unique_ptr<EventReader> open_event_memory(std::string_view bytes, EventFormat format, std::size_t chunk_bytes) {
   auto in = std::make_unique<std::istringstream>(std::string(bytes), std::ios::binary);
-  return open_event_stream(std::move(in), "<memory>", format);
+  return open_event_stream(std::move(in), "<memory>", format, chunk_bytes);
 }
 
 }  // namespace imacatch::perception

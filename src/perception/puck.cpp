@@ -51,10 +51,15 @@ PuckTracker::PuckTracker(int sensor_width, int sensor_height, PuckSettings setti
   full_stride_ = W_ + 2 * E;
   full_.assign(static_cast<std::size_t>(full_stride_) * (H_ + 2 * E), 0.0f);
   pool_margin_ = E / 2 + 2;
-  pool2_stride_ = W_ / 2 + 2 * pool_margin_;
-  pool4_stride_ = W_ / 4 + 2 * pool_margin_;
-  pool2_.assign(static_cast<std::size_t>(pool2_stride_) * (H_ / 2 + 2 * pool_margin_), 0.0f);
-  pool4_.assign(static_cast<std::size_t>(pool4_stride_) * (H_ / 4 + 2 * pool_margin_), 0.0f);
+  for (int l = 0; l < 3; ++l) {
+    Level& L = levels_[l];
+    L.f = 2 << l;
+    L.w = W_ / L.f;
+    L.h = H_ / L.f;
+    L.stride = L.w + 2 * pool_margin_;
+    L.img.assign(static_cast<std::size_t>(L.stride) * (L.h + 2 * pool_margin_), 0.0f);
+    L.integral.assign(static_cast<std::size_t>(L.w + 1) * (L.h + 1), 0.0);
+  }
   r_ = s_.radius_px > 0 ? s_.radius_px : s_.radius_min_px;
   tmpl_.build(r_, ring_width(r_), work_stride_);
 }
@@ -271,48 +276,67 @@ bool PuckTracker::detect(const SurfaceView& view) noexcept {
   std::fill(full_.begin(), full_.end(), 0.0f);
   const PixelRect region = intersect(view.rect, {0, 0, W_, H_});
   fill_weighted(view, region, tau, full_.data() + full_margin_ * full_stride_ + full_margin_, full_stride_, 0, 0);
-  // Mean pooling 2x and 4x.
-  const int W2 = W_ / 2, H2 = H_ / 2, W4 = W_ / 4, H4 = H_ / 4;
-  float* p2 = pool2_.data() + pool_margin_ * pool2_stride_ + pool_margin_;
-  float* p4 = pool4_.data() + pool_margin_ * pool4_stride_ + pool_margin_;
+  // Mean pooling 2x, 4x, 8x and integral images.
   const float* f0 = full_.data() + full_margin_ * full_stride_ + full_margin_;
-  for (int y = 0; y < H2; ++y)
-    for (int x = 0; x < W2; ++x) {
-      const float* a = f0 + (2 * y) * full_stride_ + 2 * x;
-      p2[y * pool2_stride_ + x] = 0.25f * (a[0] + a[1] + a[full_stride_] + a[full_stride_ + 1]);
-    }
-  for (int y = 0; y < H4; ++y)
-    for (int x = 0; x < W4; ++x) {
-      const float* a = p2 + (2 * y) * pool2_stride_ + 2 * x;
-      p4[y * pool4_stride_ + x] = 0.25f * (a[0] + a[1] + a[pool2_stride_] + a[pool2_stride_ + 1]);
-    }
-  const double rmax = std::min(s_.radius_max_px, std::min(W_, H_) / 3.0);
-  double best_score = -1.0, best_r = 0.0, best_u = 0.0, best_v = 0.0;
-  const double rfixed = s_.radius_px;
-  for (double r = rfixed > 0 ? rfixed : s_.radius_min_px; r <= (rfixed > 0 ? rfixed : rmax) + 1e-9; r *= 1.25) {
-    const int f = r < 8.0 ? 2 : 4;
-    const float* P = f == 2 ? p2 : p4;
-    const std::ptrdiff_t ps = f == 2 ? pool2_stride_ : pool4_stride_;
-    const int Wf = f == 2 ? W2 : W4, Hf = f == 2 ? H2 : H4;
-    const PixelRect cr = {region.x0 / f, region.y0 / f, (region.w + f - 1) / f, (region.h + f - 1) / f};
-    tmpl_.build(r / f, std::max(1.0, ring_width(r) / f), ps);
-    if (tmpl_.extent() > pool_margin_) continue;
-    float cbest = -1.0f;
-    int cxb = 0, cyb = 0;
-    for (int y = cr.y0; y < std::min(Hf, cr.y0 + cr.h); ++y)
-      for (int x = cr.x0; x < std::min(Wf, cr.x0 + cr.w); ++x) {
-        const float sc = tmpl_.score(P + y * ps + x);
-        if (sc > cbest) cbest = sc, cxb = x, cyb = y;
+  for (int l = 0; l < 3; ++l) {
+    Level& L = levels_[l];
+    const float* src = l == 0 ? f0 : levels_[l - 1].img.data() + pool_margin_ * levels_[l - 1].stride + pool_margin_;
+    const std::ptrdiff_t ss = l == 0 ? full_stride_ : levels_[l - 1].stride;
+    float* dst = L.img.data() + pool_margin_ * L.stride + pool_margin_;
+    const std::size_t iw = static_cast<std::size_t>(L.w) + 1;
+    for (int y = 0; y < L.h; ++y) {
+      double row = 0.0;
+      for (int x = 0; x < L.w; ++x) {
+        const float* a = src + (2 * y) * ss + 2 * x;
+        const float v = 0.25f * (a[0] + a[1] + a[ss] + a[ss + 1]);
+        dst[y * L.stride + x] = v;
+        row += v;
+        L.integral[(y + 1) * iw + x + 1] = L.integral[y * iw + x + 1] + row;
       }
-    if (cbest <= 0.0f) continue;
-    // Refine at full resolution around the coarse peak.
-    tmpl_.build(r, ring_width(r), full_stride_);
+    }
+  }
+  const double rmax = std::min(s_.radius_max_px, std::min(W_, H_) / 3.0);
+  const double rfixed = s_.radius_px;
+  struct Candidate {
+    float score = -1.0f;
+    double r = 0.0;
+    int x = 0, y = 0;
+  } level_best[3];
+  for (double r = rfixed > 0 ? rfixed : s_.radius_min_px; r <= (rfixed > 0 ? rfixed : rmax) + 1e-9; r *= 1.25) {
+    const int l = r < 6.0 ? 0 : (r < 16.0 ? 1 : 2);
+    const Level& L = levels_[l];
+    const float* P = L.img.data() + pool_margin_ * L.stride + pool_margin_;
+    tmpl_.build(r / L.f, 1.0, L.stride);
+    const int e = tmpl_.extent();
+    if (e > pool_margin_) continue;
+    const std::size_t iw = static_cast<std::size_t>(L.w) + 1;
+    const int x0 = std::max(0, region.x0 / L.f), x1 = std::min(L.w, (region.x0 + region.w + L.f - 1) / L.f);
+    const int y0 = std::max(0, region.y0 / L.f), y1 = std::min(L.h, (region.y0 + region.h + L.f - 1) / L.f);
+    const float min_mass = 0.5f;  // at least half a lit coarse pixel around the candidate
+    for (int y = y0; y < y1; ++y) {
+      const int ya = std::max(0, y - e), yb = std::min(L.h, y + e + 1);
+      for (int x = x0; x < x1; ++x) {
+        const int xa = std::max(0, x - e), xb = std::min(L.w, x + e + 1);
+        const double mass = L.integral[yb * iw + xb] - L.integral[ya * iw + xb] - L.integral[yb * iw + xa] +
+                            L.integral[ya * iw + xa];
+        if (mass < min_mass) continue;
+        const float sc = tmpl_.score(P + y * L.stride + x);
+        if (sc > level_best[l].score) level_best[l] = {sc, r, x, y};
+      }
+    }
+  }
+  double best_score = -1.0, best_r = 0.0, best_u = 0.0, best_v = 0.0;
+  for (int l = 0; l < 3; ++l) {
+    const Candidate& c = level_best[l];
+    if (c.score <= 0.0f) continue;
+    const int f = levels_[l].f;
+    tmpl_.build(c.r, ring_width(c.r), full_stride_);
     if (tmpl_.extent() > full_margin_) continue;
-    const int ux = cxb * f + f / 2, uy = cyb * f + f / 2;
+    const int ux = c.x * f + f / 2, uy = c.y * f + f / 2, h = f / 2 + 1;
     float fbest = -1.0f;
     int fx = ux, fy = uy;
-    for (int y = std::max(0, uy - f - 1); y <= std::min(H_ - 1, uy + f + 1); ++y)
-      for (int x = std::max(0, ux - f - 1); x <= std::min(W_ - 1, ux + f + 1); ++x) {
+    for (int y = std::max(0, uy - h); y <= std::min(H_ - 1, uy + h); ++y)
+      for (int x = std::max(0, ux - h); x <= std::min(W_ - 1, ux + h); ++x) {
         const float sc = tmpl_.score(f0 + y * full_stride_ + x);
         if (sc > fbest) fbest = sc, fx = x, fy = y;
       }
@@ -321,11 +345,10 @@ bool PuckTracker::detect(const SurfaceView& view) noexcept {
     };
     if (fbest > best_score) {
       best_score = fbest;
-      best_r = r;
+      best_r = c.r;
       best_u = fx + parabola(at(fx - 1, fy), fbest, at(fx + 1, fy));
       best_v = fy + parabola(at(fx, fy - 1), fbest, at(fx, fy + 1));
     }
-    if (rfixed > 0) break;
   }
   if (best_score >= s_.detect_confidence) {
     start(best_u, best_v, best_r, now);

@@ -23,16 +23,22 @@ PuckPipeline::~PuckPipeline() {
   }
 }
 
-void PuckPipeline::wait_idle() noexcept {
+namespace {
+// Spins briefly (a tick is tens of µs), then sleeps on the atomic.
+int wait_while(std::atomic<int>& a, int value) noexcept {
   int s;
-  while ((s = state_.load(std::memory_order_acquire)) == 1) state_.wait(1, std::memory_order_acquire);
+  for (int i = 0; i < 4000; ++i)
+    if ((s = a.load(std::memory_order_acquire)) != value) return s;
+  while ((s = a.load(std::memory_order_acquire)) == value) a.wait(value, std::memory_order_acquire);
+  return s;
 }
+}  // namespace
+
+void PuckPipeline::wait_idle() noexcept { wait_while(state_, 1); }
 
 void PuckPipeline::worker() noexcept {
   for (;;) {
-    int s;
-    while ((s = state_.load(std::memory_order_acquire)) == 0) state_.wait(0, std::memory_order_acquire);
-    if (s == 2) return;
+    if (wait_while(state_, 0) == 2) return;
     run_step();
     state_.store(0, std::memory_order_release);
     state_.notify_one();

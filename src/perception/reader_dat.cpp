@@ -13,7 +13,7 @@ namespace {
 class DatReader final : public EventReader {
 public:
   DatReader(std::unique_ptr<std::istream> in, const std::string& source, StreamInfo info)
-      : in_(std::move(in), info.header_bytes), source_(source) {
+      : in_(std::move(in), info.header_bytes, info.chunk_bytes), source_(source) {
     info_ = info;
     max_x_ = info.width > 0 ? static_cast<std::uint32_t>(info.width) : 0x4000u;
     max_y_ = info.height > 0 ? static_cast<std::uint32_t>(info.height) : 0x4000u;

@@ -11,7 +11,7 @@ namespace {
 class TextReader final : public EventReader {
 public:
   TextReader(std::unique_ptr<std::istream> in, const std::string& source, StreamInfo info)
-      : scan_(std::move(in), 0), source_(source) {
+      : scan_(std::move(in), 0, info.chunk_bytes), source_(source) {
     info_ = info;
     info_.header_bytes = 0;
   }

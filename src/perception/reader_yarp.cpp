@@ -13,7 +13,7 @@ namespace {
 class YarpReader final : public EventReader {
 public:
   YarpReader(std::unique_ptr<std::istream> in, const std::string& source, StreamInfo info)
-      : scan_(std::move(in), 0), source_(source) {
+      : scan_(std::move(in), 0, info.chunk_bytes), source_(source) {
     info_ = info;
     info_.header_bytes = 0;
   }

@@ -12,7 +12,8 @@ class TextScanner {
 public:
   enum class Kind { word, newline, end, bad };
 
-  TextScanner(std::unique_ptr<std::istream> in, std::uint64_t start) : in_(std::move(in), start, 1u << 18) {}
+  TextScanner(std::unique_ptr<std::istream> in, std::uint64_t start, std::size_t chunk)
+      : in_(std::move(in), start, std::max<std::size_t>(chunk, 2 * kMaxWord + 2)) {}
 
   std::uint64_t line() const noexcept { return line_; }
 

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <filesystem>
 #include <fstream>
 #include <random>
 #include <sstream>
@@ -179,4 +180,39 @@ TEST(EventFormatFaults, BitFlipsNeverCrashOrHang) {
   EXPECT_GT(errors, 0u);
   EXPECT_GT(decoded, 0u);
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 20.0);
+}
+
+TEST(EventFormatFaults, SmallChunksDecodeTheSameEvents) {
+  // Word, record, token and packet boundaries across buffer refills.
+  for (const auto& s : samples()) {
+    if (s.bytes.empty()) continue;
+    std::vector<ip::Event> a, b, buf(64);
+    auto ra = ip::open_event_memory(s.bytes, s.format);
+    while (std::size_t n = ra->read(buf)) a.insert(a.end(), buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(n));
+    auto rb = ip::open_event_memory(s.bytes, s.format, 1031);
+    while (std::size_t n = rb->read(buf)) b.insert(b.end(), buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(n));
+    ASSERT_EQ(a.size(), b.size()) << s.name;
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      ASSERT_EQ(a[i].t, b[i].t) << s.name << " " << i;
+      ASSERT_EQ(a[i].x, b[i].x) << s.name << " " << i;
+      ASSERT_EQ(a[i].y, b[i].y) << s.name << " " << i;
+      ASSERT_EQ(a[i].p, b[i].p) << s.name << " " << i;
+    }
+  }
+}
+
+TEST(EventFormatFaults, WholeRecordingsWithSmallChunks) {
+  const auto dir = imacatch::test::shared_dir() / "data" / "events";
+  const std::pair<const char*, std::size_t> files[] = {
+      {"evt2_gen3_640x480.raw", 539481}, {"evt3_gen41_1280x720.raw", 219596}, {"ncars_sample.dat", 2009}};
+  for (const auto& [name, count] : files) {
+    if (!std::filesystem::exists(dir / name)) GTEST_SKIP() << "recording missing: " << dir / name;
+    std::ifstream in(dir / name, std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    auto r = ip::open_event_memory(bytes, ip::EventFormat::unknown, 4097);
+    std::vector<ip::Event> buf(1000);
+    std::size_t n = 0;
+    while (std::size_t k = r->read(buf)) n += k;
+    EXPECT_EQ(n, count) << name;
+  }
 }

@@ -40,6 +40,7 @@ struct StreamInfo {
   int width = 0;
   int height = 0;
   std::uint64_t header_bytes = 0;  // size of the ASCII header, where there is one
+  std::size_t chunk_bytes = 1u << 20;  // read buffer (the reader's memory bound), >= 1024
 };
 
 class EventReader {
@@ -59,10 +60,12 @@ EventFormat detect_format(std::string_view head, std::string_view file_name = {}
 
 // Opens a stream of known or detected format. `source` names it in error messages.
 std::unique_ptr<EventReader> open_event_stream(std::unique_ptr<std::istream> in, const std::string& source,
-                                               EventFormat format = EventFormat::unknown);
+                                               EventFormat format = EventFormat::unknown,
+                                               std::size_t chunk_bytes = 1u << 20);
 std::unique_ptr<EventReader> open_event_file(const std::filesystem::path& path,
                                              EventFormat format = EventFormat::unknown);
 // Reads from memory (copies the bytes); used by the fuzzers and tests.
-std::unique_ptr<EventReader> open_event_memory(std::string_view bytes, EventFormat format = EventFormat::unknown);
+std::unique_ptr<EventReader> open_event_memory(std::string_view bytes, EventFormat format = EventFormat::unknown,
+                                               std::size_t chunk_bytes = 1u << 20);
 
 }  // namespace imacatch::perception

@@ -19,10 +19,12 @@
 //  Candidates are scored on a stride-2 grid, then at stride 1 around the best (coarse-to-fine).
 //  3. Confidence = the unweighted template score at the argmax (1 = fully lit ring, empty
 //     surround); below lost_confidence for lost_after_us the track is declared lost.
-//  4. Detection (at start, and after a loss) over the whole view: template correlation on 2x / 4x
-//     mean-pooled recency-weighted surfaces for a bank of radii (radius_min..radius_max, x1.25),
-//     refined at full resolution; this also picks the template size, so an unknown ball needs no
-//     parameter (PuckSettings::radius_px overrides it).
+//  4. Detection (at start, and after a loss) over the whole view: template correlation on 2x / 4x /
+//     8x mean-pooled recency-weighted surfaces (f = 2 for r < 6, 4 for r < 16, else 8) for a bank
+//     of radii (radius_min..radius_max, x1.25), skipping candidates whose neighbourhood is empty
+//     (integral image); the best candidate of each pooling level is refined at full resolution,
+//     and the best refined one wins. This also picks the template size, so an unknown ball needs
+//     no parameter (PuckSettings::radius_px overrides it).
 // step() and detection allocate nothing, throw nothing and log nothing (buffers are sized at
 // construction for the sensor and radius_max).
 #include "imacatch/perception/ring_template.hpp"
@@ -109,8 +111,14 @@ private:
   int work_margin_ = 0, max_search_ = 0;
   std::vector<std::int64_t> ages_;
   std::vector<float> full_;                    // recency-weighted full frame, padded
-  std::vector<float> pool2_, pool4_;           // mean-pooled copies, padded
-  std::ptrdiff_t full_stride_ = 0, pool2_stride_ = 0, pool4_stride_ = 0;
+  struct Level {  // mean-pooled copy (factor f), padded by pool_margin_, with its integral image
+    int f = 1, w = 0, h = 0;
+    std::ptrdiff_t stride = 0;
+    std::vector<float> img;
+    std::vector<double> integral;  // (w + 1) x (h + 1)
+  };
+  Level levels_[3];  // f = 2, 4, 8
+  std::ptrdiff_t full_stride_ = 0;
   int full_margin_ = 0, pool_margin_ = 0;
 };
 

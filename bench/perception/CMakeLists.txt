@@ -1,0 +1,2 @@
+imacatch_add_bench(bench_perception SOURCES bench_perception.cpp DEPS imacatch_perception)
+target_compile_definitions(bench_perception PRIVATE IMACATCH_BENCH_SHARED_DIR="${IMACATCH_SHARED_DIR}")

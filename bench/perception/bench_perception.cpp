@@ -1,0 +1,151 @@
+// EROS update, PUCK step, detection, and whole-file processing of the real Gen3 recording.
+#include "imacatch/perception/eros.hpp"
+#include "imacatch/perception/event_reader.hpp"
+#include "imacatch/perception/puck.hpp"
+#include "imacatch/perception/puck_pipeline.hpp"
+
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <memory>
+#include <filesystem>
+#include <random>
+#include <vector>
+
+namespace ip = imacatch::perception;
+
+namespace {
+
+const std::filesystem::path kGen3 = std::filesystem::path(IMACATCH_BENCH_SHARED_DIR) / "data/events/evt2_gen3_640x480.raw";
+
+std::vector<ip::Event> random_events(std::size_t n, int w, int h) {
+  std::mt19937 rng(1);
+  std::vector<ip::Event> ev(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    ev[i].t = static_cast<std::int64_t>(i / 10);
+    ev[i].x = static_cast<std::uint16_t>(rng() % w);
+    ev[i].y = static_cast<std::uint16_t>(rng() % h);
+    ev[i].p = rng() & 1;
+  }
+  return ev;
+}
+
+void ring(ip::Eros& eros, double cx, double cy, double r, std::int64_t t) {
+  for (int i = 0; i < 96; ++i) {
+    const double a = 2 * M_PI * i / 96;
+    eros.update(static_cast<int>(std::lround(cx + r * std::cos(a))), static_cast<int>(std::lround(cy + r * std::sin(a))), t);
+  }
+}
+
+void BM_ErosUpdate(benchmark::State& state) {
+  ip::Eros eros(640, 480);
+  const auto ev = random_events(1 << 20, 640, 480);
+  for (auto _ : state) {
+    for (const auto& e : ev) eros.update(e);
+    benchmark::ClobberMemory();
+  }
+  state.counters["events/s"] = benchmark::Counter(static_cast<double>(ev.size()) * state.iterations(), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_ErosUpdate)->Unit(benchmark::kMillisecond);
+
+// One PUCK tracking tick on 640 x 480 (ball radius given by the argument, noise around).
+void BM_PuckTrack(benchmark::State& state) {
+  const double r = static_cast<double>(state.range(0));
+  ip::Eros eros(640, 480);
+  std::mt19937 rng(2);
+  std::int64_t t = 0;
+  for (int k = 0; k < 2000; ++k) eros.update(rng() % 640, rng() % 480, t += 5);
+  for (int k = 0; k < 50; ++k) ring(eros, 300 + 0.2 * k, 240, r, t += 20);
+  ip::PuckSettings s;
+  ip::PuckTracker puck(640, 480, s);
+  puck.start(310, 240, r, t);
+  const ip::SurfaceView v = eros.view();
+  for (auto _ : state) {
+    auto e = puck.step(v);
+    benchmark::DoNotOptimize(e);
+  }
+  state.counters["tracks/s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_PuckTrack)->Arg(6)->Arg(12)->Arg(25)->Unit(benchmark::kMicrosecond);
+
+// Full-frame detection over the radius bank (the re-detection after a loss).
+void BM_PuckDetect(benchmark::State& state) {
+  ip::Eros eros(640, 480);
+  std::int64_t t = 0;
+  for (int k = 0; k < 50; ++k) ring(eros, 300 + 0.2 * k, 240, 12, t += 20);
+  ip::PuckTracker puck(640, 480);
+  for (auto _ : state) {
+    puck.reset();
+    benchmark::DoNotOptimize(puck.detect(eros.view()));
+  }
+  state.counters["detections/s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_PuckDetect)->Unit(benchmark::kMillisecond);
+
+void BM_FileReader(benchmark::State& state) {
+  if (!std::filesystem::exists(kGen3)) {
+    state.SkipWithError(("missing " + kGen3.string()).c_str());
+    return;
+  }
+  std::vector<ip::Event> buf(1 << 16);
+  std::size_t total = 0;
+  for (auto _ : state) {
+    auto r = ip::open_event_file(kGen3);
+    while (std::size_t n = r->read(buf)) total += n;
+  }
+  state.counters["events/s"] = benchmark::Counter(static_cast<double>(total), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_FileReader)->Unit(benchmark::kMillisecond);
+
+// The goal: reader + EROS on one core over the whole Gen3 file (>= 40 Mev/s).
+void BM_FileReaderEros(benchmark::State& state) {
+  if (!std::filesystem::exists(kGen3)) {
+    state.SkipWithError(("missing " + kGen3.string()).c_str());
+    return;
+  }
+  std::vector<ip::Event> buf(1 << 16);
+  ip::Eros eros(640, 480);
+  std::size_t total = 0;
+  for (auto _ : state) {
+    auto r = ip::open_event_file(kGen3);
+    while (std::size_t n = r->read(buf)) {
+      for (std::size_t i = 0; i < n; ++i) eros.update(buf[i]);
+      total += n;
+    }
+    benchmark::ClobberMemory();
+  }
+  state.counters["events/s"] = benchmark::Counter(static_cast<double>(total), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_FileReaderEros)->Unit(benchmark::kMillisecond);
+
+// Reader + EROS + PUCK at 4 kHz of event time, two threads (state.range(0) = 1) or one.
+void BM_FilePipeline(benchmark::State& state) {
+  if (!std::filesystem::exists(kGen3)) {
+    state.SkipWithError(("missing " + kGen3.string()).c_str());
+    return;
+  }
+  std::vector<ip::Event> buf(1 << 16);
+  std::size_t total = 0, ticks = 0;
+  for (auto _ : state) {
+    state.PauseTiming();  // construction (buffers for 640 x 480) is not part of the stream
+    ip::PipelineSettings ps;
+    ps.threaded = state.range(0) == 1;
+    auto pipe = std::make_unique<ip::PuckPipeline>(640, 480, ip::ErosSettings{}, ip::PuckSettings{}, ps,
+                                                   [&](const ip::TrackOutput&) { ++ticks; });
+    auto r = ip::open_event_file(kGen3);
+    state.ResumeTiming();
+    while (std::size_t n = r->read(buf)) {
+      pipe->push(std::span<const ip::Event>(buf.data(), n));
+      total += n;
+    }
+    pipe->finish();
+    state.PauseTiming();
+    pipe.reset();
+    state.ResumeTiming();
+  }
+  state.counters["events/s"] = benchmark::Counter(static_cast<double>(total), benchmark::Counter::kIsRate);
+  state.counters["tracks/s"] = benchmark::Counter(static_cast<double>(ticks), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_FilePipeline)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
