@@ -1,5 +1,6 @@
 // EROS update, PUCK step, detection, and whole-file processing of the real Gen3 recording.
 #include "imacatch/perception/eros.hpp"
+#include "imacatch/perception/event_camera_model.hpp"
 #include "imacatch/perception/event_reader.hpp"
 #include "imacatch/perception/puck.hpp"
 #include "imacatch/perception/puck_pipeline.hpp"
@@ -147,5 +148,30 @@ void BM_FilePipeline(benchmark::State& state) {
   state.counters["tracks/s"] = benchmark::Counter(static_cast<double>(ticks), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_FilePipeline)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// One 1 ms step of the event-camera model (640 x 480, ball falling at ~2.5 m/s, 0.1 Hz noise).
+void BM_EventCameraStep(benchmark::State& state) {
+  const auto cam = ip::PinholeCamera::looking_at({1.5, 0, 0.5}, {0, 0, 0.5}, {0, 0, 1}, 600.0, 640, 480);
+  ip::EventCameraModel model(cam, {}, {});
+  std::vector<ip::Event> ev;
+  ev.reserve(1 << 16);
+  double z = 0.7;
+  std::int64_t t = 0;
+  model.reset({0, 0, z}, t);
+  std::size_t n = 0;
+  for (auto _ : state) {
+    z -= 0.0025;
+    t += 1000;
+    if (z < 0.3) {
+      z = 0.7;
+      model.reset({0, 0, z}, t);  // (not a 0.4 m jump)
+    }
+    model.step({0, 0, z}, t, ev);
+    n += ev.size();
+  }
+  state.counters["steps/s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["events/step"] = static_cast<double>(n) / static_cast<double>(state.iterations());
+}
+BENCHMARK(BM_EventCameraStep)->Unit(benchmark::kMicrosecond);
 
 }  // namespace

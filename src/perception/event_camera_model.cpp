@@ -48,6 +48,8 @@ EventCameraModel::EventCameraModel(const PinholeCamera& camera, const BallScene&
     c_on_[i] = static_cast<float>(std::max(0.01, non(rng_)));
     c_off_[i] = static_cast<float>(std::max(0.01, noff(rng_)));
   }
+  log_bg_ = std::log(scene_.background_brightness + s_.log_eps);
+  log_ball_ = std::log(scene_.ball_brightness + s_.log_eps);
   ref_.assign(n, 0.0f);
   last_l_.assign(n, 0.0f);
   last_event_.assign(n, -1e18);
@@ -60,8 +62,11 @@ Eigen::Vector3d EventCameraModel::ball_image(const Eigen::Vector3d& c_world) con
 }
 
 double EventCameraModel::log_intensity(double x, double y, const Eigen::Vector3d& disc) const noexcept {
-  const double d = std::hypot(x - disc.x(), y - disc.y());
-  const double cover = std::clamp(disc.z() - d + 0.5, 0.0, 1.0);
+  const double dx = x - disc.x(), dy = y - disc.y(), d2 = dx * dx + dy * dy;
+  const double ro = disc.z() + 0.5, ri = std::max(0.0, disc.z() - 0.5);
+  if (d2 >= ro * ro) return log_bg_;
+  if (d2 <= ri * ri) return log_ball_;
+  const double cover = std::clamp(ro - std::sqrt(d2), 0.0, 1.0);
   const double I = scene_.background_brightness + (scene_.ball_brightness - scene_.background_brightness) * cover;
   return std::log(I + s_.log_eps);
 }

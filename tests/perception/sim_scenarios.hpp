@@ -87,6 +87,40 @@ inline Scenario sparse_bounce() {
   return s;
 }
 
+// The same bounce on a dense stream (bright ball, low thresholds), and a faster sparse one.
+inline Scenario dense_bounce() {
+  Scenario s = sparse_bounce();
+  s.name = "dense_bounce";
+  s.scene.ball_brightness = 0.9;
+  s.events.contrast_on = s.events.contrast_off = 0.2;
+  s.events.contrast_sigma = 0.03;
+  s.events.noise_rate_hz = 0.5;
+  return s;
+}
+
+inline Scenario fast_sparse_bounce() {
+  Scenario s = sparse_bounce();
+  s.name = "fast_sparse_bounce";
+  s.ball = [](double t) {
+    const double R = 0.031, e = 0.9, vy = 1.4;
+    double z = 0.6, vz = 1.5, t0 = 0.0;
+    for (int k = 0; k < 50; ++k) {
+      const double disc = vz * vz + 2.0 * kG * (z - R);
+      const double tb = (vz + std::sqrt(disc)) / kG;
+      if (t0 + tb > t) {
+        const double d = t - t0;
+        return Eigen::Vector3d(0.0, -0.7 + vy * t, z + vz * d - 0.5 * kG * d * d);
+      }
+      t0 += tb;
+      vz = e * (kG * tb - vz);
+      z = R;
+    }
+    return Eigen::Vector3d(0.0, -0.7 + vy * t, R);
+  };
+  s.duration_s = 0.95;
+  return s;
+}
+
 struct RunResult {
   std::vector<TrackOutput> outputs;
   std::uint64_t events = 0;

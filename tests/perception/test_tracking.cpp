@@ -63,6 +63,30 @@ TEST(PuckTracking, SparseBouncingBall) {
   EXPECT_LT(o.within10, r.within10);  // the trail failure of the original, fixed
 }
 
+TEST(PuckTracking, DenseBouncingBall) {
+  const auto s = sim::dense_bounce();
+  const auto r = sim::run(s);
+  print("fixed", s, r);
+  EXPECT_GT(r.events_per_s, 20000.0);
+  EXPECT_LT(r.rms_px, 1.5);
+  EXPECT_GT(r.within10, 0.98);
+  EXPECT_LT(r.lag_ms, 1.0);
+  ip::PuckSettings orig;
+  orig.recency = false;
+  orig.motion_prediction = false;
+  orig.lost_confidence = 0.0;
+  print("original", s, sim::run(s, orig));
+}
+
+TEST(PuckTracking, FastSparseBouncingBall) {
+  const auto s = sim::fast_sparse_bounce();
+  const auto r = sim::run(s);
+  print("fixed", s, r);
+  EXPECT_LT(r.events_per_s, 5000.0);
+  EXPECT_LT(r.rms_px, 5.0);
+  EXPECT_GT(r.within10, 0.93);
+}
+
 TEST(PuckTracking, ReDetectsAfterLoss) {
   // The ball jumps 0.3 m sideways at t = 0.2 s (as after an occlusion): the track is lost and
   // the ball found again by detection.

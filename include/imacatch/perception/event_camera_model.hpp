@@ -76,6 +76,7 @@ private:
   std::vector<float> c_on_, c_off_, ref_, last_l_;
   std::vector<double> last_event_;
   Eigen::Vector3d disc_ = Eigen::Vector3d::Zero();
+  double log_bg_ = 0.0, log_ball_ = 0.0;
   std::int64_t t_ = 0;
 };
 
