@@ -40,6 +40,8 @@ PuckTracker::PuckTracker(int sensor_width, int sensor_height, PuckSettings setti
   if (!(s_.sigma_px > 0.0) || !(s_.recency_span > 0.0) || s_.tau_min_us <= 0 || s_.tau_max_us < s_.tau_min_us || s_.velocity_tau_us <= 0)
     throw std::invalid_argument("PuckTracker: sigma_px, recency_span, tau_min_us must be positive, tau_max >= tau_min");
   const double rmax = std::max(s_.radius_max_px, s_.radius_px) + 2.0;
+  if (s_.ring_width_px > 0.0 && s_.ring_width_px > std::max(2.0, rmax / 4.0))
+    throw std::invalid_argument("PuckTracker: ring_width_px must be <= max(2, radius_max_px / 4)");
   const int E = extent_bound(rmax);
   max_search_ = 3 * s_.roi_px;
   work_margin_ = E;

@@ -22,7 +22,7 @@ struct SurfaceView {
   PixelRect rect;              // pixels covered
   int sensor_width = 0, sensor_height = 0;
   std::int64_t t_now = 0;            // time of the newest event in the surface
-  std::int64_t t_recent_global = kNever;  // time of the DetectEvents-th most recent event (see Puck)
+  std::int64_t t_recent_global = kNever;  // time of the n-th most recent event (PuckSettings::detect_events)
 
   float value(int x, int y) const noexcept { return eros[(y - rect.y0) * stride + (x - rect.x0)]; }
   std::int64_t time(int x, int y) const noexcept { return times[(y - rect.y0) * tstride + (x - rect.x0)]; }
