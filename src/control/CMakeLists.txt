@@ -2,4 +2,10 @@ imacatch_add_library(control
   SOURCES
     ${CMAKE_CURRENT_SOURCE_DIR}/mujoco_robot_model.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/joint_impedance.cpp
-  DEPS mujoco::mujoco Eigen3::Eigen)
+    ${CMAKE_CURRENT_SOURCE_DIR}/orientation.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/clik_task.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/dim_task.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/joint_limits.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/stiffness_policy.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/hqp_controller.cpp
+  DEPS mujoco::mujoco Eigen3::Eigen imacatch_qp)

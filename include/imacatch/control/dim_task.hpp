@@ -1,0 +1,94 @@
+#pragma once
+// Dynamic Impact Measure task (paper sec:mrm): maximise
+//
+//   w_fd(q) = u^T J^+T M M^T J^+ u                                            (eq:dm_index)
+//
+// along the impact direction u (the object's velocity direction at the catching point; linear
+// part, angular part zero), as the second level of the HQP through the Hessian-free form
+//
+//   min_qdot  1/2 dt^2 qdot^T grad_w grad_w^T qdot - w dt grad_w^T qdot      (eq:min_mi_index)
+//
+// Pseudo-inverse: the dynamically consistent (inertia-weighted) one, J^+ = M^-1 J^T Lambda with
+// Lambda = (J M^-1 J^T)^-1, as Walker (1994) uses for the dynamic impact measure. Reason: an impulse
+// F at the catching point changes the joint velocities by M^-1 J^T F and the catching-point twist
+// by Lambda^-1 F, so the physical joint-velocity jump that goes with a unit twist jump u is
+// exactly M^-1 J^T Lambda u (the Moore-Penrose J^+ u is the minimum-norm kinematic one, not what
+// the dynamics produce on a redundant arm). Then M J^+ u = J^T Lambda u, and
+//
+//   w_fd = || J^T Lambda u ||^2
+//
+// is the squared norm of the joint impulse that a unit velocity jump along u costs: large w_fd =
+// the arm is dynamically stiff along u (Walker: "stiff, as opposed to maneuverable").
+//
+// Reflected mass (eq:rmm_def), for logging and metrics: m_u = (u_v^T Lambda_v^-1 u_v)^-1 with
+// Lambda_v^-1 = J_v M^-1 J_v^T (linear part) and |u_v| = 1.
+//
+// The least-squares row (derivation). 1/2 |dt grad_w^T qdot - w|^2
+//   = 1/2 dt^2 qdot^T grad_w grad_w^T qdot - w dt grad_w^T qdot + w^2 / 2,
+// i.e. eq:min_mi_index up to the constant w^2/2. So the DIM level is the row a = dt grad_w^T with
+// rhs b = +w: its optimum asks for a first-order increase dt grad_w^T qdot = w > 0 of w_fd, i.e. it
+// *maximises* w_fd (eq:max_wfd: min -w_fd); the sign of the linear term is what makes it ascend.
+//
+// Damping (our addition, documented): on a 7-DoF arm under a 6-D CLIK that row acts on a 1-D
+// null space, and its target (doubling w every tick) is never reachable, so the pure row is a
+// bang-bang law: the null-space velocity always sits on the edge of the joint box and never
+// settles at the optimum (where grad_w^T n changes sign the arm swings through it at the
+// acceleration limit, forever). The DIM level therefore also holds lambda |qdot|^2
+// (Levenberg-Marquardt damping, rows sqrt(lambda) I, rhs 0), with lambda = dt w^2 / gain: far
+// from the optimum it changes nothing (the row dominates), near it the null-space speed becomes
+// gain * grad(ln w_fd) . n (rad/s), a gradient ascent that stops at the optimum. gain = 0 gives the
+// pure row of the paper. The CLIK level above is untouched either way (strict hierarchy).
+//
+// Gradient: finite differences of w_fd over a *second* RobotModel instance (the scratch model),
+// so the model state used by the other tasks is never disturbed; forward differences (7 model
+// updates) by default, central (14) on request. MuJoCo 2.2.2 offers no derivative of M(q).
+//
+// Real-time: everything below is allocation-free and noexcept.
+#include <Eigen/Core>
+
+#include "imacatch/control/robot_model.hpp"
+
+namespace imacatch::control {
+
+struct DimValue {
+  double w_fd = 0.0;  // eq:dm_index
+  double m_u = 0.0;   // eq:rmm_def (kg)
+  bool ok = false;    // false: M or J M^-1 J^T not positive definite (singular arm), or u = 0
+};
+
+// w_fd and m_u from a model already updated at the configuration of interest.
+DimValue evaluate_dim(const RobotModel& model, const Eigen::Vector3d& u) noexcept;
+
+struct DimTaskConfig {
+  // Null-space gradient-ascent gain near the optimum (rad^2/s): null-space speed =
+  // gain * d(ln w_fd)/ds. 0 = the paper's pure row (bang-bang, see above). Default 20: measured
+  // at q0 (u = -z), w_fd rises by ~10 % within 1 s with the CLIK untouched; 10 barely moves the
+  // arm, 50 and the pure row (0) drive it into its joint limits within 1 s (report).
+  double gain = 20.0;
+  double fd_step_rad = 1e-7;          // finite-difference step
+  bool central_differences = false;   // 14 model updates instead of 7
+};
+
+class DynamicImpactMeasureTask {
+public:
+  explicit DynamicImpactMeasureTask(const DimTaskConfig& cfg);  // throws std::invalid_argument
+
+  // Gradient of w_fd at q (the scratch model is updated at q + h e_i; its state afterwards is
+  // unspecified). w0 = w_fd(q) (used by forward differences). Returns false if any evaluation
+  // was singular (grad is then zero).
+  bool gradient(RobotModel& scratch, const Vec7& q, const Eigen::Vector3d& u, double w0, Vec7& grad) const noexcept;
+
+  // The DIM level's rows for the HQP level: row 0 = dt grad^T, b(0) = w (eq:min_mi_index),
+  // rows 1..7 = sqrt(lambda) I, b = 0 (damping). A must be 8 x 7, b 8.
+  void fill_level(const Vec7& grad, double w, double dt, Eigen::Ref<Eigen::MatrixXd> A,
+                  Eigen::Ref<Eigen::VectorXd> b) const noexcept;
+  static void clear_level(Eigen::Ref<Eigen::MatrixXd> A, Eigen::Ref<Eigen::VectorXd> b) noexcept;
+  static constexpr int kRows = 8;
+
+  const DimTaskConfig& config() const noexcept { return cfg_; }
+
+private:
+  DimTaskConfig cfg_;
+};
+
+}  // namespace imacatch::control

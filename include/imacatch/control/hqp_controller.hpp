@@ -1,0 +1,122 @@
+#pragma once
+// The HQP catching controller (paper sec:method_hqp + sec:jic), one 1 kHz tick:
+//
+//   model      update the robot model at the measured (q, dq)
+//   clik       level 1: eq:min_kyn_clik (6 rows)
+//   dim        level 2 (stack built with DIM): eq:min_mi_index row + damping (dim_task.hpp)
+//   limits     eq:qp_constraints as one box on qdot, shared by all levels (joint_limits.hpp)
+//   solve      strict-priority HQP (imacatch::qp::HierarchicalQp), last level |qdot|^2
+//   integrate  q* = q*_prev + qdot* dt
+//   impedance  tau = K_d (qdot* - qdot) + K_p (q* - q) + C + g   (eq:joint_imp_ctrl)
+//
+// Stack: without DIM  CLIK > regularisation;  with DIM  CLIK > DIM > regularisation.
+// (With the DIM damping the DIM level's solution is already unique, so the regularisation level
+// then only costs its solve; it is kept so that a zero DIM gain or a disabled DIM tick still
+// ends on |qdot|^2, as the paper's Stability section requires.)
+//
+// Model and workspace apart: everything is allocated in the constructor; update() does not
+// allocate, throw or log and returns a status. The controller keeps references to two robot
+// models: `model` (updated every tick at the measurement, used by CLIK and the impedance) and,
+// for DIM, `dim_scratch` (a second instance, e.g. another MujocoRobotModel on the same mjModel),
+// used only for the finite-difference gradient, so the first one is never disturbed.
+#include <string>
+
+#include <Eigen/Core>
+
+#include "imacatch/control/cartesian_reference.hpp"
+#include "imacatch/control/clik_task.hpp"
+#include "imacatch/control/dim_task.hpp"
+#include "imacatch/control/joint_impedance.hpp"
+#include "imacatch/control/joint_limits.hpp"
+#include "imacatch/control/robot_model.hpp"
+#include "imacatch/qp/hqp.hpp"
+
+namespace imacatch::control {
+
+struct HqpControllerConfig {
+  double dt_s = 0.001;                 // control period (paper: 1 kHz)
+  bool dim = false;                    // build the DIM level (method suffix "-DIM")
+  DimTaskConfig dim_task{};
+  JointLimitsConfig limits{};
+  JointImpedanceConfig impedance{};    // libfranka example joint stiffness, critically damped
+  double regularisation_weight = 1.0;  // last level |w qdot|^2 (its scale does not matter alone)
+  double velocity_feedforward = 0.0;   // ClikTask: 0 = eq:min_kyn_clik as written
+  qp::DenseQpSettings qp{};
+};
+
+enum class ControllerStatus {
+  ok,
+  limits_recovery,  // the previous optimum was outside eq:qp_constraints; returning continuously
+  dim_singular,     // DIM could not be evaluated (singular J M^-1 J^T); DIM level off this tick
+  qp_partial,       // a lower level failed: qdot* = the solution of the levels above it
+  qp_failed,        // the CLIK level did not solve: qdot* = the box point nearest to 0
+  invalid_input,    // non-finite measurement or reference: q* held, qdot* = 0, last torque kept
+};
+
+std::string to_string(ControllerStatus s);
+
+struct ControllerDiagnostics {
+  double clik_residual = 0.0;          // |J qdot* - rhs| of level 1 (HQP, before integration)
+  Vec6 pose_error = Vec6::Zero();      // x_d - x_a (m, rad)
+  Vec6 clik_rhs = Vec6::Zero();
+  double w_fd = 0.0;                   // eq:dm_index at the measured q (every tick, DIM on or off)
+  double m_u = 0.0;                    // eq:rmm_def (kg)
+  bool dim_active = false;
+  Vec7 grad_w = Vec7::Zero();
+  qp::Status qp_status = qp::Status::not_solved;
+  int qp_iterations = 0;
+  int qp_failed_level = -1;
+  double qp_time_s = 0.0;
+  Vec7 lb = Vec7::Zero(), ub = Vec7::Zero();  // the shared box on qdot of this tick
+};
+
+class HqpController {
+public:
+  // Throws std::invalid_argument on a bad configuration, or if cfg.dim and dim_scratch is null
+  // or the same object as model.
+  HqpController(const HqpControllerConfig& cfg, RobotModel& model, RobotModel* dim_scratch = nullptr);
+
+  // Start from the measured state: q*_prev = q, qdot*_prev = dq. Called by the first update()
+  // if not called before. Real-time safe.
+  void reset(const Vec7& q, const Vec7& dq) noexcept;
+
+  ControllerStatus update(const Vec7& q, const Vec7& dq, const CartesianReference& ref) noexcept;
+
+  const Vec7& q_star() const noexcept { return q_star_; }
+  const Vec7& dq_star() const noexcept { return dq_star_; }
+  const Vec7& torque() const noexcept { return tau_; }
+  const ControllerDiagnostics& diagnostics() const noexcept { return diag_; }
+  const HqpControllerConfig& config() const noexcept { return cfg_; }
+  const JointLimits& limits() const noexcept { return limits_; }
+  const RobotModel& model() const noexcept { return *model_; }
+  JointImpedance& impedance() noexcept { return impedance_; }
+  int levels() const noexcept { return stack_.levels(); }
+
+private:
+  // The stages of one tick, in data-flow order.
+  void stage_clik(const CartesianReference& ref) noexcept;
+  bool stage_dim(const Vec7& q, const CartesianReference& ref) noexcept;
+  bool stage_limits() noexcept;
+  int stage_solve() noexcept;
+  void stage_integrate() noexcept;
+  void stage_impedance(const Vec7& q, const Vec7& dq) noexcept;
+
+  HqpControllerConfig cfg_;
+  RobotModel* model_;
+  RobotModel* scratch_;
+  ClikTask clik_;
+  DynamicImpactMeasureTask dim_;
+  JointLimits limits_;
+  JointImpedance impedance_;
+  qp::HierarchicalQp stack_;
+  int dim_level_ = -1;
+
+  bool started_ = false;
+  Vec7 q_star_ = Vec7::Zero(), dq_star_ = Vec7::Zero();
+  Vec7 q_prev_ = Vec7::Zero(), dq_prev_ = Vec7::Zero();
+  Vec7 lb_ = Vec7::Zero(), ub_ = Vec7::Zero();
+  Vec7 tau_ = Vec7::Zero();
+  ControllerDiagnostics diag_;
+};
+
+}  // namespace imacatch::control

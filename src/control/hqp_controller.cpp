@@ -1,0 +1,164 @@
+#include "imacatch/control/hqp_controller.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace imacatch::control {
+
+std::string to_string(ControllerStatus s) {
+  switch (s) {
+    case ControllerStatus::ok: return "ok";
+    case ControllerStatus::limits_recovery: return "limits_recovery";
+    case ControllerStatus::dim_singular: return "dim_singular";
+    case ControllerStatus::qp_partial: return "qp_partial";
+    case ControllerStatus::qp_failed: return "qp_failed";
+    case ControllerStatus::invalid_input: return "invalid_input";
+  }
+  return "unknown";
+}
+
+namespace {
+const HqpControllerConfig& validated(const HqpControllerConfig& cfg, RobotModel& model, RobotModel* scratch) {
+  if (!std::isfinite(cfg.dt_s) || cfg.dt_s <= 0.0 || cfg.dt_s > 0.1)
+    throw std::invalid_argument("HqpControllerConfig: dt_s must be in (0, 0.1] s");
+  if (!std::isfinite(cfg.regularisation_weight) || cfg.regularisation_weight <= 0.0)
+    throw std::invalid_argument("HqpControllerConfig: regularisation_weight must be finite and > 0");
+  if (cfg.dim && scratch == nullptr)
+    throw std::invalid_argument("HqpController: dim = true needs a second RobotModel (dim_scratch)");
+  if (scratch == &model)
+    throw std::invalid_argument("HqpController: dim_scratch must be a different RobotModel instance than model");
+  return cfg;
+}
+}  // namespace
+
+HqpController::HqpController(const HqpControllerConfig& cfg, RobotModel& model, RobotModel* dim_scratch)
+    : cfg_(validated(cfg, model, dim_scratch)),
+      model_(&model),
+      scratch_(dim_scratch),
+      clik_(cfg.velocity_feedforward),
+      dim_(cfg.dim_task),
+      limits_(cfg.limits),
+      impedance_(cfg.impedance),
+      stack_(7, 0, cfg.qp) {
+  stack_.add_level("clik").task(Eigen::MatrixXd::Zero(6, 7), Eigen::VectorXd::Zero(6));  // eq:min_kyn_clik
+  if (cfg_.dim) {
+    dim_level_ = 1;
+    stack_.add_level("dim").task(Eigen::MatrixXd::Zero(DynamicImpactMeasureTask::kRows, 7),
+                                 Eigen::VectorXd::Zero(DynamicImpactMeasureTask::kRows));  // eq:min_mi_index
+  }
+  stack_.add_level("regularisation").regularisation(cfg_.regularisation_weight);
+  stack_.setup();
+  tau_ = model_->gravity();
+}
+
+void HqpController::reset(const Vec7& q, const Vec7& dq) noexcept {
+  q_prev_ = q;
+  dq_prev_ = dq;
+  q_star_ = q;
+  dq_star_ = dq;
+  clik_.reset();
+  stack_.reset_warm_start();
+  started_ = true;
+}
+
+ControllerStatus HqpController::update(const Vec7& q, const Vec7& dq, const CartesianReference& ref) noexcept {
+  const bool ref_ok = ref.x_d.allFinite() && ref.R_d.allFinite() && ref.xdot_d.allFinite() &&
+                      ref.K_p.allFinite() && ref.K_v.allFinite() && ref.u.allFinite();
+  if (!q.allFinite() || !dq.allFinite() || !ref_ok) {
+    if (started_) {
+      dq_star_.setZero();
+      dq_prev_.setZero();
+    }
+    return ControllerStatus::invalid_input;
+  }
+  if (!started_) reset(q, dq);
+
+  model_->update(q, dq);                    // model
+  stage_clik(ref);                          // level 1
+  const bool dim_ok = stage_dim(q, ref);    // level 2 (and w_fd, m_u for the log)
+  const bool plain = stage_limits();        // shared box
+  const int solved = stage_solve();         // HQP (2 all levels, 1 partial, 0 failed)
+  stage_integrate();                        // q* = q*_prev + qdot* dt
+  stage_impedance(q, dq);                   // eq:joint_imp_ctrl
+
+  if (solved == 0) return ControllerStatus::qp_failed;
+  if (solved == 1) return ControllerStatus::qp_partial;
+  if (!dim_ok) return ControllerStatus::dim_singular;
+  if (!plain) return ControllerStatus::limits_recovery;
+  return ControllerStatus::ok;
+}
+
+void HqpController::stage_clik(const CartesianReference& ref) noexcept {
+  qp::HqpLevel& l = stack_.level(0);
+  clik_.fill_level(*model_, ref, l.A(), l.b());
+  diag_.pose_error = clik_.pose_error();
+  diag_.clik_rhs = clik_.rhs();
+}
+
+bool HqpController::stage_dim(const Vec7& q, const CartesianReference& ref) noexcept {
+  const DimValue v = evaluate_dim(*model_, ref.u);
+  diag_.w_fd = v.w_fd;
+  diag_.m_u = v.m_u;
+  diag_.dim_active = false;
+  if (dim_level_ < 0) return true;
+  qp::HqpLevel& l = stack_.level(dim_level_);
+  if (!ref.dim_enabled) {
+    DynamicImpactMeasureTask::clear_level(l.A(), l.b());
+    return true;
+  }
+  if (!v.ok || !dim_.gradient(*scratch_, q, ref.u, v.w_fd, diag_.grad_w)) {
+    DynamicImpactMeasureTask::clear_level(l.A(), l.b());
+    return false;
+  }
+  dim_.fill_level(diag_.grad_w, v.w_fd, cfg_.dt_s, l.A(), l.b());
+  diag_.dim_active = true;
+  return true;
+}
+
+bool HqpController::stage_limits() noexcept {
+  const bool plain = limits_.compute(q_prev_, dq_prev_, cfg_.dt_s, lb_, ub_);
+  stack_.lb() = lb_;
+  stack_.ub() = ub_;
+  diag_.lb = lb_;
+  diag_.ub = ub_;
+  return plain;
+}
+
+int HqpController::stage_solve() noexcept {
+  const qp::Status s = stack_.solve();
+  const qp::HqpInfo& info = stack_.info();
+  diag_.qp_status = s;
+  diag_.qp_iterations = info.iterations;
+  diag_.qp_failed_level = info.failed_level;
+  diag_.qp_time_s = info.solve_time_s;
+  if (s == qp::Status::optimal && stack_.x().allFinite()) {
+    dq_star_ = stack_.x();
+    diag_.clik_residual = stack_.level(0).residual().norm();
+    return 2;
+  }
+  if (info.failed_level > 0 && stack_.x().allFinite()) {
+    // x() is the optimum of the levels above the failed one (box and CLIK respected).
+    dq_star_ = stack_.x();
+    diag_.clik_residual = stack_.level(0).residual().norm();
+    stack_.reset_warm_start();
+    return 1;
+  }
+  // Fallback: stop as fast as the box allows.
+  for (int i = 0; i < 7; ++i) dq_star_(i) = std::clamp(0.0, lb_(i), ub_(i));
+  diag_.clik_residual = (model_->jacobian() * dq_star_ - clik_.rhs()).norm();
+  stack_.reset_warm_start();
+  return 0;
+}
+
+void HqpController::stage_integrate() noexcept {
+  q_star_ = q_prev_ + dq_star_ * cfg_.dt_s;
+  q_prev_ = q_star_;
+  dq_prev_ = dq_star_;
+}
+
+void HqpController::stage_impedance(const Vec7& q, const Vec7& dq) noexcept {
+  tau_ = impedance_.compute(*model_, q, dq, q_star_, dq_star_);
+}
+
+}  // namespace imacatch::control
