@@ -48,6 +48,7 @@ PuckTracker::PuckTracker(int sensor_width, int sensor_height, PuckSettings setti
   const int side = 2 * (max_search_ + E + 2) + 1;
   work_stride_ = side;
   work_.assign(static_cast<std::size_t>(side) * side, 0.0f);
+  prefix_.assign(static_cast<std::size_t>(side) * (side + 1), 0.0f);
   ages_.resize(static_cast<std::size_t>(std::max(side * side, 16)));
   full_margin_ = E;
   full_stride_ = W_ + 2 * E;
@@ -63,7 +64,7 @@ PuckTracker::PuckTracker(int sensor_width, int sensor_height, PuckSettings setti
     L.integral.assign(static_cast<std::size_t>(L.w + 1) * (L.h + 1), 0.0);
   }
   r_ = s_.radius_px > 0 ? s_.radius_px : s_.radius_min_px;
-  tmpl_.build(r_, ring_width(r_), work_stride_);
+  tmpl_.build(r_, ring_width(r_), work_stride_, work_stride_ + 1);
 }
 
 double PuckTracker::ring_width(double r) const noexcept {
@@ -81,7 +82,7 @@ void PuckTracker::start(double u, double v, double radius_px, std::int64_t t_us)
   v_ = v;
   vu_ = vv_ = 0.0;
   r_ = radius_px > 0.0 ? radius_px : r_;
-  tmpl_.build(r_, ring_width(r_), work_stride_);
+  tmpl_.build(r_, ring_width(r_), work_stride_, work_stride_ + 1);
   t_prev_ = t_good_ = t_us;
   status_ = PuckStatus::tracking;
 }
@@ -186,6 +187,22 @@ PuckEstimate PuckTracker::track(const SurfaceView& view) noexcept {
         }
     }
   }
+  // Row prefix sums of the window when the run form of the template is cheaper.
+  const bool runs = tmpl_.use_runs();
+  const std::ptrdiff_t ps = work_stride_ + 1;
+  if (runs) {
+    for (int y = 0; y < side; ++y) {
+      const float* w = work_.data() + y * work_stride_;
+      float* p = prefix_.data() + y * ps;
+      float acc = 0.0f;
+      p[0] = 0.0f;
+      for (int x = 0; x < side; ++x) p[x + 1] = acc += w[x];
+    }
+  }
+  auto raw_at = [&](int x, int y) -> float {
+    return runs ? tmpl_.score_runs(prefix_.data() + (y - oy) * ps + (x - ox))
+                : tmpl_.score(work_.data() + (y - oy) * work_stride_ + (x - ox));
+  };
   // Likelihood over the candidates, Gaussian-weighted around the prediction (separable).
   const double inv2s2 = 1.0 / (2.0 * s_.sigma_px * s_.sigma_px);
   float gx[2 * 200 * 3 + 1], gy[2 * 200 * 3 + 1];
@@ -198,11 +215,11 @@ PuckEstimate PuckTracker::track(const SurfaceView& view) noexcept {
   int bx = cx, by = cy;
   auto weighted_at = [&](int x, int y) -> float {
     if (x < 0 || y < 0 || x >= W_ || y >= H_ || std::abs(x - cx) > s || std::abs(y - cy) > s) return 0.0f;
-    const float raw = tmpl_.score(work_.data() + (y - oy) * work_stride_ + (x - ox));
+    const float raw = raw_at(x, y);
     return std::max(raw, 0.0f) * gx[x - cx + s] * gy[y - cy + s];
   };
   auto consider = [&](int x, int y) {
-    const float raw = tmpl_.score(work_.data() + (y - oy) * work_stride_ + (x - ox));
+    const float raw = raw_at(x, y);
     const float w = std::max(raw, 0.0f) * gx[x - cx + s] * gy[y - cy + s];
     if (w > best) {
       best = w;
@@ -357,7 +374,7 @@ bool PuckTracker::detect(const SurfaceView& view) noexcept {
     confidence_ = best_score;
     return true;
   }
-  tmpl_.build(r_, ring_width(r_), work_stride_);
+  tmpl_.build(r_, ring_width(r_), work_stride_, work_stride_ + 1);
   status_ = PuckStatus::searching;
   confidence_ = std::max(0.0, best_score);
   return false;

@@ -16,9 +16,13 @@ RingTemplate::RingTemplate(double max_radius) {
   capacity_ = static_cast<std::size_t>((2 * e + 1) * (2 * e + 1));
   offsets_.resize(capacity_);
   weights_.resize(capacity_);
+  run_capacity_ = static_cast<std::size_t>(2 * e + 1) * 8;
+  run_begin_.resize(run_capacity_);
+  run_end_.resize(run_capacity_);
+  run_w_.resize(run_capacity_);
 }
 
-void RingTemplate::build(double r, double w, std::ptrdiff_t stride) noexcept {
+void RingTemplate::build(double r, double w, std::ptrdiff_t stride, std::ptrdiff_t prefix_stride) noexcept {
   radius_ = r;
   width_ = w;
   extent_ = extent_for(r, w);
@@ -54,6 +58,29 @@ void RingTemplate::build(double r, double w, std::ptrdiff_t stride) noexcept {
       }
   size_ = k;
   positives_ = std::min(npos, k);
+  // Runs of equal class along each row (for the prefix-sum form).
+  runs_ = 0;
+  if (prefix_stride <= 0) return;
+  const float wc[4] = {0.0f, wp, win, wout};
+  for (int dy = -extent_; dy <= extent_; ++dy) {
+    int dx = -extent_;
+    while (dx <= extent_) {
+      const int c = cls(dx, dy);
+      int end = dx + 1;
+      while (end <= extent_ && cls(end, dy) == c) ++end;
+      if (c != 0) {
+        if (runs_ >= run_capacity_) {  // cannot happen for rings (<= 6 runs a row); stay correct
+          runs_ = 0;
+          return;
+        }
+        run_begin_[runs_] = dy * prefix_stride + dx;
+        run_end_[runs_] = dy * prefix_stride + end;
+        run_w_[runs_] = wc[c];
+        ++runs_;
+      }
+      dx = end;
+    }
+  }
 }
 
 }  // namespace imacatch::perception

@@ -106,7 +106,7 @@ private:
   std::int64_t t_prev_ = 0, t_good_ = 0;
   // workspace
   RingTemplate tmpl_;
-  std::vector<float> work_;
+  std::vector<float> work_, prefix_;
   std::ptrdiff_t work_stride_ = 0;
   int work_margin_ = 0, max_search_ = 0;
   std::vector<std::int64_t> ages_;

@@ -2,7 +2,10 @@
 // The PUCK object template for a ball: a positive ring of the ball's projected radius r and
 // width w, with negative rings just inside and just outside (r -+ w); positive weights sum to 1,
 // negative to -1, so a fully lit ring on an empty surround scores 1 and flat regions score 0.
-// Offsets are precomputed for one image stride; score() is a sparse dot product.
+// Offsets are precomputed for one image stride; score() is a sparse dot product. For large
+// radii the same sum is cheaper over runs of equal weight along rows: with a row prefix-sum image
+// P (P[y][x] = sum of row y before x, rows `prefix_stride` apart), score_runs() adds
+// w * (P[y][x1] - P[y][x0]) per run; use_runs() says when that is cheaper.
 #include <cstddef>
 #include <vector>
 
@@ -14,13 +17,20 @@ public:
   explicit RingTemplate(double max_radius = 48.0);
   // Builds the template for radius r (> 0) and width w (> 0) for rows `stride` floats apart.
   // Sub-sampled images: pass r and w in the sub-sampled pixels.
-  void build(double r, double w, std::ptrdiff_t stride) noexcept;
+  void build(double r, double w, std::ptrdiff_t stride, std::ptrdiff_t prefix_stride = 0) noexcept;
   // Dot product with the image at `center` (the image must extend extent() around it).
   float score(const float* center) const noexcept {
     float s = 0.0f;
     for (std::size_t k = 0; k < size_; ++k) s += weights_[k] * center[offsets_[k]];
     return s;
   }
+  // Same sum through the row prefix sums; `center` points at P[cy][cx].
+  float score_runs(const float* center) const noexcept {
+    float s = 0.0f;
+    for (std::size_t k = 0; k < runs_; ++k) s += run_w_[k] * (center[run_end_[k]] - center[run_begin_[k]]);
+    return s;
+  }
+  bool use_runs() const noexcept { return runs_ > 0 && 3 * runs_ < size_; }
   int extent() const noexcept { return extent_; }
   double radius() const noexcept { return radius_; }
   double width() const noexcept { return width_; }
@@ -31,7 +41,9 @@ public:
 private:
   std::vector<std::ptrdiff_t> offsets_;
   std::vector<float> weights_;
-  std::size_t size_ = 0, positives_ = 0, capacity_ = 0;
+  std::vector<std::ptrdiff_t> run_begin_, run_end_;
+  std::vector<float> run_w_;
+  std::size_t size_ = 0, positives_ = 0, capacity_ = 0, runs_ = 0, run_capacity_ = 0;
   int extent_ = 0;
   double radius_ = 0.0, width_ = 0.0;
 };
