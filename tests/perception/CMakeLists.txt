@@ -5,3 +5,5 @@ imacatch_add_test(test_perception_calibration SOURCES test_calibration.cpp DEPS 
 imacatch_add_test(test_perception_camera_model SOURCES test_camera_model.cpp DEPS imacatch_perception TIMEOUT 60)
 imacatch_add_test(test_perception_puck SOURCES test_ring_template.cpp DEPS imacatch_perception TIMEOUT 60)
 imacatch_add_test(test_perception_alloc SOURCES test_alloc.cpp DEPS imacatch_perception ALLOC_COUNTER TIMEOUT 60)
+imacatch_add_test(test_perception_cli SOURCES test_cli.cpp DEPS imacatch_perception TIMEOUT 120)
+target_compile_definitions(test_perception_cli PRIVATE IMACATCH_CLI_PATH="${CMAKE_BINARY_DIR}/bin/imacatch")
