@@ -10,13 +10,13 @@
 //     since the pixel's last event, tau = age of the n-th most recent pixel in the ROI with n =
 //     the ring's perimeter (2 pi r). tau adapts to the event rate: 0.1 ms on dense streams,
 //     tens of ms on a sparse one, so the trail fades while a ball at rest keeps its ring.
-//  2. Motion prediction: an alpha-beta filter on (u, v) (beta = dt / velocity_tau) centres the ROI on the predicted position;
-//     it is updated only on ticks when new events arrived in the ROI. The recency-weighted ring
-//     shows the ball as it was on average `a` ago (a = weighted mean age of the ROI's pixels), so
-//     the output (not the filter's state: that feedback is unstable) is advanced by velocity x a,
-//     a capped at lag_compensation_max_us (lag compensation). While coasting (low
-//     confidence) the velocity decays by coast_velocity_decay per tick.
-//  Candidates are scored on a stride-2 grid, then at stride 1 around the best (coarse-to-fine).
+//  2. Motion prediction: an alpha-beta filter on (u, v) centres the ROI on the predicted
+//     position; it is updated only on ticks when new events arrived in the ROI (position gain
+//     alpha, velocity += residual / velocity_tau, so the velocity averages over velocity_tau
+//     whatever the tick rate). The recency-weighted ring shows the ball as it was on average `a`
+//     ago (a = weighted mean age of the ROI's pixels), so the output (not the filter's state:
+//     that feedback is unstable) is advanced by velocity x a, a <= lag_compensation_max_us.
+//     While coasting (low confidence) the velocity decays by coast_velocity_decay per tick.
 //  3. Confidence = the unweighted template score at the argmax (1 = fully lit ring, empty
 //     surround); below lost_confidence for lost_after_us the track is declared lost.
 //  4. Detection (at start, and after a loss) over the whole view: template correlation on 2x / 4x /
@@ -25,6 +25,9 @@
 //     (integral image); the best candidate of each pooling level is refined at full resolution,
 //     and the best refined one wins. This also picks the template size, so an unknown ball needs
 //     no parameter (PuckSettings::radius_px overrides it).
+// Candidates are scored on a stride-2 grid, then at stride 1 around the best; large templates
+// are summed over row runs of a prefix-sum image (RingTemplate::score_runs).
+// Setting recency = false, motion_prediction = false, lost_confidence = 0 gives the original PUCK.
 // step() and detection allocate nothing, throw nothing and log nothing (buffers are sized at
 // construction for the sensor and radius_max).
 #include "imacatch/perception/ring_template.hpp"
