@@ -31,6 +31,15 @@ JointLimits::JointLimits(const JointLimitsConfig& cfg) : cfg_(cfg) {
   ddq_lim_ = cfg.acceleration_scale * cfg.ddq_max;
 }
 
+namespace {
+// Largest speed v applied this tick from which the joint, decelerating at a every tick
+// afterwards, covers at most d: sum_k (v - k a dt) dt = v^2 / (2a) + v dt / 2 <= d.
+double braking_speed(double a, double dt, double d) noexcept {
+  const double h = 0.5 * a * dt;
+  return -h + std::sqrt(h * h + 2.0 * a * d);
+}
+}  // namespace
+
 // eq:qp_constraints (with the braking and return rules of the header).
 bool JointLimits::compute(const Vec7& q_prev, const Vec7& dq_prev, double dt, Vec7& lb, Vec7& ub) const noexcept {
   bool plain = true;
@@ -40,7 +49,7 @@ bool JointLimits::compute(const Vec7& q_prev, const Vec7& dq_prev, double dt, Ve
     const double d_hi = q_hi_(i) - q_prev(i);
     double hi;
     if (d_hi >= 0.0) {
-      hi = std::min(d_hi / dt, std::sqrt(2.0 * a * d_hi));
+      hi = std::min(d_hi / dt, braking_speed(a, dt, d_hi));
     } else {
       hi = cfg_.return_rate_per_s * d_hi;  // < 0: move back inside
       plain = false;
@@ -49,7 +58,7 @@ bool JointLimits::compute(const Vec7& q_prev, const Vec7& dq_prev, double dt, Ve
     const double d_lo = q_prev(i) - q_lo_(i);
     double lo;
     if (d_lo >= 0.0) {
-      lo = -std::min(d_lo / dt, std::sqrt(2.0 * a * d_lo));
+      lo = -std::min(d_lo / dt, braking_speed(a, dt, d_lo));
     } else {
       lo = -cfg_.return_rate_per_s * d_lo;  // > 0
       plain = false;

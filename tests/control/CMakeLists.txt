@@ -6,3 +6,7 @@ imacatch_add_test(control_hqp_controller_test
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/hqp_controller_test.cpp
   DEPS imacatch_sim imacatch_control
   ALLOC_COUNTER TIMEOUT 120)
+imacatch_add_test(control_hqp_tasks_test
+  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/hqp_tasks_test.cpp
+  DEPS imacatch_control
+  TIMEOUT 60)

@@ -272,6 +272,69 @@ TEST(HqpController, DimKeepsTheClikAndRaisesWfdAtTheSamePose) {
   EXPECT_NEAR(off.w, off.w0, 1e-3 * off.w0);  // without DIM the arm stays where it is
 }
 
+// The stiffness policy changes the robot's physical behaviour. Model (stiffness_policy.hpp): with
+// the CLIK closed on the measured pose and the joint impedance K_q, a step wrench W at the
+// catching point gives the deflection delta(s) = C W s / ((1 + K_v) s + K_p), C = J K_q^-1 J^T, so
+//   - the deflection decays to zero (integral action: infinite static stiffness), and
+//   - its time integral is (C W)_i / K_p,i per axis, independent of K_v and of the joint dynamics.
+// Under a -10 N push on the basket, K_L (9) must give 5x the integral of K_H (45), and both must
+// match (C W)_z / K_p.
+struct PushResult {
+  double integral = 0, peak = 0, final_defl = 0, model_integral = 0, initial_model = 0;
+};
+PushResult push_test(StiffnessPolicy& policy, double seconds) {
+  HqpControllerConfig cc;
+  Loop L(no_ball_config(), cc);
+  StiffnessInput in;
+  const StiffnessGains& g = policy.gains(in);
+  L.ref.K_p = g.K_p;
+  L.ref.K_v = g.K_v;
+  for (int k = 0; k < 200; ++k) EXPECT_EQ(L.tick(), StepStatus::ok);
+  const Eigen::Vector3d F(0, 0, -10.0);
+  // Model: wrench at the catching point from the force at the basket's centre of mass.
+  const int b = mj_name2id(L.tb.model(), mjOBJ_BODY, "basket");
+  const Eigen::Vector3d com(L.tb.data()->xipos[3 * b], L.tb.data()->xipos[3 * b + 1], L.tb.data()->xipos[3 * b + 2]);
+  L.model.update(L.tb.measure().q, Vec7::Zero());
+  Vec6 W;
+  W << F, (com - L.model.catch_position()).cross(F);
+  const Vec7 kq = cc.impedance.stiffness_Nm_per_rad;
+  const Eigen::Matrix<double, 6, 6> C = L.model.jacobian() * kq.cwiseInverse().asDiagonal() * L.model.jacobian().transpose();
+  PushResult r;
+  r.initial_model = (C * W)(2);
+  r.model_integral = (C * W)(2) / g.K_p(2);
+  L.push(F);
+  const double dt = 0.001;
+  const int n = static_cast<int>(seconds / dt);
+  for (int k = 0; k < n; ++k) {
+    EXPECT_EQ(L.tick(), StepStatus::ok) << L.tb.safety().reason;
+    L.model.update(L.tb.measure().q, Vec7::Zero());
+    const double d = L.model.catch_position().z() - L.ref.x_d.z();
+    r.integral += d * dt;
+    r.peak = std::min(r.peak, d);
+    r.final_defl = d;
+  }
+  L.push(Eigen::Vector3d::Zero());
+  return r;
+}
+
+TEST(HqpController, StiffnessPolicyChangesTheDeflectionUnderAPush) {
+  ConstantStiffness K_L = ConstantStiffness::low(), K_H = ConstantStiffness::high();
+  const PushResult lo = push_test(K_L, 1.5), hi = push_test(K_H, 1.5);
+  std::printf("[push] -10 N on the basket. C W_z (joint-impedance deflection) = %.4f mm\n", lo.initial_model * 1e3);
+  std::printf("[push] K_L=%.0f: integral %.4f mm s (model %.4f), peak %.4f mm, after 1.5 s %.5f mm\n", kKL, lo.integral * 1e3,
+              lo.model_integral * 1e3, lo.peak * 1e3, lo.final_defl * 1e3);
+  std::printf("[push] K_H=%.0f: integral %.4f mm s (model %.4f), peak %.4f mm, after 1.5 s %.5f mm\n", kKH, hi.integral * 1e3,
+              hi.model_integral * 1e3, hi.peak * 1e3, hi.final_defl * 1e3);
+  std::printf("[push] integral ratio K_L/K_H = %.3f (model K_H/K_L = %.1f), peak ratio %.3f\n", lo.integral / hi.integral,
+              kKH / kKL, lo.peak / hi.peak);
+  EXPECT_NEAR(lo.integral / lo.model_integral, 1.0, 0.05);
+  EXPECT_NEAR(hi.integral / hi.model_integral, 1.0, 0.05);
+  EXPECT_NEAR((lo.integral / hi.integral) / (kKH / kKL), 1.0, 0.05);
+  EXPECT_LT(lo.peak, hi.peak);  // deeper (more negative) under K_L
+  EXPECT_LT(std::abs(lo.final_defl), 0.02 * std::abs(lo.peak));  // integral action: back to x_d
+  EXPECT_LT(std::abs(hi.final_defl), 0.02 * std::abs(hi.peak));
+}
+
 TEST(HqpController, TickAllocatesNothing) {
   HqpControllerConfig cc;
   cc.dim = true;

@@ -13,7 +13,8 @@
 //  1. Braking (viability): the position row alone lets qdot reach a limit in one tick, which the
 //     acceleration row then cannot stop. The upper bound from the position limit is therefore also
 //     capped by the speed from which the joint can still stop before the (margin-shrunk) limit at
-//     the acceleration limit: qdot <= sqrt(2 qddot_max d), d = q_max - q_{t-dt} (same for q_min).
+//     the acceleration limit, in discrete time: v^2 / (2 a) + v dt / 2 <= d, d = q_max - q_{t-dt}
+//     (the continuous sqrt(2 a d) overshoots by ~ v dt / 2; same for q_min).
 //  2. Outside the box: if q_{t-dt} is already beyond a limit, the position bound becomes a return
 //     at rate return_rate (qdot <= -return_rate (q_{t-dt} - q_max), continuous with 1. at d = 0),
 //     clipped to the velocity box; if the remaining position/velocity box does not meet the
