@@ -14,8 +14,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
-#include <iostream>
 #include <string>
 #include <vector>
 
@@ -119,23 +117,8 @@ void BM_Hqp7Dof3Levels(benchmark::State& state) {
     if (s != Status::optimal) {
       std::fprintf(stderr, "tick %ld level %d status %s\n", tick, stack.info().failed_level,
                    std::string(to_string(s)).c_str());
-      {
-        const DenseQp& f = stack.level(stack.info().failed_level).qp();
-        Eigen::IOFormat fmt(Eigen::FullPrecision);
-        std::cerr << "H\n" << f.H().format(fmt) << "\ng\n" << f.g().transpose().format(fmt) << "\nlb\n" << f.lb().transpose().format(fmt) << "\nub\n" << f.ub().transpose().format(fmt) << "\nA\n" << f.A().format(fmt) << "\nbl\n" << f.bl().transpose().format(fmt) << "\nbu\n" << f.bu().transpose().format(fmt) << "\n";
-        const DenseQp& f0 = stack.level(0).qp();
-        std::cerr << "x0 " << f0.x().transpose().format(fmt) << "\n";
-        for (int k = 0; k < 7 + 21; ++k) std::cerr << int(f0.active(k)) << " ";
-        std::cerr << "\n";
-      }
       state.SkipWithError("HQP not optimal");
       break;
-    }
-    if (std::getenv("HQP_TRACE") && tick % 5000 == 7) {
-      for (int k = 0; k < 3; ++k) {
-        const auto& inf = stack.level(k).info();
-        std::fprintf(stderr, "tick %ld level %d it %d ref %d reg %d t %.2fus\n", tick, k, inf.iterations, inf.refinements, inf.regularized, inf.solve_time_s * 1e6);
-      }
     }
     qd_prev = stack.x();
     q += dt * qd_prev;
@@ -236,10 +219,9 @@ BENCHMARK(BM_DenseQp600)->UseManualTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_DenseQp100Warm)->UseManualTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_DenseQp600Warm)->UseManualTime()->Unit(benchmark::kMicrosecond);
 
-// The whole 6-axis planner solve at T = 60 with AxisPlannerQp. Arg 0: receding-horizon ticks
-// (the catch estimate moves, T shrinks by one every 10 ticks); arg 1: cold (no warm start).
-void BM_PlannerQpStructured(benchmark::State& state) {
-  const bool cold = state.range(0) == 1;
+// The whole 6-axis planner solve at T = 60 with AxisPlannerQp: receding-horizon ticks (the catch
+// estimate moves, T shrinks by one every 10 ticks, warm started); Cold: no warm start, T = 60.
+void planner_bench(benchmark::State& state, bool cold) {
   std::array<AxisPlannerQp, 6> axes{AxisPlannerQp(100), AxisPlannerQp(100), AxisPlannerQp(100),
                                     AxisPlannerQp(100), AxisPlannerQp(100), AxisPlannerQp(100)};
   Timings t;
@@ -265,6 +247,9 @@ void BM_PlannerQpStructured(benchmark::State& state) {
   }
   t.report(state);
 }
-BENCHMARK(BM_PlannerQpStructured)->Arg(0)->Arg(1)->UseManualTime()->Unit(benchmark::kMicrosecond);
+void BM_PlannerQpStructured(benchmark::State& state) { planner_bench(state, false); }
+void BM_PlannerQpStructuredCold(benchmark::State& state) { planner_bench(state, true); }
+BENCHMARK(BM_PlannerQpStructured)->UseManualTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PlannerQpStructuredCold)->UseManualTime()->Unit(benchmark::kMicrosecond);
 
 }  // namespace

@@ -20,67 +20,42 @@ bool valid(const AxisPlannerProblem& p, int T_max) {
          p.v_max >= 0.0 && p.a_max >= 0.0;
 }
 
-// H = e_{T-1} e_{T-1}ᵀ + rho DᵀD (D: first differences with v_{-1} eliminated).
-template <class MH>
-void fill_H(MH&& H, int T, double rho) {
-  H.setZero();
-  for (int i = 0; i < T; ++i) {
-    H(i, i) = (i + 1 < T ? 2.0 : 1.0) * rho;
-    if (i + 1 < T) {
-      H(i, i + 1) = -rho;
-      H(i + 1, i) = -rho;
-    }
-  }
-  H(T - 1, T - 1) += 1.0;
-}
-
-// Vectors and rows of the axis problem, written into blocks of the right size.
-template <class MA, class V>
-void fill_rest(const AxisPlannerProblem& p, MA&& A, V&& g, V&& lb, V&& ub, V&& bl, V&& bu,
-               bool fill_matrix) {
-  const int T = p.T;
-  g.setZero();
-  g(T - 1) = -p.v_target;
-  g(0) += -p.rho * p.v_prev;
-  lb.setConstant(-p.v_max);
-  ub.setConstant(p.v_max);
-  if (fill_matrix) {
-    A.setZero();
-    A.row(0).setConstant(p.dt);
-    for (int i = 0; i < T; ++i) {
-      A.row(1 + i).head(i + 1).setConstant(p.dt);
-      A(1 + T + i, i) = 1.0;
-      if (i > 0) A(1 + T + i, i - 1) = -1.0;
-    }
-  }
-  bl(0) = bu(0) = p.x_target - p.x0;
-  const double dv = p.dt * p.a_max;
-  for (int i = 0; i < T; ++i) {
-    bl(1 + i) = p.x_min - p.x0;
-    bu(1 + i) = p.x_max - p.x0;
-    bl(1 + T + i) = -dv + (i == 0 ? p.v_prev : 0.0);
-    bu(1 + T + i) = dv + (i == 0 ? p.v_prev : 0.0);
-  }
-}
-
 }  // namespace
 
+// Natural order (for dumps and tests): variables v_0..v_{T-1};
+// rows [catch equality; position rows i = 0..T-1; acceleration rows i = 0..T-1];
+// H = e_{T-1} e_{T-1}ᵀ + rho DᵀD, g = -v_o e_{T-1} - rho v_prev e_0.
 DenseProblem axis_planner_dense_form(const AxisPlannerProblem& p) {
   DenseProblem d;
   const int T = std::max(p.T, 1);
   const int m = 1 + 2 * T;
-  d.H.resize(T, T);
-  d.A.resize(m, T);
-  d.g.resize(T);
-  d.lb.resize(T);
-  d.ub.resize(T);
+  d.H.setZero(T, T);
+  d.A.setZero(m, T);
+  d.g.setZero(T);
+  d.lb.setConstant(T, -p.v_max);
+  d.ub.setConstant(T, p.v_max);
   d.bl.resize(m);
   d.bu.resize(m);
-  AxisPlannerProblem q = p;
-  q.T = T;
-  fill_H(d.H, T, q.rho);
-  fill_rest(q, d.A, d.g, d.lb, d.ub, d.bl, d.bu, true);
-  d.constant = 0.5 * q.v_target * q.v_target + 0.5 * q.rho * q.v_prev * q.v_prev;
+  for (int i = 0; i < T; ++i) {
+    d.H(i, i) = (i + 1 < T ? 2.0 : 1.0) * p.rho;
+    if (i + 1 < T) d.H(i, i + 1) = d.H(i + 1, i) = -p.rho;
+  }
+  d.H(T - 1, T - 1) += 1.0;
+  d.g(T - 1) = -p.v_target;
+  d.g(0) += -p.rho * p.v_prev;
+  d.A.row(0).setConstant(p.dt);
+  d.bl(0) = d.bu(0) = p.x_target - p.x0;
+  const double dv = p.dt * p.a_max;
+  for (int i = 0; i < T; ++i) {
+    d.A.row(1 + i).head(i + 1).setConstant(p.dt);
+    d.bl(1 + i) = p.x_min - p.x0;
+    d.bu(1 + i) = p.x_max - p.x0;
+    d.A(1 + T + i, i) = 1.0;
+    if (i > 0) d.A(1 + T + i, i - 1) = -1.0;
+    d.bl(1 + T + i) = -dv + (i == 0 ? p.v_prev : 0.0);
+    d.bu(1 + T + i) = dv + (i == 0 ? p.v_prev : 0.0);
+  }
+  d.constant = 0.5 * p.v_target * p.v_target + 0.5 * p.rho * p.v_prev * p.v_prev;
   return d;
 }
 
@@ -93,29 +68,71 @@ AxisPlannerQp::AxisPlannerQp(int T_max, const DenseQpSettings& settings)
   ub_.setZero(T_max);
   bl_.setZero(1 + 2 * T_max);
   bu_.setZero(1 + 2 * T_max);
+  v_.setZero(T_max);
 }
 
+// Internal order: time reversed, w_j = v_{T-1-j}. Then H_T is the leading block of H_{T_max}
+// (H(0,0) = 1 + rho, H(j,j) = 2 rho, off-diagonals -rho), so one factorisation serves every
+// horizon, and row 1 + 2j (position) / 2 + 2j (acceleration) of reversed time j keeps its index
+// when the horizon shrinks, so the working set carries over from tick to tick.
 Status AxisPlannerQp::solve(const AxisPlannerProblem& p) noexcept {
   if (!valid(p, T_max_)) {
     return Status::invalid_input;
   }
   const int T = p.T;
   const int m = 1 + 2 * T;
-  const bool new_T = T != last_T_;
-  const bool new_H = new_T || p.rho != last_rho_;
-  auto H = H_.topLeftCorner(T, T);
+  DenseQp::Changes changes;
+  changes.H_is_leading_block = true;
+  changes.A = T != last_T_;
+  if (p.rho != last_rho_) {
+    H_.setZero();
+    for (int j = 0; j < T_max_; ++j) {
+      H_(j, j) = 2.0 * p.rho;
+      if (j + 1 < T_max_) H_(j, j + 1) = H_(j + 1, j) = -p.rho;
+    }
+    H_(0, 0) = 1.0 + p.rho;
+    if (qp_.prefactor(H_) != Status::optimal) return Status::non_convex;
+    last_rho_ = p.rho;
+  }
   auto A = A_.topLeftCorner(m, T);
+  if (changes.A) {
+    A.setZero();
+    A.row(0).setConstant(p.dt);
+    for (int j = 0; j < T; ++j) {
+      A.row(1 + 2 * j).segment(j, T - j).setConstant(p.dt);  // x_0 + dt sum_{j' >= j} w_j'
+      A(2 + 2 * j, j) = 1.0;                                  // w_j - w_{j+1}  (or - v_prev)
+      if (j + 1 < T) A(2 + 2 * j, j + 1) = -1.0;
+    }
+    last_T_ = T;
+    last_dt_ = p.dt;
+  } else if (p.dt != last_dt_) {
+    A.row(0).setConstant(p.dt);
+    for (int j = 0; j < T; ++j) A.row(1 + 2 * j).segment(j, T - j).setConstant(p.dt);
+    last_dt_ = p.dt;
+    changes.A = true;
+  }
   auto g = g_.head(T);
-  auto lb = lb_.head(T);
-  auto ub = ub_.head(T);
-  auto bl = bl_.head(m);
-  auto bu = bu_.head(m);
-  if (new_H) fill_H(H, T, p.rho);
-  fill_rest(p, A, g, lb, ub, bl, bu, new_T);
-  last_T_ = T;
-  last_rho_ = p.rho;
+  g.setZero();
+  g(0) = -p.v_target;
+  g(T - 1) += -p.rho * p.v_prev;
+  lb_.head(T).setConstant(-p.v_max);
+  ub_.head(T).setConstant(p.v_max);
+  bl_(0) = bu_(0) = p.x_target - p.x0;
+  const double dv = p.dt * p.a_max;
+  for (int j = 0; j < T; ++j) {
+    bl_(1 + 2 * j) = p.x_min - p.x0;
+    bu_(1 + 2 * j) = p.x_max - p.x0;
+    const double shift = j == T - 1 ? p.v_prev : 0.0;
+    bl_(2 + 2 * j) = -dv + shift;
+    bu_(2 + 2 * j) = dv + shift;
+  }
   constant_ = 0.5 * p.v_target * p.v_target + 0.5 * p.rho * p.v_prev * p.v_prev;
-  return qp_.solve(QpView{H, g, lb, ub, A, bl, bu}, new_H);
+  const Status s = qp_.solve(QpView{H_.topLeftCorner(T, T), g, lb_.head(T), ub_.head(T), A,
+                                    bl_.head(m), bu_.head(m)},
+                             changes);
+  v_.head(T) = qp_.x().reverse();
+  T_ = T;
+  return s;
 }
 
 }  // namespace imacatch::qp

@@ -28,6 +28,20 @@ inline void rotate_columns(double* a, double* b, int n, double c, double s) noex
 
 constexpr int kSmall = 24;  // sizes factorised with plain loops
 
+// Givens rotation zeroing b against a: h = |(a, b)|, c = a / h, s = b / h. Scaled so that tiny
+// (subnormal) entries cannot underflow to h = 0. Returns false if there is nothing to rotate.
+inline bool givens(double a, double b, double& c, double& s, double& h) noexcept {
+  if (b == 0.0) return false;
+  const double scale = std::max(std::abs(a), std::abs(b));
+  const double as = a / scale;
+  const double bs = b / scale;
+  const double r = std::sqrt(as * as + bs * bs);
+  h = scale * r;
+  c = as / r;
+  s = bs / r;
+  return true;
+}
+
 enum Kind : std::uint8_t { kFree = 0, kInequality = 1, kEquality = 2, kIgnored = 3 };
 
 }  // namespace
@@ -74,6 +88,8 @@ void DenseQp::resize(int n, int m) {
   warm_k_.assign(static_cast<std::size_t>(n + 1), 0);
   warm_side_.assign(static_cast<std::size_t>(n + 1), 0);
   h_dirty_ = true;
+  a_dirty_ = true;
+  norm_n_ = -1;
   fact_n_ = -1;
   q_ = 0;
   n_eq_ = 0;
@@ -84,17 +100,19 @@ void DenseQp::resize(int n, int m) {
 void DenseQp::reset_warm_start() noexcept {
   warm_count_ = 0;
   warm_n_ = -1;
-  warm_m_ = -1;
   have_x_ = false;
 }
 
 Status DenseQp::solve() noexcept {
-  const bool h_changed = h_dirty_;
+  Changes c;
+  c.H = h_dirty_;
+  c.A = a_dirty_;
   h_dirty_ = false;
-  return solve(QpView{H_, g_, lb_, ub_, A_, bl_, bu_}, h_changed);
+  a_dirty_ = false;
+  return solve(QpView{H_, g_, lb_, ub_, A_, bl_, bu_}, c);
 }
 
-Status DenseQp::validate(const QpView& p) noexcept {
+Status DenseQp::validate(const QpView& p, bool a_changed) noexcept {
   const auto n = p.H.rows();
   const auto m = p.A.rows();
   if (n < 1 || n > n_cap_ || m > m_cap_ || p.H.cols() != n || p.g.size() != n ||
@@ -104,12 +122,19 @@ Status DenseQp::validate(const QpView& p) noexcept {
   }
   n_ = static_cast<int>(n);
   m_ = static_cast<int>(m);
-  if (!p.H.allFinite() || !p.g.allFinite() || (m_ > 0 && !p.A.allFinite())) {
+  const bool check_A = a_changed || n_ != norm_n_ || m_ != norm_m_;
+  if (!p.H.allFinite() || !p.g.allFinite() || (check_A && m_ > 0 && !p.A.allFinite())) {
+    norm_n_ = -1;
     return Status::invalid_input;
   }
   bool zero_row_infeasible = false;
-  norm_.head(n_).setOnes();
-  if (m_ > 0) norm_.segment(n_, m_) = p.A.rowwise().norm();
+  if (check_A) {
+    eq_valid_ = false;
+    norm_.head(n_).setOnes();
+    if (m_ > 0) norm_.segment(n_, m_) = p.A.rowwise().norm();
+    norm_n_ = n_;
+    norm_m_ = m_;
+  }
   for (int k = 0; k < n_ + m_; ++k) {
     const double l = k < n_ ? p.lb(k) : p.bl(k - n_);
     const double u = k < n_ ? p.ub(k) : p.bu(k - n_);
@@ -132,6 +157,7 @@ Status DenseQp::validate(const QpView& p) noexcept {
       }
       kind = kIgnored;
     }
+    if (kind_[static_cast<std::size_t>(k)] != kind) eq_valid_ = false;  // pattern changed
     kind_[static_cast<std::size_t>(k)] = kind;
   }
   return zero_row_infeasible ? Status::infeasible : Status::optimal;  // optimal = "input ok"
@@ -182,6 +208,7 @@ Status DenseQp::factorize(const QpView& p) noexcept {
     return true;
   };
   regularized_ = false;
+  eq_valid_ = false;
   // |J0|_F^2 = trace(H^{-1}) is within a factor n of 1/lambda_min: a cheap condition estimate.
   bool ok = max_diag > 0.0 && factor(0.0) &&
             J0.squaredNorm() * max_diag * settings_.pd_tol < 1.0;
@@ -195,6 +222,16 @@ Status DenseQp::factorize(const QpView& p) noexcept {
   }
   fact_n_ = n;
   return Status::optimal;
+}
+
+Status DenseQp::prefactor(const Eigen::Ref<const Eigen::MatrixXd>& H) noexcept {
+  if (H.rows() < 1 || H.rows() > n_cap_ || H.cols() != H.rows() || !H.allFinite()) {
+    return Status::invalid_input;
+  }
+  n_ = static_cast<int>(H.rows());
+  const Eigen::VectorXd& none = g_;  // factorize reads only H
+  return factorize(QpView{H, none.head(n_), none.head(n_), none.head(n_), A_.topRows(0).leftCols(n_),
+                          bl_.head(0), bu_.head(0)});
 }
 
 double DenseQp::row_dot(const QpView& p, int k, const Eigen::VectorXd& v) const noexcept {
@@ -233,10 +270,8 @@ bool DenseQp::add_to_working_set(int k, int side) noexcept {
   for (int j = n - 1; j > q; --j) {
     const double a = d_[j - 1];
     const double b = d_[j];
-    if (b == 0.0) continue;
-    const double h = std::sqrt(a * a + b * b);
-    const double c = a / h;
-    const double s = b / h;
+    double c = 1.0, s = 0.0, h = 0.0;
+    if (!givens(a, b, c, s, h)) continue;
     d_[j - 1] = h;
     d_[j] = 0.0;
     rotate_columns(&J_(0, j - 1), &J_(0, j), n, c, s);
@@ -262,10 +297,8 @@ void DenseQp::drop_from_working_set(int pos) noexcept {
   for (int j = pos; j < q_; ++j) {  // R is upper Hessenberg from column pos: restore triangular
     const double a = R_(j, j);
     const double b = R_(j + 1, j);
-    if (b == 0.0) continue;
-    const double h = std::sqrt(a * a + b * b);
-    const double c = a / h;
-    const double s = b / h;
+    double c = 1.0, s = 0.0, h = 0.0;
+    if (!givens(a, b, c, s, h)) continue;
     R_(j, j) = h;
     R_(j + 1, j) = 0.0;
     for (int col = j + 1; col < q_; ++col) {
@@ -286,6 +319,7 @@ Status DenseQp::gi_solve(const QpView& p, int& iters, bool reuse_equalities) noe
   auto J = J_.topLeftCorner(n, n);
   std::fill(skip_.begin(), skip_.begin() + K, std::uint8_t{0});
   if (!reuse_equalities) {
+    eq_valid_ = false;
     J = J0_.topLeftCorner(n, n);
     // Unconstrained minimum x = -H^{-1} g = -J Jᵀ g.
     d_.head(n).noalias() = J.transpose() * g_eff_.head(n);
@@ -364,11 +398,14 @@ Status DenseQp::gi_solve(const QpView& p, int& iters, bool reuse_equalities) noe
     }
   }
 
+  eq_valid_ = true;  // J1, R's leading block now hold the equality phase for this H and A
+
   // 2. Warm start: previous working set, then drop negative multipliers (restores dual
   // feasibility: x moves to the minimiser on the reduced set).
   for (int w = 0; w < warm_count_; ++w) {
-    const int k = warm_k_[static_cast<std::size_t>(w)];
+    const int code = warm_k_[static_cast<std::size_t>(w)];  // bound j: j; row i: -1 - i
     const int side = warm_side_[static_cast<std::size_t>(w)];
+    const int k = code >= 0 ? (code < n ? code : K) : (-1 - code < m ? n + (-1 - code) : K);
     if (k >= K || kind_[static_cast<std::size_t>(k)] != kInequality ||
         state_[static_cast<std::size_t>(k)] != Active::inactive || q_ >= n) {
       continue;
@@ -500,7 +537,8 @@ Status DenseQp::gi_solve(const QpView& p, int& iters, bool reuse_equalities) noe
   // Remember the inequality part of the working set for the next (warm) solve.
   warm_count_ = 0;
   for (int j = n_eq_; j < q_; ++j) {
-    warm_k_[static_cast<std::size_t>(warm_count_)] = act_k_[static_cast<std::size_t>(j)];
+    const int k = act_k_[static_cast<std::size_t>(j)];
+    warm_k_[static_cast<std::size_t>(warm_count_)] = k < n ? k : -1 - (k - n);
     warm_side_[static_cast<std::size_t>(warm_count_)] = act_side_[static_cast<std::size_t>(j)];
     ++warm_count_;
   }
@@ -555,25 +593,27 @@ void DenseQp::finish(const QpView& p) noexcept {
   info_.objective = 0.5 * x_.head(n).dot(tmp_.head(n)) + p.g.dot(x_.head(n));
 }
 
-Status DenseQp::solve(const QpView& p, bool h_changed) noexcept {
+Status DenseQp::solve(const QpView& p, const Changes& changes) noexcept {
   const auto t0 = std::chrono::steady_clock::now();
   info_ = Info{};
-  Status status = validate(p);
+  Status status = validate(p, changes.A);
   if (status == Status::optimal) {
-    if (!settings_.warm_start || n_ != warm_n_ || m_ != warm_m_) {
-      warm_count_ = 0;
-      have_x_ = false;
-    }
-    if (h_changed || fact_n_ != n_) status = factorize(p);
+    // The working set is kept across size changes (rows / bounds are matched by index; any
+    // set is a valid start, see the header); the proximal centre only for the same n.
+    if (!settings_.warm_start) warm_count_ = 0;
+    if (!settings_.warm_start || n_ != warm_n_) have_x_ = false;
+    const bool leading_ok = changes.H_is_leading_block && fact_n_ >= n_;
+    if (changes.H ? !leading_ok : fact_n_ != n_ && !leading_ok) status = factorize(p);
   } else {
     q_ = 0;
+    eq_valid_ = false;
   }
   if (status == Status::optimal) {
     const int n = n_;
     int iters = 0;
     if (!regularized_) {
       g_eff_.head(n) = p.g;
-      status = gi_solve(p, iters, false);
+      status = gi_solve(p, iters, eq_valid_ && n_ == eq_n_ && m_ == eq_m_);
     } else {
       if (have_x_) {
         xc_.head(n) = x_.head(n);
@@ -584,7 +624,7 @@ Status DenseQp::solve(const QpView& p, bool h_changed) noexcept {
       status = Status::iteration_limit;
       for (int round = 0; round < settings_.max_refine; ++round) {
         g_eff_.head(n) = p.g - eps_ * xc_.head(n);
-        const Status s = gi_solve(p, iters, round > 0);
+        const Status s = gi_solve(p, iters, eq_valid_ && n_ == eq_n_ && m_ == eq_m_);
         info_.refinements = round + 1;
         if (s != Status::optimal) {
           status = s;
@@ -598,13 +638,14 @@ Status DenseQp::solve(const QpView& p, bool h_changed) noexcept {
         }
       }
     }
+    eq_n_ = n_;
+    eq_m_ = m_;
     if (status == Status::optimal) refine_working_set(p);
     info_.iterations = iters;
     info_.regularized = regularized_;
     finish(p);
     if (status == Status::optimal || status == Status::iteration_limit) {
       warm_n_ = n_;
-      warm_m_ = m_;
       have_x_ = true;
     } else {
       reset_warm_start();

@@ -8,10 +8,13 @@
 //             -v_max <= v_i <= v_max                                (velocity box, eq:vel_lim_plan)
 //             -dt a_max <= v_i - v_{i-1} <= dt a_max               (acceleration box)
 //
-// The rho term (acceleration smoothing) makes H positive definite and the solution unique; H only
-// depends on (T, rho), so its factorisation is reused from tick to tick, and the working set of
-// the previous solve (same T) warm-starts the next one. Solved by DenseQp (Goldfarb-Idnani) on the
-// T-variable axis problem; six axes cost six T-sized solves instead of one 6T-sized one.
+// The rho term (acceleration smoothing) makes H positive definite and the solution unique.
+// Structure used: (1) separability: six axes cost six T-sized solves, not one 6T-sized one;
+// (2) internally time-reversed variables, so H for any T is the leading block of H for T_max
+// and one Cholesky factor (computed when rho changes) serves every horizon; (3) constraints keep
+// their index as the horizon shrinks, so the previous tick's working set warm-starts the next;
+// (4) A is rebuilt (and its row norms recomputed) only when T or dt changes. The solver is DenseQp
+// (Goldfarb-Idnani) on the T-variable problem.
 #include "imacatch/qp/dense_qp.hpp"
 
 #include <Eigen/Core>
@@ -47,11 +50,12 @@ class AxisPlannerQp {
 public:
   explicit AxisPlannerQp(int T_max = 100, const DenseQpSettings& settings = {});
 
-  // Solves one axis. No allocation; a different T than the last call re-factorises (O(T^3)) and
-  // starts cold. Returns invalid_input for T outside [1, T_max], dt <= 0, rho <= 0, NaN.
+  // Solves one axis. No allocation (a new rho re-factorises, O(T_max^3)). Returns invalid_input
+  // for T outside [1, T_max], dt <= 0, rho <= 0, NaN; infeasible if the catch position cannot be
+  // reached within the limits.
   Status solve(const AxisPlannerProblem& p) noexcept;
 
-  Eigen::Ref<const Eigen::VectorXd> v() const { return qp_.x(); }  // v_0..v_{T-1}
+  Eigen::Ref<const Eigen::VectorXd> v() const { return v_.head(T_); }  // v_0..v_{T-1}
   const Info& info() const { return qp_.info(); }
   double cost() const { return qp_.info().objective + constant_; }
   int capacity() const { return T_max_; }
@@ -61,9 +65,11 @@ private:
   int T_max_;
   DenseQp qp_;
   Eigen::MatrixXd H_, A_;
-  Eigen::VectorXd g_, lb_, ub_, bl_, bu_;
+  Eigen::VectorXd g_, lb_, ub_, bl_, bu_, v_;
   int last_T_ = -1;
-  double last_rho_ = 0.0;
+  int T_ = 0;
+  double last_dt_ = 0.0;
+  double last_rho_ = -1.0;
   double constant_ = 0.0;
 };
 

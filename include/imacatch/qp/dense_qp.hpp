@@ -17,9 +17,11 @@
 // the stationarity residual of the original problem). If H + eps I is not positive definite the
 // status is non_convex.
 //
-// Warm start. The working set of the previous solve (same n, m) is re-added first; constraints
-// whose multiplier comes out negative are then dropped (x moves to the minimiser of the reduced
-// set), which restores dual feasibility, and the ordinary iteration continues.
+// Warm start. The working set of the previous solve is re-added first (bounds and rows matched
+// by index, also after a size change; dependent ones skipped); constraints whose multiplier
+// comes out negative are then dropped (x moves to the minimiser of the reduced set), which
+// restores dual feasibility, and the ordinary iteration continues. Any warm set is thus safe;
+// a good one saves iterations.
 //
 // Multipliers use OSQP's sign convention: H x + g + y_bounds + Aᵀ y_rows = 0, with y > 0 where the
 // upper side is active, y < 0 where the lower side is active, 0 when inactive.
@@ -76,13 +78,13 @@ public:
   const DenseQpSettings& settings() const { return settings_; }
 
   // Owned problem data (OSQP-like "update"): write into these between solves.
-  // Touching the non-const H() marks the factorisation stale.
+  // Touching the non-const H() marks the factorisation stale, A() the cached row norms.
   Eigen::MatrixXd& H() { h_dirty_ = true; return H_; }
   const Eigen::MatrixXd& H() const { return H_; }
   Eigen::VectorXd& g() { return g_; }
   Eigen::VectorXd& lb() { return lb_; }
   Eigen::VectorXd& ub() { return ub_; }
-  Eigen::MatrixXd& A() { return A_; }
+  Eigen::MatrixXd& A() { a_dirty_ = true; return A_; }
   Eigen::VectorXd& bl() { return bl_; }
   Eigen::VectorXd& bu() { return bu_; }
   const Eigen::VectorXd& g() const { return g_; }
@@ -94,9 +96,26 @@ public:
 
   // Solves the owned problem. Never allocates, throws or logs.
   Status solve() noexcept;
-  // Solves an external problem of size up to the capacity. h_changed = false reuses the last
-  // factorisation (valid only if H and its size are unchanged since the last solve).
-  Status solve(const QpView& problem, bool h_changed) noexcept;
+  // What changed since the last solve (for external problems). H = false reuses the last
+  // factorisation (H and its size unchanged); A = false reuses the row norms (A unchanged);
+  // H_is_leading_block: H is the leading n x n block of the last factorised H, whose factor's
+  // leading block is then reused (Cholesky factors nest).
+  struct Changes {
+    bool H = true;
+    bool A = true;
+    bool H_is_leading_block = false;
+  };
+  // Solves an external problem of size up to the capacity.
+  Status solve(const QpView& problem, const Changes& changes) noexcept;
+  Status solve(const QpView& problem, bool h_changed) noexcept {
+    Changes c;
+    c.H = h_changed;
+    return solve(problem, c);
+  }
+
+  // Factorises H (size up to the capacity) ahead of solves that pass
+  // Changes::H_is_leading_block (e.g. receding horizons whose H is a leading block of this one).
+  Status prefactor(const Eigen::Ref<const Eigen::MatrixXd>& H) noexcept;
 
   // Forget the working set and solution used for warm starting.
   void reset_warm_start() noexcept;
@@ -111,7 +130,7 @@ public:
   const Info& info() const { return info_; }
 
 private:
-  Status validate(const QpView& p) noexcept;
+  Status validate(const QpView& p, bool a_changed) noexcept;
   Status factorize(const QpView& p) noexcept;
   Status gi_solve(const QpView& p, int& iters, bool reuse_equalities) noexcept;  // on g_eff_
   bool add_to_working_set(int k, int side) noexcept;       // updates J, R with d_
@@ -128,6 +147,12 @@ private:
   int n_ = 0, m_ = 0;          // size of the current / last problem
   int fact_n_ = -1;            // size the factorisation belongs to
   bool h_dirty_ = true;
+  bool a_dirty_ = true;
+  int norm_n_ = -1, norm_m_ = -1;  // size the cached row norms belong to
+  // The equality phase (J1, R's leading block) is reused while H, A and the pattern of equality
+  // rows are unchanged: across proximal rounds, and across solves that change only g / bounds.
+  bool eq_valid_ = false;
+  int eq_n_ = -1, eq_m_ = -1;
   bool regularized_ = false;
   double eps_ = 0.0;
   double h_trace_ = 1.0;       // trace(H + eps I) ~ lambda_max, for the dependency test
@@ -149,7 +174,7 @@ private:
   std::vector<int> warm_k_, warm_side_;
   int q_ = 0, n_eq_ = 0;
   int warm_count_ = 0;
-  int warm_n_ = -1, warm_m_ = -1;
+  int warm_n_ = -1;
   bool have_x_ = false;
   Info info_{};
 };
