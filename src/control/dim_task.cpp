@@ -36,14 +36,26 @@ DynamicImpactMeasureTask::DynamicImpactMeasureTask(const DimTaskConfig& cfg) : c
   if (!std::isfinite(cfg.gain) || cfg.gain < 0.0) throw std::invalid_argument("DimTaskConfig: gain must be finite and >= 0");
   if (!std::isfinite(cfg.fd_step_rad) || cfg.fd_step_rad <= 0.0 || cfg.fd_step_rad > 1e-2)
     throw std::invalid_argument("DimTaskConfig: fd_step_rad must be in (0, 1e-2]");
+  if (cfg.components_per_tick < 1 || cfg.components_per_tick > 7)
+    throw std::invalid_argument("DimTaskConfig: components_per_tick must be in 1..7");
 }
 
 bool DynamicImpactMeasureTask::gradient(RobotModel& scratch, const Vec7& q, const Eigen::Vector3d& u, double w0,
                                         Vec7& grad) const noexcept {
+  if (!gradient_components(scratch, q, u, w0, 0, 7, grad)) {
+    grad.setZero();
+    return false;
+  }
+  return true;
+}
+
+bool DynamicImpactMeasureTask::gradient_components(RobotModel& scratch, const Vec7& q, const Eigen::Vector3d& u,
+                                                   double w0, int first, int count, Vec7& grad) const noexcept {
   const double h = cfg_.fd_step_rad;
   const Vec7 zero = Vec7::Zero();
   Vec7 qh = q;
-  for (int i = 0; i < 7; ++i) {
+  for (int c = 0; c < count; ++c) {
+    const int i = ((first + c) % 7 + 7) % 7;
     qh(i) = q(i) + h;
     scratch.update(qh, zero);
     const DimValue wp = evaluate_dim(scratch, u);
@@ -59,10 +71,7 @@ bool DynamicImpactMeasureTask::gradient(RobotModel& scratch, const Vec7& q, cons
       denom = 2.0 * h;
     }
     qh(i) = q(i);
-    if (!ok) {
-      grad.setZero();
-      return false;
-    }
+    if (!ok) return false;
     grad(i) = (wp.w_fd - wm_val) / denom;
   }
   return true;

@@ -47,7 +47,10 @@ HqpController::HqpController(const HqpControllerConfig& cfg, RobotModel& model, 
     stack_.add_level("dim").task(Eigen::MatrixXd::Zero(DynamicImpactMeasureTask::kRows, 7),
                                  Eigen::VectorXd::Zero(DynamicImpactMeasureTask::kRows));  // eq:min_mi_index
   }
-  stack_.add_level("regularisation").regularisation(cfg_.regularisation_weight);
+  // With a damped DIM level the DIM level's optimum is unique, so a separate |qdot|^2 level would
+  // only cost a solve; the damping rows then *are* the regularisation (and carry it alone on ticks
+  // with DIM disabled). Pure paper row (gain 0): the regularisation level is kept.
+  if (!cfg_.dim || cfg_.dim_task.gain == 0.0) stack_.add_level("regularisation").regularisation(cfg_.regularisation_weight);
   stack_.setup();
   tau_ = model_->gravity();
 }
@@ -59,6 +62,7 @@ void HqpController::reset(const Vec7& q, const Vec7& dq) noexcept {
   dq_star_ = dq;
   clik_.reset();
   stack_.reset_warm_start();
+  grad_valid_ = false;
   started_ = true;
 }
 
@@ -104,16 +108,29 @@ bool HqpController::stage_dim(const Vec7& q, const CartesianReference& ref) noex
   if (dim_level_ < 0) return true;
   qp::HqpLevel& l = stack_.level(dim_level_);
   if (!ref.dim_enabled) {
-    DynamicImpactMeasureTask::clear_level(l.A(), l.b());
+    regularisation_only(l);
+    grad_valid_ = false;
     return true;
   }
-  if (!v.ok || !dim_.gradient(*scratch_, q, ref.u, v.w_fd, diag_.grad_w)) {
-    DynamicImpactMeasureTask::clear_level(l.A(), l.b());
+  const int k = grad_valid_ ? dim_.config().components_per_tick : 7;
+  if (!v.ok || !dim_.gradient_components(*scratch_, q, ref.u, v.w_fd, grad_cursor_, k, diag_.grad_w)) {
+    regularisation_only(l);
+    grad_valid_ = false;
     return false;
   }
+  grad_cursor_ = (grad_cursor_ + k) % 7;
+  grad_valid_ = true;
   dim_.fill_level(diag_.grad_w, v.w_fd, cfg_.dt_s, l.A(), l.b());
   diag_.dim_active = true;
   return true;
+}
+
+// DIM level without its row: |w qdot|^2 (the regularisation), or nothing if a regularisation
+// level follows.
+void HqpController::regularisation_only(qp::HqpLevel& l) noexcept {
+  DynamicImpactMeasureTask::clear_level(l.A(), l.b());
+  if (stack_.levels() == 2)
+    for (int i = 0; i < 7; ++i) l.A()(1 + i, i) = cfg_.regularisation_weight;
 }
 
 bool HqpController::stage_limits() noexcept {

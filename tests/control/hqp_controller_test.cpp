@@ -207,10 +207,12 @@ struct HoldResult {
   Vec7 q, g0, g;
   Eigen::Vector3d x;
 };
-HoldResult hold(bool dim, double seconds, double gain = DimTaskConfig{}.gain) {
+HoldResult hold(bool dim, double seconds, double gain = DimTaskConfig{}.gain,
+                int components = DimTaskConfig{}.components_per_tick) {
   HqpControllerConfig cc;
   cc.dim = dim;
   cc.dim_task.gain = gain;
+  cc.dim_task.components_per_tick = components;
   Loop L(no_ball_config(), cc);
   HoldResult r;
   L.model.update(L.tb.measure().q, Vec7::Zero());
@@ -258,7 +260,13 @@ TEST(HqpController, DimKeepsTheClikAndRaisesWfdAtTheSamePose) {
   const HoldResult pure = hold(true, 1.0, 0.0);
   std::printf("[dim pure row, gain 0, 1.0s] w_fd %.4f, m_u %.4f kg, EE pos error %.3f mm, |q - q0| %.3f rad\n", pure.w,
               pure.m, pure.pos_err * 1e3, (pure.q - TestbedConfig{}.q0).norm());
-  for (const HoldResult* h : {&on05, &on}) {
+  // The round-robin gradient (1 component per tick) against the full one (7): same reconfiguration.
+  const int other = DimTaskConfig{}.components_per_tick == 7 ? 1 : 7;
+  const HoldResult rr = hold(true, 1.0, DimTaskConfig{}.gain, other);
+  std::printf("[dim 1.0s, %d gradient component(s) per tick] w_fd %.4f (default: %.4f), |q - q_default| = %.4f rad\n",
+              other, rr.w, on.w, (rr.q - on.q).norm());
+  EXPECT_NEAR(rr.w, on.w, 0.02 * on.w);
+  for (const HoldResult* h : {&on05, &on, &rr}) {
     EXPECT_LT(h->max_resid, 1e-9);
     EXPECT_LT(h->pos_err, 1e-3);
     EXPECT_LT(h->rot_err, 1e-3);
@@ -336,8 +344,10 @@ TEST(HqpController, StiffnessPolicyChangesTheDeflectionUnderAPush) {
 }
 
 TEST(HqpController, TickAllocatesNothing) {
+  for (int components : {1, 7}) {
   HqpControllerConfig cc;
   cc.dim = true;
+  cc.dim_task.components_per_tick = components;
   Loop L(no_ball_config(), cc);
   for (int k = 0; k < 10; ++k) L.tick();
   const auto& m = L.tb.measure();
@@ -348,7 +358,9 @@ TEST(HqpController, TickAllocatesNothing) {
     L.ctrl.update(m.q, m.dq, L.ref);
     L.tb.step(L.ctrl.torque());
   }
-  EXPECT_EQ(scope.count(), 0u);
+  EXPECT_EQ(scope.count(), 0u) << components;
+  EXPECT_TRUE(L.ctrl.diagnostics().dim_active);
+  }
 }
 
 }  // namespace

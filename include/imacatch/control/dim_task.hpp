@@ -67,6 +67,13 @@ struct DimTaskConfig {
   double gain = 20.0;
   double fd_step_rad = 1e-7;          // finite-difference step
   bool central_differences = false;   // 14 model updates instead of 7
+  // Gradient components refreshed per tick (1..7). 7: the full gradient every tick, as the paper
+  // (7 scratch-model updates, the bulk of the tick: 41 us median vs 14 us, bench/control).
+  // k < 7: round-robin, each component at most ceil(7/k) - 1 ticks old (the DIM level moves the
+  // arm in its null space at < 1 rad/s, i.e. < 7 mrad of staleness at k = 1; measured: the same
+  // reconfiguration within 2 %, tests/control). The first DIM tick after a reset or a disabled
+  // stretch always computes the full gradient. Default 1: meets the 30 us tick goal.
+  int components_per_tick = 1;
 };
 
 class DynamicImpactMeasureTask {
@@ -77,6 +84,10 @@ public:
   // unspecified). w0 = w_fd(q) (used by forward differences). Returns false if any evaluation
   // was singular (grad is then zero).
   bool gradient(RobotModel& scratch, const Vec7& q, const Eigen::Vector3d& u, double w0, Vec7& grad) const noexcept;
+  // Components first, first+1, ... (count of them, cyclic over 0..6) only; the others of grad
+  // are left as they are.
+  bool gradient_components(RobotModel& scratch, const Vec7& q, const Eigen::Vector3d& u, double w0, int first,
+                           int count, Vec7& grad) const noexcept;
 
   // The DIM level's rows for the HQP level: row 0 = dt grad^T, b(0) = w (eq:min_mi_index),
   // rows 1..7 = sqrt(lambda) I, b = 0 (damping). A must be 8 x 7, b 8.

@@ -9,10 +9,12 @@
 //   integrate  q* = q*_prev + qdot* dt
 //   impedance  tau = K_d (qdot* - qdot) + K_p (q* - q) + C + g   (eq:joint_imp_ctrl)
 //
-// Stack: without DIM  CLIK > regularisation;  with DIM  CLIK > DIM > regularisation.
-// (With the DIM damping the DIM level's solution is already unique, so the regularisation level
-// then only costs its solve; it is kept so that a zero DIM gain or a disabled DIM tick still
-// ends on |qdot|^2, as the paper's Stability section requires.)
+// Stack: without DIM  CLIK > regularisation |qdot|^2 (N_p = 2);
+//        with DIM     CLIK > [DIM row + lambda |qdot|^2]  (N_p = 2, as the paper's "When RMM is
+//        active, the number of layers ... is N_p = 2"): the damping rows of the DIM level are the
+//        regularisation (its optimum is unique, a separate |qdot|^2 level would change nothing);
+//        on ticks with DIM disabled that level holds |qdot|^2 alone. With the pure paper row
+//        (dim_task.gain = 0) a separate regularisation level is added (N_p = 3).
 //
 // Model and workspace apart: everything is allocated in the constructor; update() does not
 // allocate, throw or log and returns a status. The controller keeps references to two robot
@@ -97,6 +99,7 @@ private:
   void stage_clik(const CartesianReference& ref) noexcept;
   bool stage_dim(const Vec7& q, const CartesianReference& ref) noexcept;
   bool stage_limits() noexcept;
+  void regularisation_only(qp::HqpLevel& l) noexcept;
   int stage_solve() noexcept;
   void stage_integrate() noexcept;
   void stage_impedance(const Vec7& q, const Vec7& dq) noexcept;
@@ -110,6 +113,8 @@ private:
   JointImpedance impedance_;
   qp::HierarchicalQp stack_;
   int dim_level_ = -1;
+  int grad_cursor_ = 0;       // next gradient component (round-robin mode)
+  bool grad_valid_ = false;   // grad_w holds a full gradient
 
   bool started_ = false;
   Vec7 q_star_ = Vec7::Zero(), dq_star_ = Vec7::Zero();

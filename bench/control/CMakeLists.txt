@@ -1,0 +1,3 @@
+imacatch_add_bench(bench_control
+  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/controller_bench.cpp
+  DEPS imacatch_sim imacatch_control)
