@@ -382,19 +382,35 @@ Status DenseQp::gi_solve(const QpView& p, int& iters, bool reuse_equalities) noe
 
   // 1. Equalities (never leave the working set; multipliers of any sign).
   update_noise();
+  bool dependent_equalities = false;
   for (int k = 0; k < K; ++k) {
     if (kind_[static_cast<std::size_t>(k)] != kEquality) continue;
-    if (reuse_equalities) {  // only check the ones skipped as dependent
-      if (state_[static_cast<std::size_t>(k)] == Active::equality) continue;
-      if (std::abs(lo_[k] - row_dot(p, k, x_)) > feas_tol_of(k, lo_[k])) return Status::infeasible;
+    if (reuse_equalities) {
+      dependent_equalities |= state_[static_cast<std::size_t>(k)] != Active::equality;
       continue;
     }
     double res = 0.0;
     if (force_add(k, +1, res)) {
       state_[static_cast<std::size_t>(k)] = Active::equality;
       ++n_eq_;
-    } else if (std::abs(res) > feas_tol_of(k, lo_[k])) {
-      return Status::infeasible;  // dependent and inconsistent equalities
+    } else {
+      dependent_equalities = true;
+    }
+  }
+  if (dependent_equalities) {
+    // Rows dependent on the other equalities must hold at x (after refinement on the working
+    // set, so that only data inconsistency, not round-off, counts): else infeasible.
+    refine_working_set(p);
+    update_noise();
+    for (int k = 0; k < K; ++k) {
+      if (kind_[static_cast<std::size_t>(k)] != kEquality ||
+          state_[static_cast<std::size_t>(k)] == Active::equality) {
+        continue;
+      }
+      const double res = std::abs(lo_[k] - row_dot(p, k, x_)) / norm_[k];
+      const double tol = std::max(feas_tol_of(k, lo_[k]),
+                                  st.infeas_tol * std::max(1.0, std::abs(lo_[k]) / norm_[k]));
+      if (res > tol) return Status::infeasible;  // dependent and inconsistent equalities
     }
   }
 
