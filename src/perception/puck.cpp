@@ -83,7 +83,7 @@ void PuckTracker::start(double u, double v, double radius_px, std::int64_t t_us)
   vu_ = vv_ = 0.0;
   r_ = radius_px > 0.0 ? radius_px : r_;
   tmpl_.build(r_, ring_width(r_), work_stride_, work_stride_ + 1);
-  t_prev_ = t_good_ = t_us;
+  t_prev_ = t_good_ = t_radius_ = t_us;
   status_ = PuckStatus::tracking;
 }
 
@@ -108,40 +108,54 @@ double PuckTracker::tau_for_window(const SurfaceView& view, const PixelRect& r, 
   return std::clamp(static_cast<double>(ages_[k]), static_cast<double>(s_.tau_min_us), static_cast<double>(s_.tau_max_us));
 }
 
-double PuckTracker::fill_weighted(const SurfaceView& view, const PixelRect& r, double tau, float* out,
-                                  std::ptrdiff_t stride, int ox, int oy) const noexcept {
+PuckTracker::FillStats PuckTracker::fill_weighted(const SurfaceView& view, const PixelRect& r, double tau, float* out,
+                                                  std::ptrdiff_t stride, int ox, int oy) const noexcept {
   const PixelRect q = intersect(r, view.rect);
   const double span = s_.recency_span * tau;
   const float inv = static_cast<float>(1.0 / span);
   const std::int64_t now = view.t_now;
-  double sw = 0.0, swa = 0.0;
+  double sw = 0.0, swa = 0.0, sww = 0.0;
   for (int y = q.y0; y < q.y0 + q.h; ++y) {
     const float* e = view.eros + (y - view.rect.y0) * view.stride + (q.x0 - view.rect.x0);
     const std::int64_t* t = view.times + (y - view.rect.y0) * view.tstride + (q.x0 - view.rect.x0);
     float* o = out + (y - oy) * stride + (q.x0 - ox);
+    float rw = 0.0f, rwa = 0.0f, rww = 0.0f;
     if (!s_.recency) {
-      for (int x = 0; x < q.w; ++x) o[x] = e[x];
-      continue;
-    }
-    float rw = 0.0f, rwa = 0.0f;
-    for (int x = 0; x < q.w; ++x) {
-      const float age = static_cast<float>(now - t[x]);
-      const float w = e[x] * std::max(0.0f, 1.0f - age * inv);
-      o[x] = w;
-      rw += w;
-      rwa += w * age;
+      for (int x = 0; x < q.w; ++x) {
+        o[x] = e[x];
+        rw += e[x];
+        rww += e[x] * e[x];
+      }
+    } else {
+      for (int x = 0; x < q.w; ++x) {
+        const float age = static_cast<float>(now - t[x]);
+        const float w = e[x] * std::max(0.0f, 1.0f - age * inv);
+        o[x] = w;
+        rw += w;
+        rwa += w * age;
+        rww += w * w;
+      }
     }
     sw += rw;
     swa += rwa;
+    sww += rww;
   }
-  return sw > 0.0 ? swa / sw : 0.0;
+  FillStats f;
+  const double n = static_cast<double>(std::max(1, r.w * r.h));  // pixels outside the view count as 0
+  f.mean_age = sw > 0.0 ? swa / sw : 0.0;
+  const double mean = sw / n;
+  f.variance = std::max(1e-6, sww / n - mean * mean);
+  return f;
 }
 
 PuckEstimate PuckTracker::step(const SurfaceView& view) noexcept {
   if (status_ == PuckStatus::searching) {
     PuckEstimate e;
     e.t_us = view.t_now;
-    if (!detect(view)) return e;
+    if (!detect(view)) {
+      e.confidence = confidence_;  // best (rejected) detection score
+      return e;
+    }
     e.u = u_;
     e.v = v_;
     e.radius_px = r_;
@@ -165,15 +179,20 @@ PuckEstimate PuckTracker::track(const SurfaceView& view) noexcept {
   const double speed = std::hypot(vu_, vv_);
   const int s = std::min(max_search_, s_.roi_px + static_cast<int>(std::ceil(0.5 * speed * dt)));
   const int ext = tmpl_.extent();
+  // Radius adaptation (a ball approaching the camera, or a detection at the wrong size).
+  const bool radius_check = s_.radius_update_us > 0 && s_.radius_px <= 0.0 && now - t_radius_ >= s_.radius_update_us;
+  const double r_big = std::min(r_ * s_.radius_step, s_.radius_max_px);
+  const int ext_big = radius_check ? static_cast<int>(std::ceil(r_big + 1.5 * ring_width(r_big))) + 1 : 0;
   const int cx = static_cast<int>(std::lround(pu)), cy = static_cast<int>(std::lround(pv));
-  const int half = s + ext + 1;
+  const int half = s + std::min(std::max(ext, ext_big), work_margin_) + 1;
   const int ox = cx - half, oy = cy - half;
   const int side = 2 * half + 1;
   for (int y = 0; y < side; ++y) std::fill_n(work_.data() + y * work_stride_, side, 0.0f);
   const PixelRect roi = around(cx, cy, s + static_cast<int>(std::ceil(r_)) + 1);
   const double n = s_.recency_events > 0.0 ? s_.recency_events : 2.0 * std::numbers::pi * r_;
   const double tau = s_.recency ? tau_for_window(view, roi, n, now) : 1.0;
-  const double mean_age = fill_weighted(view, around(cx, cy, half), tau, work_.data(), work_stride_, ox, oy);
+  const FillStats fill = fill_weighted(view, around(cx, cy, half), tau, work_.data(), work_stride_, ox, oy);
+  const double mean_age = fill.mean_age;
   // New events in the ROI since the previous tick?
   bool fresh = false;
   {
@@ -188,9 +207,8 @@ PuckEstimate PuckTracker::track(const SurfaceView& view) noexcept {
     }
   }
   // Row prefix sums of the window when the run form of the template is cheaper.
-  const bool runs = tmpl_.use_runs();
   const std::ptrdiff_t ps = work_stride_ + 1;
-  if (runs) {
+  if (tmpl_.use_runs() || radius_check) {
     for (int y = 0; y < side; ++y) {
       const float* w = work_.data() + y * work_stride_;
       float* p = prefix_.data() + y * ps;
@@ -200,8 +218,8 @@ PuckEstimate PuckTracker::track(const SurfaceView& view) noexcept {
     }
   }
   auto raw_at = [&](int x, int y) -> float {
-    return runs ? tmpl_.score_runs(prefix_.data() + (y - oy) * ps + (x - ox))
-                : tmpl_.score(work_.data() + (y - oy) * work_stride_ + (x - ox));
+    return tmpl_.use_runs() ? tmpl_.score_runs(prefix_.data() + (y - oy) * ps + (x - ox))
+                            : tmpl_.score(work_.data() + (y - oy) * work_stride_ + (x - ox));
   };
   // Likelihood over the candidates, Gaussian-weighted around the prediction (separable).
   const double inv2s2 = 1.0 / (2.0 * s_.sigma_px * s_.sigma_px);
@@ -240,8 +258,27 @@ PuckEstimate PuckTracker::track(const SurfaceView& view) noexcept {
   }
   const double du = parabola(weighted_at(bx - 1, by), best, weighted_at(bx + 1, by));
   const double dv = parabola(weighted_at(bx, by - 1), best, weighted_at(bx, by + 1));
+  const double sig = best_raw / std::sqrt(fill.variance * tmpl_.norm2());
+  if (radius_check && fresh && best_raw > 0.0f) {
+    t_radius_ = now;
+    double best_r = r_, best_n = best_raw / std::sqrt(tmpl_.norm2());
+    for (const double rc : {r_ / s_.radius_step, r_big}) {
+      if (rc < 0.8 * s_.radius_min_px || rc > s_.radius_max_px || rc == r_) continue;
+      tmpl_.build(rc, ring_width(rc), work_stride_, work_stride_ + 1);
+      if (tmpl_.extent() > half - 3) continue;
+      float m = -1.0f;
+      for (int y = std::max(0, by - 2); y <= std::min(H_ - 1, by + 2); ++y)
+        for (int x = std::max(0, bx - 2); x <= std::min(W_ - 1, bx + 2); ++x)
+          if (std::abs(x - cx) <= half - tmpl_.extent() - 1 && std::abs(y - cy) <= half - tmpl_.extent() - 1)
+            m = std::max(m, raw_at(x, y));
+      const double nrm = m / std::sqrt(tmpl_.norm2());
+      if (nrm > 1.15 * best_n) best_n = nrm, best_r = rc;
+    }
+    r_ = best_r;
+    tmpl_.build(r_, ring_width(r_), work_stride_, work_stride_ + 1);
+  }
   confidence_ = best_raw;
-  if (confidence_ >= s_.lost_confidence && best > 0.0f) {
+  if (confidence_ >= s_.lost_confidence && sig >= s_.lost_sigma && best > 0.0f) {
     if (fresh || !s_.motion_prediction) {
       const double zu = bx + du, zv = by + dv;
       const double a = s_.motion_prediction ? s_.alpha : 1.0;
@@ -289,12 +326,14 @@ PuckEstimate PuckTracker::track(const SurfaceView& view) noexcept {
 bool PuckTracker::detect(const SurfaceView& view) noexcept {
   const std::int64_t now = view.t_now;
   const double tau = view.t_recent_global > kNever
-                         ? std::clamp(static_cast<double>(now - view.t_recent_global), static_cast<double>(s_.tau_min_us),
-                                      static_cast<double>(s_.tau_max_us))
+                         ? std::clamp(static_cast<double>(now - view.t_recent_global),
+                                      static_cast<double>(std::max(s_.tau_min_us, s_.detect_tau_min_us)),
+                                      static_cast<double>(std::max(s_.tau_max_us, s_.detect_tau_min_us)))
                          : static_cast<double>(s_.tau_max_us);
   std::fill(full_.begin(), full_.end(), 0.0f);
   const PixelRect region = intersect(view.rect, {0, 0, W_, H_});
-  fill_weighted(view, region, tau, full_.data() + full_margin_ * full_stride_ + full_margin_, full_stride_, 0, 0);
+  const FillStats fill =
+      fill_weighted(view, region, tau, full_.data() + full_margin_ * full_stride_ + full_margin_, full_stride_, 0, 0);
   // Mean pooling 2x, 4x, 8x and integral images.
   const float* f0 = full_.data() + full_margin_ * full_stride_ + full_margin_;
   for (int l = 0; l < 3; ++l) {
@@ -317,7 +356,7 @@ bool PuckTracker::detect(const SurfaceView& view) noexcept {
   const double rmax = std::min(s_.radius_max_px, std::min(W_, H_) / 3.0);
   const double rfixed = s_.radius_px;
   struct Candidate {
-    float score = -1.0f;
+    double score = -1.0;  // score / sqrt(sum w^2): comparable across radii on the same image
     double r = 0.0;
     int x = 0, y = 0;
   } level_best[3];
@@ -326,6 +365,7 @@ bool PuckTracker::detect(const SurfaceView& view) noexcept {
     const Level& L = levels_[l];
     const float* P = L.img.data() + pool_margin_ * L.stride + pool_margin_;
     tmpl_.build(r / L.f, 1.0, L.stride);
+    const double inv_norm = 1.0 / std::sqrt(tmpl_.norm2());
     const int e = tmpl_.extent();
     if (e > pool_margin_) continue;
     const std::size_t iw = static_cast<std::size_t>(L.w) + 1;
@@ -339,15 +379,15 @@ bool PuckTracker::detect(const SurfaceView& view) noexcept {
         const double mass = L.integral[yb * iw + xb] - L.integral[ya * iw + xb] - L.integral[yb * iw + xa] +
                             L.integral[ya * iw + xa];
         if (mass < min_mass) continue;
-        const float sc = tmpl_.score(P + y * L.stride + x);
+        const double sc = tmpl_.score(P + y * L.stride + x) * inv_norm;
         if (sc > level_best[l].score) level_best[l] = {sc, r, x, y};
       }
     }
   }
-  double best_score = -1.0, best_r = 0.0, best_u = 0.0, best_v = 0.0;
+  double best_score = -1.0, best_sig = -1.0, best_r = 0.0, best_u = 0.0, best_v = 0.0;
   for (int l = 0; l < 3; ++l) {
     const Candidate& c = level_best[l];
-    if (c.score <= 0.0f) continue;
+    if (c.score <= 0.0) continue;
     const int f = levels_[l].f;
     tmpl_.build(c.r, ring_width(c.r), full_stride_);
     if (tmpl_.extent() > full_margin_) continue;
@@ -362,14 +402,17 @@ bool PuckTracker::detect(const SurfaceView& view) noexcept {
     auto at = [&](int x, int y) {
       return (x < 0 || y < 0 || x >= W_ || y >= H_) ? 0.0f : tmpl_.score(f0 + y * full_stride_ + x);
     };
-    if (fbest > best_score) {
+    const double sig = fbest / std::sqrt(fill.variance * tmpl_.norm2());
+    if (sig > best_sig) {
+      best_sig = sig;
       best_score = fbest;
       best_r = c.r;
       best_u = fx + parabola(at(fx - 1, fy), fbest, at(fx + 1, fy));
       best_v = fy + parabola(at(fx, fy - 1), fbest, at(fx, fy + 1));
     }
   }
-  if (best_score >= s_.detect_confidence) {
+  last_detect_sigma_ = best_sig;
+  if (best_score >= s_.detect_confidence && best_sig >= s_.detect_sigma) {
     start(best_u, best_v, best_r, now);
     confidence_ = best_score;
     return true;
@@ -377,6 +420,7 @@ bool PuckTracker::detect(const SurfaceView& view) noexcept {
   tmpl_.build(r_, ring_width(r_), work_stride_, work_stride_ + 1);
   status_ = PuckStatus::searching;
   confidence_ = std::max(0.0, best_score);
+  last_detect_sigma_ = best_sig;
   return false;
 }
 

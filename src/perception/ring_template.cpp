@@ -58,6 +58,9 @@ void RingTemplate::build(double r, double w, std::ptrdiff_t stride, std::ptrdiff
       }
   size_ = k;
   positives_ = std::min(npos, k);
+  norm2_ = 0.0;
+  for (std::size_t i = 0; i < k; ++i) norm2_ += static_cast<double>(weights_[i]) * weights_[i];
+  if (!(norm2_ > 0.0)) norm2_ = 1.0;
   // Runs of equal class along each row (for the prefix-sum form).
   runs_ = 0;
   if (prefix_stride <= 0) return;

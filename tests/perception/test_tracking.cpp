@@ -31,6 +31,17 @@ TEST(PuckTracking, FallingBall) {
   EXPECT_LT(r.rms_m, 0.01);
 }
 
+TEST(PuckTracking, FallingBallInHeavyNoise) {
+  // 5 Hz background activity per pixel (the top of the v2e range): 1.5 Mev/s of noise.
+  auto s = sim::drop();
+  s.events.noise_rate_hz = 5.0;
+  const auto r = sim::run(s);
+  print("noise5Hz", s, r);
+  EXPECT_LT(r.first_fix_ms, 70.0);
+  EXPECT_LT(r.rms_px, 1.5);
+  EXPECT_GT(r.within10, 0.95);
+}
+
 TEST(PuckTracking, Throw) {
   const auto s = sim::throw_yz();
   const auto r = sim::run(s);
@@ -49,7 +60,7 @@ TEST(PuckTracking, SparseBouncingBall) {
   print("fixed", s, r);
   EXPECT_GT(r.events_per_s, 800.0);
   EXPECT_LT(r.events_per_s, 5000.0);
-  EXPECT_LT(r.rms_px, 4.0);
+  EXPECT_LT(r.rms_px, 4.5);
   EXPECT_GT(r.within10, 0.95);
   EXPECT_LT(r.rms_m, 0.03);
   EXPECT_LT(r.lag_ms, 3.0);

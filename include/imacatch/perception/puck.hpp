@@ -18,13 +18,19 @@
 //     that feedback is unstable) is advanced by velocity x a, a <= lag_compensation_max_us.
 //     While coasting (low confidence) the velocity decays by coast_velocity_decay per tick.
 //  3. Confidence = the unweighted template score at the argmax (1 = fully lit ring, empty
-//     surround); below lost_confidence for lost_after_us the track is declared lost.
+//     surround); significance = confidence / (std of the score if the window's pixels were iid
+//     clutter: sqrt(var(pixels) * sum w^2)). Below lost_confidence or lost_sigma the tracker
+//     coasts; after lost_after_us it is lost and detects again. So background noise, however
+//     dense, cannot hold the track.
 //  4. Detection (at start, and after a loss) over the whole view: template correlation on 2x / 4x /
 //     8x mean-pooled recency-weighted surfaces (f = 2 for r < 6, 4 for r < 16, else 8) for a bank
 //     of radii (radius_min..radius_max, x1.25), skipping candidates whose neighbourhood is empty
-//     (integral image); the best candidate of each pooling level is refined at full resolution,
-//     and the best refined one wins. This also picks the template size, so an unknown ball needs
+//     (integral image); candidates are compared by score / sqrt(sum w^2) (so small templates do
+//     not win on noise), the best of each pooling level is refined at full resolution, and the
+//     most significant refined one wins if it passes detect_confidence and detect_sigma. This also picks the template size, so an unknown ball needs
 //     no parameter (PuckSettings::radius_px overrides it).
+// While tracking, every radius_update_us the radius is re-chosen among r / 1.2, r, r * 1.2 by
+// score / sqrt(sum w^2) around the estimate (unless radius_px fixes it).
 // Candidates are scored on a stride-2 grid, then at stride 1 around the best; large templates
 // are summed over row runs of a prefix-sum image (RingTemplate::score_runs).
 // Setting recency = false, motion_prediction = false, lost_confidence = 0 gives the original PUCK.
@@ -57,10 +63,15 @@ struct PuckSettings {
   bool lag_compensation = true;  // output += velocity x mean age of the weighted ROI
   std::int64_t lag_compensation_max_us = 10000;
   double coast_velocity_decay = 0.7;  // per coasting tick
+  std::int64_t radius_update_us = 10000;  // every so often try r / step and r * step at the
+  double radius_step = 1.2;               // estimate; switch if 15 % better (0 = fixed radius)
   double lost_confidence = 0.06;   // fix 3
+  double lost_sigma = 4.0;         // and significance: score / its std on the ROI's clutter
   std::int64_t lost_after_us = 30000;
-  double detect_confidence = 0.15;
-  int detect_events = 1024;      // tau for detection = age of the n-th most recent event overall
+  double detect_confidence = 0.10;
+  double detect_sigma = 7.0;       // significance over the frame's clutter (many candidates)
+  int detect_events = 1024;      // tau for detection = age of the n-th most recent event overall,
+  std::int64_t detect_tau_min_us = 10000;  // but at least this (background noise must not shorten it)
   std::int64_t detect_period_us = 2000;  // pipelines detect at most this often while searching
 };
 
@@ -87,6 +98,7 @@ public:
   // Pixels the next step() reads: the whole sensor while searching, else the ROI + template.
   PixelRect requested_rect() const noexcept;
   PuckStatus status() const noexcept { return status_; }
+  double last_detect_sigma() const noexcept { return last_detect_sigma_; }  // of the last detect()
   const PuckSettings& settings() const noexcept { return s_; }
   void reset() noexcept;
   // Starts tracking at a known position (e.g. from an external detector).
@@ -96,17 +108,20 @@ private:
   double ring_width(double r) const noexcept;
   double tau_for_window(const SurfaceView& view, const PixelRect& r, double n, std::int64_t now) noexcept;
   // Fills work_ (stride work_stride_) with the recency-weighted view over `r`, zero elsewhere.
-  // Returns the weighted mean age (µs) of the filled pixels.
-  double fill_weighted(const SurfaceView& view, const PixelRect& r, double tau, float* out, std::ptrdiff_t stride,
-                       int ox, int oy) const noexcept;
+  struct FillStats {
+    double mean_age = 0.0;  // µs, weighted by value
+    double variance = 0.0;  // of the filled values over the rect (>= 1e-6)
+  };
+  FillStats fill_weighted(const SurfaceView& view, const PixelRect& r, double tau, float* out, std::ptrdiff_t stride,
+                          int ox, int oy) const noexcept;
   PuckEstimate track(const SurfaceView& view) noexcept;
 
   PuckSettings s_;
   int W_, H_;
   // state
   PuckStatus status_ = PuckStatus::searching;
-  double u_ = 0, v_ = 0, vu_ = 0, vv_ = 0, r_ = 0, confidence_ = 0;
-  std::int64_t t_prev_ = 0, t_good_ = 0;
+  double u_ = 0, v_ = 0, vu_ = 0, vv_ = 0, r_ = 0, confidence_ = 0, last_detect_sigma_ = 0;
+  std::int64_t t_prev_ = 0, t_good_ = 0, t_radius_ = 0;
   // workspace
   RingTemplate tmpl_;
   std::vector<float> work_, prefix_;

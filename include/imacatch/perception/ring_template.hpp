@@ -32,6 +32,7 @@ public:
   }
   bool use_runs() const noexcept { return runs_ > 0 && 3 * runs_ < size_; }
   int extent() const noexcept { return extent_; }
+  double norm2() const noexcept { return norm2_; }  // sum of squared weights
   double radius() const noexcept { return radius_; }
   double width() const noexcept { return width_; }
   std::size_t size() const noexcept { return size_; }
@@ -45,7 +46,7 @@ private:
   std::vector<float> run_w_;
   std::size_t size_ = 0, positives_ = 0, capacity_ = 0, runs_ = 0, run_capacity_ = 0;
   int extent_ = 0;
-  double radius_ = 0.0, width_ = 0.0;
+  double radius_ = 0.0, width_ = 0.0, norm2_ = 1.0;
 };
 
 }  // namespace imacatch::perception
