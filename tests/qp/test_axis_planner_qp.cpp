@@ -50,7 +50,7 @@ test::Problem to_test_problem(const DenseProblem& d) {
   return t;
 }
 
-TEST(AxisPlannerQp, EqualsDenseSolverOnRandomProblems) {
+TEST(qpAxisPlanner, EqualsDenseSolverOnRandomProblems) {
   std::mt19937 rng(21);
   AxisPlannerQp planner(100);
   for (int trial = 0; trial < 150; ++trial) {
@@ -79,7 +79,7 @@ TEST(AxisPlannerQp, EqualsDenseSolverOnRandomProblems) {
   }
 }
 
-TEST(AxisPlannerQp, RecedingHorizonWarmStartsAgreeWithCold) {
+TEST(qpAxisPlanner, RecedingHorizonWarmStartsAgreeWithCold) {
   std::mt19937 rng(22);
   AxisPlannerQp warm(100);
   for (int run = 0; run < 10; ++run) {
@@ -102,7 +102,7 @@ TEST(AxisPlannerQp, RecedingHorizonWarmStartsAgreeWithCold) {
   }
 }
 
-TEST(AxisPlannerQp, InvalidAndInfeasible) {
+TEST(qpAxisPlanner, InvalidAndInfeasible) {
   AxisPlannerQp planner(50);
   AxisPlannerProblem p;
   p.T = 51;

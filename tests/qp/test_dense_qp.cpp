@@ -25,7 +25,7 @@ void expect_optimal(DenseQp& qp, const Problem& p, double tol, const char* what)
   EXPECT_NEAR(qp.info().objective, p.f_star, 1e-8 * fscale) << what;
 }
 
-TEST(DenseQp, RandomPositiveDefiniteKkt) {
+TEST(qpDense, RandomPositiveDefiniteKkt) {
   std::mt19937 rng(1);
   std::uniform_int_distribution<int> nd(2, 40);
   for (int trial = 0; trial < 300; ++trial) {
@@ -41,7 +41,7 @@ TEST(DenseQp, RandomPositiveDefiniteKkt) {
   }
 }
 
-TEST(DenseQp, RandomSemidefiniteKkt) {
+TEST(qpDense, RandomSemidefiniteKkt) {
   std::mt19937 rng(2);
   for (int trial = 0; trial < 200; ++trial) {
     GenOptions o;
@@ -56,7 +56,7 @@ TEST(DenseQp, RandomSemidefiniteKkt) {
   }
 }
 
-TEST(DenseQp, WarmStartAgreesWithCold) {
+TEST(qpDense, WarmStartAgreesWithCold) {
   std::mt19937 rng(3);
   std::normal_distribution<double> N(0.0, 1.0);
   for (int trial = 0; trial < 100; ++trial) {
@@ -89,7 +89,7 @@ TEST(DenseQp, WarmStartAgreesWithCold) {
   }
 }
 
-TEST(DenseQp, InfeasibleDetected) {
+TEST(qpDense, InfeasibleDetected) {
   std::mt19937 rng(4);
   for (int trial = 0; trial < 100; ++trial) {
     GenOptions o;
@@ -132,7 +132,7 @@ TEST(DenseQp, InfeasibleDetected) {
   }
 }
 
-TEST(DenseQp, InvalidInputAndNonConvex) {
+TEST(qpDense, InvalidInputAndNonConvex) {
   DenseQp qp(2, 1);
   qp.H() = Eigen::Matrix2d::Identity();
   qp.g() << 1.0, std::nan("");
@@ -147,7 +147,7 @@ TEST(DenseQp, InvalidInputAndNonConvex) {
   EXPECT_EQ(qp.solve(), Status::non_convex);
 }
 
-TEST(DenseQp, SimpleKnownSolution) {
+TEST(qpDense, SimpleKnownSolution) {
   // min 1/2|x|^2 - x1 - x2  s.t. x1 + x2 <= 1, x >= 0: x = (0.5, 0.5), y_row = 0.5.
   DenseQp qp(2, 1);
   qp.H() = Eigen::Matrix2d::Identity();
@@ -233,7 +233,7 @@ OracleResult oracle(const Problem& p) {
   return best;
 }
 
-TEST(DenseQp, MatchesEnumerationOracle) {
+TEST(qpDense, MatchesEnumerationOracle) {
   std::mt19937 rng(5);
   std::normal_distribution<double> N(0.0, 1.0);
   int compared = 0;

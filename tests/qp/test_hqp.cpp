@@ -90,7 +90,7 @@ HierarchicalQp build(const StackData& s, int count, bool regularise = true) {
   return h;
 }
 
-TEST(Hqp, LowerLevelsNeverChangeHigherResiduals) {
+TEST(qpHqp, LowerLevelsNeverChangeHigherResiduals) {
   std::mt19937 rng(11);
   for (int trial = 0; trial < 150; ++trial) {
     const StackData s = random_stack(rng, trial % 4 != 0, trial % 2 == 0);
@@ -135,7 +135,7 @@ Eigen::MatrixXd pinv(const Eigen::MatrixXd& M) {
          svd.matrixU().leftCols(inv.size()).transpose();
 }
 
-TEST(Hqp, EqualityStackEqualsNullSpaceProjection) {
+TEST(qpHqp, EqualityStackEqualsNullSpaceProjection) {
   std::mt19937 rng(12);
   for (int trial = 0; trial < 150; ++trial) {
     const StackData s = random_stack(rng, false, false);
@@ -167,7 +167,7 @@ TEST(Hqp, EqualityStackEqualsNullSpaceProjection) {
   }
 }
 
-TEST(Hqp, FeasibleStackMeetsEveryTask) {
+TEST(qpHqp, FeasibleStackMeetsEveryTask) {
   std::mt19937 rng(13);
   for (int trial = 0; trial < 100; ++trial) {
     StackData s = random_stack(rng, true, false);
@@ -194,7 +194,7 @@ TEST(Hqp, FeasibleStackMeetsEveryTask) {
   }
 }
 
-TEST(Hqp, InequalityTaskSlackAndPriority) {
+TEST(qpHqp, InequalityTaskSlackAndPriority) {
   // x in R^2, |x_i| <= 1. Level 1: x1 + x2 >= 3 (infeasible: best slack 1 at x = (1,1)).
   // Level 2: x1 = 0 must not undo level 1, so x stays (1, 1).
   HierarchicalQp h(2);

@@ -34,10 +34,10 @@ void dense_no_alloc(int rank) {
   EXPECT_EQ(not_optimal, 0);
 }
 
-TEST(QpAllocations, DenseQpWarmSolves) { dense_no_alloc(-1); }
-TEST(QpAllocations, DenseQpSemidefiniteWarmSolves) { dense_no_alloc(12); }
+TEST(qpAllocations, DenseQpWarmSolves) { dense_no_alloc(-1); }
+TEST(qpAllocations, DenseQpSemidefiniteWarmSolves) { dense_no_alloc(12); }
 
-TEST(QpAllocations, HqpWarmSolves) {
+TEST(qpAllocations, HqpWarmSolves) {
   const int n = 7;
   Eigen::MatrixXd J(6, n);
   std::mt19937 rng(42);
@@ -69,7 +69,7 @@ TEST(QpAllocations, HqpWarmSolves) {
   EXPECT_EQ(not_optimal, 0);
 }
 
-TEST(QpAllocations, AxisPlannerRecedingHorizon) {
+TEST(qpAllocations, AxisPlannerRecedingHorizon) {
   AxisPlannerQp planner(100);
   AxisPlannerProblem p;
   p.T = 60;

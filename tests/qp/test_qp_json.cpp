@@ -12,7 +12,7 @@
 namespace imacatch::qp {
 namespace {
 
-TEST(QpJson, RoundTripAndSameSolution) {
+TEST(qpJson, RoundTripAndSameSolution) {
   std::mt19937 rng(31);
   for (int trial = 0; trial < 30; ++trial) {
     test::GenOptions o;
@@ -44,7 +44,7 @@ TEST(QpJson, RoundTripAndSameSolution) {
   }
 }
 
-TEST(QpJson, PlannerDumpHasBoundsAsIdentityRows) {
+TEST(qpJson, PlannerDumpHasBoundsAsIdentityRows) {
   AxisPlannerProblem p;
   p.T = 5;
   p.v_max = 1.0;
@@ -59,7 +59,7 @@ TEST(QpJson, PlannerDumpHasBoundsAsIdentityRows) {
   }
 }
 
-TEST(QpJson, UnboundedAsNullOrLarge) {
+TEST(qpJson, UnboundedAsNullOrLarge) {
   const OsqpProblem p = read_qp_json(
       R"({"P": [[1, 0], [5, 1]], "q": [-1, -1], "A": [[1, 1], [1, 0]], "l": [null, -1e20], "u": [1, 1e21]})");
   EXPECT_TRUE(std::isinf(p.l(0)));
@@ -80,7 +80,7 @@ std::string error_of(const std::string& text) {
   return "";
 }
 
-TEST(QpJson, ErrorsNameTheField) {
+TEST(qpJson, ErrorsNameTheField) {
   EXPECT_EQ(error_of(R"({"P": [[1]], "q": [1], "A": [[1,2,3,4,5]], "l": [0], "u": [1]})"),
             "A: row 0 has 5 entries, expected 1");
   EXPECT_EQ(error_of(R"({"q": [1]})"), "missing field 'P'");
