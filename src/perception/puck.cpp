@@ -272,7 +272,8 @@ PuckEstimate PuckTracker::track(const SurfaceView& view) noexcept {
           if (std::abs(x - cx) <= half - tmpl_.extent() - 1 && std::abs(y - cy) <= half - tmpl_.extent() - 1)
             m = std::max(m, raw_at(x, y));
       const double nrm = m / std::sqrt(tmpl_.norm2());
-      if (nrm > 1.15 * best_n) best_n = nrm, best_r = rc;
+      // Partial arcs of a sparse ring favour small templates: shrinking needs more evidence.
+      if (nrm > (rc < r_ ? 1.3 : 1.1) * best_n) best_n = nrm, best_r = rc;
     }
     r_ = best_r;
     tmpl_.build(r_, ring_width(r_), work_stride_, work_stride_ + 1);

@@ -60,9 +60,9 @@ TEST(PuckTracking, SparseBouncingBall) {
   print("fixed", s, r);
   EXPECT_GT(r.events_per_s, 800.0);
   EXPECT_LT(r.events_per_s, 5000.0);
-  EXPECT_LT(r.rms_px, 4.5);
-  EXPECT_GT(r.within10, 0.95);
-  EXPECT_LT(r.rms_m, 0.03);
+  EXPECT_LT(r.rms_px, 4.0);
+  EXPECT_GT(r.within10, 0.97);
+  EXPECT_LT(r.rms_m, 0.025);
   EXPECT_LT(r.lag_ms, 3.0);
   // The original PUCK (raw EROS, no prediction) for comparison.
   ip::PuckSettings orig;

@@ -30,7 +30,8 @@
 //     most significant refined one wins if it passes detect_confidence and detect_sigma. This also picks the template size, so an unknown ball needs
 //     no parameter (PuckSettings::radius_px overrides it).
 // While tracking, every radius_update_us the radius is re-chosen among r / 1.2, r, r * 1.2 by
-// score / sqrt(sum w^2) around the estimate (unless radius_px fixes it).
+// score / sqrt(sum w^2) around the estimate (unless radius_px fixes it; radius_update_us = 0
+// keeps it); shrinking needs 30 % more, growing 10 % (partial arcs favour small templates).
 // Candidates are scored on a stride-2 grid, then at stride 1 around the best; large templates
 // are summed over row runs of a prefix-sum image (RingTemplate::score_runs).
 // Setting recency = false, motion_prediction = false, lost_confidence = 0 gives the original PUCK.
@@ -63,8 +64,8 @@ struct PuckSettings {
   bool lag_compensation = true;  // output += velocity x mean age of the weighted ROI
   std::int64_t lag_compensation_max_us = 10000;
   double coast_velocity_decay = 0.7;  // per coasting tick
-  std::int64_t radius_update_us = 10000;  // every so often try r / step and r * step at the
-  double radius_step = 1.2;               // estimate; switch if 15 % better (0 = fixed radius)
+  std::int64_t radius_update_us = 10000;  // period of the radius re-choice (0 = off)
+  double radius_step = 1.2;               // candidates r / step, r * step
   double lost_confidence = 0.06;   // fix 3
   double lost_sigma = 4.0;         // and significance: score / its std on the ROI's clutter
   std::int64_t lost_after_us = 30000;
