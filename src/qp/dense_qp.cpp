@@ -169,7 +169,8 @@ Status DenseQp::factorize(const QpView& p) noexcept {
   auto J0 = J0_.topLeftCorner(n, n);
   const double max_diag = p.H.diagonal().maxCoeff();
   // Cholesky H = L Lᵀ in place, then J0 = L^{-T} (triangular solve, transposed in place).
-  auto factor = [&](double shift) {
+  // min_pivot2: a squared pivot below it proves H numerically singular (stop early).
+  auto factor = [&](double shift, double min_pivot2) {
     L = p.H;
     L.diagonal().array() += shift;
     h_trace_ = std::max(L.diagonal().sum(), std::numeric_limits<double>::min());
@@ -177,7 +178,7 @@ Status DenseQp::factorize(const QpView& p) noexcept {
       for (int j = 0; j < n; ++j) {
         double djj = L(j, j);
         for (int k = 0; k < j; ++k) djj -= L(j, k) * L(j, k);
-        if (!(djj > 0.0)) return false;
+        if (!(djj > min_pivot2)) return false;
         const double ljj = std::sqrt(djj);
         L(j, j) = ljj;
         for (int i = j + 1; i < n; ++i) {
@@ -210,11 +211,11 @@ Status DenseQp::factorize(const QpView& p) noexcept {
   regularized_ = false;
   eq_valid_ = false;
   // |J0|_F^2 = trace(H^{-1}) is within a factor n of 1/lambda_min: a cheap condition estimate.
-  bool ok = max_diag > 0.0 && factor(0.0) &&
+  bool ok = max_diag > 0.0 && factor(0.0, settings_.pd_tol * max_diag) &&
             J0.squaredNorm() * max_diag * settings_.pd_tol < 1.0;
   if (!ok) {
     eps_ = settings_.eps_reg * std::max(1.0, max_diag);
-    if (!factor(eps_)) {
+    if (!factor(eps_, 0.0)) {
       fact_n_ = -1;
       return Status::non_convex;
     }

@@ -79,9 +79,17 @@ struct HqpInfo {
   double solve_time_s = 0.0;
 };
 
+// Level QP settings used by default: a smaller proximal weight than DenseQp's default (the level
+// QPs are well scaled least-squares problems), which saves one refinement round per level.
+inline DenseQpSettings hqp_settings() {
+  DenseQpSettings s;
+  s.eps_reg = 1e-7;
+  return s;
+}
+
 class HierarchicalQp {
 public:
-  explicit HierarchicalQp(int n, int m_shared = 0, const DenseQpSettings& settings = {});
+  explicit HierarchicalQp(int n, int m_shared = 0, const DenseQpSettings& settings = hqp_settings());
 
   // Shared constraints: lb <= x <= ub, cl <= C x <= cu (default: unbounded, C = 0).
   Eigen::VectorXd& lb() { return lb_; }
