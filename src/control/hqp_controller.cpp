@@ -112,6 +112,9 @@ bool HqpController::stage_dim(const Vec7& q, const CartesianReference& ref) noex
     grad_valid_ = false;
     return true;
   }
+  // A round-robin gradient is only reused while u stays within ~5 deg of the u it was built for.
+  const Eigen::Vector3d u_dir = ref.u.normalized();
+  if (grad_valid_ && u_dir.dot(grad_u_) < 0.996) grad_valid_ = false;
   const int k = grad_valid_ ? dim_.config().components_per_tick : 7;
   if (!v.ok || !dim_.gradient_components(*scratch_, q, ref.u, v.w_fd, grad_cursor_, k, diag_.grad_w)) {
     regularisation_only(l);
@@ -119,6 +122,7 @@ bool HqpController::stage_dim(const Vec7& q, const CartesianReference& ref) noex
     return false;
   }
   grad_cursor_ = (grad_cursor_ + k) % 7;
+  if (!grad_valid_) grad_u_ = u_dir;
   grad_valid_ = true;
   dim_.fill_level(diag_.grad_w, v.w_fd, cfg_.dt_s, l.A(), l.b());
   diag_.dim_active = true;

@@ -48,7 +48,8 @@ struct HqpControllerConfig {
 
 enum class ControllerStatus {
   ok,
-  limits_recovery,  // the previous optimum was outside eq:qp_constraints; returning continuously
+  limits_recovery,  // the plain box of eq:qp_constraints was empty or the previous optimum outside
+                    // it: braking / returning continuously (joint_limits.hpp)
   dim_singular,     // DIM could not be evaluated (singular J M^-1 J^T); DIM level off this tick
   qp_partial,       // a lower level failed: qdot* = the solution of the levels above it
   qp_failed,        // the CLIK level did not solve: qdot* = the box point nearest to 0
@@ -115,6 +116,7 @@ private:
   int dim_level_ = -1;
   int grad_cursor_ = 0;       // next gradient component (round-robin mode)
   bool grad_valid_ = false;   // grad_w holds a full gradient
+  Eigen::Vector3d grad_u_ = Eigen::Vector3d::UnitZ();  // the u it was computed for
 
   bool started_ = false;
   Vec7 q_star_ = Vec7::Zero(), dq_star_ = Vec7::Zero();
