@@ -360,6 +360,13 @@ TEST(HqpController, TickAllocatesNothing) {
   }
   EXPECT_EQ(scope.count(), 0u) << components;
   EXPECT_TRUE(L.ctrl.diagnostics().dim_active);
+  // The DIM gradient ran on the scratch model: the controller's model is still at the measurement.
+  const auto& m2 = L.tb.measure();
+  L.ctrl.update(m2.q, m2.dq, L.ref);
+  MujocoRobotModel fresh(L.tb.model());
+  fresh.update(m2.q, m2.dq);
+  EXPECT_EQ((L.ctrl.model().catch_position() - fresh.catch_position()).norm(), 0.0);
+  EXPECT_EQ((L.ctrl.model().mass() - fresh.mass()).norm(), 0.0);
   }
 }
 
