@@ -15,7 +15,13 @@
 // proximal-point refinement: x_{k+1} = argmin 1/2 x'Hx + g'x + eps/2 |x - x_k|^2 over the
 // constraints, warm-started round to round, until eps |x_{k+1} - x_k|_inf <= stat_tol (that is
 // the stationarity residual of the original problem). If H + eps I is not positive definite the
-// status is non_convex.
+// status is non_convex. An unbounded semidefinite problem (no minimum) never settles and ends
+// with iteration_limit. After the last round one step of iterative refinement on the working set
+// removes round-off from the active constraints.
+//
+// Degeneracy. Rows dependent on the working set (|Zᵀn| tiny in the Euclidean sense) are not
+// added; a dependent equality must hold at x, a dependent inequality violated by less than
+// infeas_tol is treated as redundant (round-off of duplicated data, e.g. HQP frozen rows).
 //
 // Warm start. The working set of the previous solve is re-added first (bounds and rows matched
 // by index, also after a size change; dependent ones skipped); constraints whose multiplier
@@ -27,8 +33,11 @@
 // upper side is active, y < 0 where the lower side is active, 0 when inactive.
 //
 // Real-time shape: resize(n, m) allocates everything; solve() does not allocate, throw or log
-// (except the one-off Cholesky of H for n larger than about 100, where Eigen's blocked
-// triangular solve may use heap scratch; not on warm solves with unchanged H).
+// (tested over 10,000 warm solves). Caveat: for n > 24 the Cholesky uses Eigen's blocked kernels,
+// which may take heap scratch for n above a few hundred (only when H changes).
+// Reuse: the factorisation is kept while H is unchanged, the row norms while A is unchanged, and
+// the equality phase (J1, R) while H, A and the set of equality rows are unchanged, so a solve
+// that only changes g and the bounds skips all of them.
 #include "imacatch/qp/status.hpp"
 
 #include <Eigen/Core>

@@ -9,9 +9,11 @@
 // least-squares level over a polyhedron is {x : A_j x = A_j x_j*} (the optimal A_j x is unique), and
 // of an inequality level {x : lo_j + w_j* <= C_j x <= hi_j + w_j*} (the optimal slack is unique).
 // So every lower level is solved as one dense QP (DenseQp) with those rows appended as equality /
-// inequality constraints: exact, no weights. For n = 7 this beats a null-space reparametrisation,
-// which would turn the shared bounds into general rows on a changing basis. Level QPs are only
-// semidefinite (A_kᵀA_k); DenseQp's proximal refinement makes them exact.
+// inequality constraints: exact, no weights. Chosen over a null-space reparametrisation because
+// it keeps the shared bounds as cheap bounds and reuses one solver (a null-space variant was not
+// implemented, so not measured). Level QPs are only semidefinite (A_kᵀA_k); DenseQp's proximal
+// refinement makes them exact. Each level's QP keeps its own working set between ticks (warm
+// start per level). Take references to levels (level(k)) after the last add_level().
 //
 // Usage (sizes fixed at construction of the stack, data updated in place every tick):
 //   HierarchicalQp stack(7, 21);                 // 7 variables, 21 shared rows
