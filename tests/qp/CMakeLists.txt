@@ -3,3 +3,18 @@ imacatch_add_test(test_qp_hqp SOURCES test_hqp.cpp DEPS imacatch_qp)
 imacatch_add_test(test_qp_axis_planner SOURCES test_axis_planner_qp.cpp DEPS imacatch_qp)
 imacatch_add_test(test_qp_json SOURCES test_qp_json.cpp DEPS imacatch_qp nlohmann_json::nlohmann_json)
 imacatch_add_test(test_qp_alloc SOURCES test_qp_alloc.cpp DEPS imacatch_qp ALLOC_COUNTER)
+
+# The CLI contract: `imacatch qp solve FILE.json` (only when the CLI target exists in this build).
+if(TARGET imacatch)
+  add_test(NAME qp_cli_solve
+    COMMAND $<TARGET_FILE:imacatch> qp solve ${CMAKE_CURRENT_SOURCE_DIR}/data/small_qp.json --reps 3)
+  set_tests_properties(qp_cli_solve PROPERTIES
+    PASS_REGULAR_EXPRESSION "\"status\": \"optimal\"[^$]*0\\.5,[^$]*0\\.5")
+  add_test(NAME qp_cli_bad_file
+    COMMAND $<TARGET_FILE:imacatch> qp solve ${CMAKE_CURRENT_SOURCE_DIR}/data/bad_row.json)
+  set_tests_properties(qp_cli_bad_file PROPERTIES WILL_FAIL TRUE)
+  add_test(NAME qp_cli_bad_file_message
+    COMMAND $<TARGET_FILE:imacatch> qp solve ${CMAKE_CURRENT_SOURCE_DIR}/data/bad_row.json)
+  set_tests_properties(qp_cli_bad_file_message PROPERTIES
+    PASS_REGULAR_EXPRESSION "A: row 0 has 3 entries, expected 2")
+endif()
