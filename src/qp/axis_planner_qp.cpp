@@ -59,6 +59,38 @@ DenseProblem axis_planner_dense_form(const AxisPlannerProblem& p) {
   return d;
 }
 
+DenseProblem stack_block_diagonal(const std::vector<DenseProblem>& parts) {
+  Eigen::Index n = 0, m = 0;
+  for (const auto& d : parts) {
+    n += d.H.rows();
+    m += d.A.rows();
+  }
+  DenseProblem out;
+  out.H.setZero(n, n);
+  out.A.setZero(m, n);
+  out.g.resize(n);
+  out.lb.resize(n);
+  out.ub.resize(n);
+  out.bl.resize(m);
+  out.bu.resize(m);
+  Eigen::Index c = 0, r = 0;
+  for (const auto& d : parts) {
+    const auto nk = d.H.rows();
+    const auto mk = d.A.rows();
+    out.H.block(c, c, nk, nk) = d.H;
+    out.A.block(r, c, mk, nk) = d.A;
+    out.g.segment(c, nk) = d.g;
+    out.lb.segment(c, nk) = d.lb;
+    out.ub.segment(c, nk) = d.ub;
+    out.bl.segment(r, mk) = d.bl;
+    out.bu.segment(r, mk) = d.bu;
+    out.constant += d.constant;
+    c += nk;
+    r += mk;
+  }
+  return out;
+}
+
 AxisPlannerQp::AxisPlannerQp(int T_max, const DenseQpSettings& settings)
     : T_max_(T_max), qp_(T_max, 1 + 2 * T_max, settings) {
   H_.setZero(T_max, T_max);

@@ -102,6 +102,28 @@ TEST(qpAxisPlanner, RecedingHorizonWarmStartsAgreeWithCold) {
   }
 }
 
+TEST(qpAxisPlanner, SixAxesEqualTheStackedDenseProblem) {
+  // Separability of eq:general_QP_formulation: six AxisPlannerQp solves = one stacked dense QP.
+  std::mt19937 rng(23);
+  std::vector<DenseProblem> parts;
+  std::vector<AxisPlannerQp> axes(6, AxisPlannerQp(60));
+  Eigen::VectorXd v_all(6 * 40);
+  double cost = 0.0;
+  for (int a = 0; a < 6; ++a) {
+    const AxisPlannerProblem p = random_planner_problem(rng, 40);
+    ASSERT_EQ(axes[static_cast<std::size_t>(a)].solve(p), Status::optimal);
+    v_all.segment(40 * a, 40) = axes[static_cast<std::size_t>(a)].v();
+    cost += axes[static_cast<std::size_t>(a)].cost();
+    parts.push_back(axis_planner_dense_form(p));
+  }
+  const DenseProblem all = stack_block_diagonal(parts);
+  DenseQp dense(240, static_cast<int>(all.A.rows()));
+  test::load(dense, to_test_problem(all));
+  ASSERT_EQ(dense.solve(), Status::optimal);
+  EXPECT_LT((v_all - Eigen::VectorXd(dense.x())).lpNorm<Eigen::Infinity>(), 1e-8);
+  EXPECT_NEAR(dense.info().objective + all.constant, cost, 1e-9);
+}
+
 TEST(qpAxisPlanner, InvalidAndInfeasible) {
   AxisPlannerQp planner(50);
   AxisPlannerProblem p;

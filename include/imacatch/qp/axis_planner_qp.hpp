@@ -20,6 +20,7 @@
 #include <Eigen/Core>
 
 #include <limits>
+#include <vector>
 
 namespace imacatch::qp {
 
@@ -45,6 +46,9 @@ struct DenseProblem {
   double constant = 0.0;  // objective constant: the dense objective + constant = planner cost
 };
 DenseProblem axis_planner_dense_form(const AxisPlannerProblem& p);
+// Block-diagonal stack of several problems (e.g. the six axes of one planner tick, variables
+// axis-major), for dumping the whole eq:general_QP_formulation QP as one file.
+DenseProblem stack_block_diagonal(const std::vector<DenseProblem>& parts);
 
 class AxisPlannerQp {
 public:
