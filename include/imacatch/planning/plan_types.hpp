@@ -1,0 +1,89 @@
+#pragma once
+// Value types of the pre-catching (PRC) planners: the robot's 6-D reference state, the catch
+// target, the planned velocity sequence, the planner limits and settings.
+//
+// 6-D coordinates: [x, y, z] of the catching point (world = robot base frame, m) and a 3-vector
+// of orientation coordinates (rad; the caller's choice, e.g. the rotation vector of R_d0' R, so
+// that the horizontal basket is orientation_target = 0). Velocities: m/s and rad/s.
+#include <Eigen/Core>
+
+#include <string_view>
+
+namespace imacatch::planning {
+
+using Vec6 = Eigen::Matrix<double, 6, 1>;
+
+struct ReferenceState {
+  double t = 0.0;
+  Vec6 x = Vec6::Zero();
+  Vec6 v = Vec6::Zero();
+};
+
+// What the planners aim at: the object's catching point and velocity at the absolute time t_c.
+struct CatchTarget {
+  double t_c = 0.0;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // x_o^{t_c}
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  // xdot_o^{t_c}
+};
+
+// A plan over T samples of dt from (t0, x0, v0): v.col(i) is the velocity of sample i
+// (eq:planner_vectors: xdot_r^{i}, ..., xdot_r^{i+T_p-1}), reached at t0 + (i+1) dt by the 1 kHz
+// interpolation; the Euler positions are x_{i+1} = x_i + dt v_i.
+struct Plan {
+  int T = 0;
+  double t0 = 0.0, dt = 0.01;
+  Vec6 x0 = Vec6::Zero(), v0 = Vec6::Zero();
+  Eigen::Matrix<double, 6, Eigen::Dynamic> v;  // capacity T_max columns, allocated once
+  double t_end() const noexcept { return t0 + T * dt; }
+  Vec6 euler_end() const noexcept { return x0 + dt * v.leftCols(T).rowwise().sum(); }
+};
+
+struct PlannerLimits {
+  Vec6 v_max = (Vec6() << 1.0, 1.0, 1.0, 2.5, 2.5, 2.5).finished();     // eq:plannerlimit
+  Vec6 a_max = (Vec6() << 6.0, 6.0, 6.0, 25.0, 25.0, 25.0).finished();  // sec:exp:robotparams
+  // Position box x_R^min, x_R^max (eq:general_QP_formulation): the catching region around the
+  // testbed's start point (0.45, 0, 0.47); z down to 0.22 m = 0.35 m catch - 0.13 m d_lim.
+  Vec6 x_min = (Vec6() << 0.25, -0.65, 0.22, -3.2, -3.2, -3.2).finished();
+  Vec6 x_max = (Vec6() << 0.75, 0.65, 0.85, 3.2, 3.2, 3.2).finished();
+};
+
+struct PlannerConfig {
+  double dt_p = 0.01;  // Delta t_p (sec:exp:robotparams)
+  PlannerLimits limits;
+  // Smoothing regulariser of qp::AxisPlannerQp (rho/2 sum (v_i - v_{i-1})^2): makes the solution
+  // unique and re-plans smooth. Its pull on the terminal velocity is O(rho a_max dt_p): 1e-5
+  // leaves the velocity match within ~1e-6 m/s of the unregularised optimum.
+  double rho = 1e-5;
+  int T_max = 150;  // samples: a catch up to 1.5 s ahead at full resolution (beyond: dt stretched)
+  // Final approach: with less than this left to t_c the current plan is kept (a horizon shorter
+  // than one planner period would have to absorb the 1 kHz interpolation's O(a dt^2) residual
+  // in a single tiny step).
+  double t_freeze = 0.01;
+  Eigen::Vector3d orientation_target = Eigen::Vector3d::Zero();  // horizontal basket
+
+  void validate() const;  // throws std::invalid_argument("PlannerConfig.<field>: ...")
+};
+
+enum class PlanStatus {
+  ok,                // eq:general_QP_formulation solved on every axis
+  nearest_feasible,  // catch point unreachable on some axis: planned to the nearest reachable one
+  hold,              // no usable target / infeasible even then: braking to rest at a_max
+  frozen,            // final approach: the previous plan is kept
+  late,              // FP: the catch point is reached only after t_c
+};
+
+constexpr std::string_view to_string(PlanStatus s) noexcept {
+  switch (s) {
+    case PlanStatus::ok: return "ok";
+    case PlanStatus::nearest_feasible: return "nearest_feasible";
+    case PlanStatus::hold: return "hold";
+    case PlanStatus::frozen: return "frozen";
+    case PlanStatus::late: return "late";
+  }
+  return "unknown";
+}
+
+// A braking plan: every axis decelerates at a_max to rest (always within the limits).
+void make_braking_plan(const ReferenceState& now, const PlannerConfig& c, Plan& plan) noexcept;
+
+}  // namespace imacatch::planning

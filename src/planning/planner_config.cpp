@@ -1,0 +1,64 @@
+// PlannerConfig validation and the braking (hold) plan.
+#include "imacatch/planning/plan_types.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+#include <string>
+
+namespace imacatch::planning {
+namespace {
+
+void require(bool ok, const char* field, const char* what, int index = -1) {
+  if (ok) return;
+  char buf[160];
+  if (index >= 0) {
+    std::snprintf(buf, sizeof buf, "PlannerConfig.%s[%d]: %s", field, index, what);
+  } else {
+    std::snprintf(buf, sizeof buf, "PlannerConfig.%s: %s", field, what);
+  }
+  throw std::invalid_argument(buf);
+}
+
+}  // namespace
+
+void PlannerConfig::validate() const {
+  require(std::isfinite(dt_p) && dt_p > 0.0, "dt_p", "must be > 0");
+  require(std::isfinite(rho) && rho > 0.0, "rho", "must be > 0");
+  require(T_max >= 1 && T_max <= 2000, "T_max", "must be in [1, 2000]");
+  require(std::isfinite(t_freeze) && t_freeze >= 0.0, "t_freeze", "must be >= 0");
+  require(orientation_target.allFinite(), "orientation_target", "must be finite");
+  for (int a = 0; a < 6; ++a) {
+    require(std::isfinite(limits.v_max(a)) && limits.v_max(a) > 0.0, "limits.v_max", "must be > 0", a);
+    require(std::isfinite(limits.a_max(a)) && limits.a_max(a) > 0.0, "limits.a_max", "must be > 0", a);
+    require(!std::isnan(limits.x_min(a)) && !std::isnan(limits.x_max(a)) &&
+                limits.x_min(a) < limits.x_max(a),
+            "limits.x_min/x_max", "must satisfy x_min < x_max", a);
+  }
+}
+
+void make_braking_plan(const ReferenceState& now, const PlannerConfig& c, Plan& plan) noexcept {
+  const double dt = c.dt_p;
+  int T = 1;
+  for (int a = 0; a < 6; ++a) {
+    const int n = static_cast<int>(std::ceil(std::abs(now.v(a)) / (c.limits.a_max(a) * dt) - 1e-12));
+    T = std::max(T, n);
+  }
+  T = std::min(T, static_cast<int>(plan.v.cols()));
+  plan.T = T;
+  plan.t0 = now.t;
+  plan.dt = dt;
+  plan.x0 = now.x;
+  plan.v0 = now.v;
+  for (int a = 0; a < 6; ++a) {
+    const double dv = c.limits.a_max(a) * dt;
+    const double v = now.v(a);
+    for (int i = 0; i < T; ++i) {
+      const double m = std::max(std::abs(v) - (i + 1) * dv, 0.0);
+      plan.v(a, i) = std::copysign(m, v);
+    }
+  }
+}
+
+}  // namespace imacatch::planning

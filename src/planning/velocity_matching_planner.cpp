@@ -1,0 +1,104 @@
+// Velocity-matching planner (eq:general_QP_formulation); see velocity_matching_planner.hpp.
+#include "imacatch/planning/velocity_matching_planner.hpp"
+
+#include "imacatch/planning/kinematic_bound.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace imacatch::planning {
+
+namespace {
+std::array<qp::AxisPlannerQp, 6> make_qps(const PlannerConfig& c) {
+  c.validate();
+  return {qp::AxisPlannerQp(c.T_max), qp::AxisPlannerQp(c.T_max), qp::AxisPlannerQp(c.T_max),
+          qp::AxisPlannerQp(c.T_max), qp::AxisPlannerQp(c.T_max), qp::AxisPlannerQp(c.T_max)};
+}
+}  // namespace
+
+VelocityMatchingPlanner::VelocityMatchingPlanner(const PlannerConfig& config)
+    : cfg_(config), qps_(make_qps(config)) {
+  plan_.v.setZero(6, cfg_.T_max);
+}
+
+void VelocityMatchingPlanner::reset() noexcept {
+  has_plan_ = false;
+  for (auto& q : qps_) q.reset_warm_start();
+}
+
+PlanStatus VelocityMatchingPlanner::hold(const ReferenceState& now) noexcept {
+  make_braking_plan(now, cfg_, plan_);
+  has_plan_ = false;  // a hold never freezes the next plan
+  solved_ = false;
+  return PlanStatus::hold;
+}
+
+PlanStatus VelocityMatchingPlanner::plan(const ReferenceState& now, const CatchTarget& target) noexcept {
+  solved_ = false;
+  const double tau = target.t_c - now.t;
+  if (!std::isfinite(tau) || !target.position.allFinite() || !target.velocity.allFinite() ||
+      !now.x.allFinite() || !now.v.allFinite()) {
+    return hold(now);
+  }
+  if (has_plan_ && tau < cfg_.t_freeze && plan_.t_end() > now.t) return PlanStatus::frozen;
+  if (tau <= 0.0) return hold(now);
+  int T = static_cast<int>(std::ceil(tau / cfg_.dt_p - 1e-9));
+  T = std::clamp(T, 1, cfg_.T_max);
+  const double dt = tau / T;
+  const PlannerLimits& L = cfg_.limits;
+  PlanStatus status = PlanStatus::ok;
+  solve_time_s_ = 0.0;
+  for (int a = 0; a < 6; ++a) {
+    qp::AxisPlannerProblem& p = problems_[a];
+    p.T = T;
+    p.dt = dt;
+    p.x0 = now.x(a);
+    p.v_prev = now.v(a);
+    p.x_target = a < 3 ? target.position(a) : cfg_.orientation_target(a - 3);
+    p.v_target = a < 3 ? target.velocity(a) : 0.0;
+    p.x_min = L.x_min(a);
+    p.x_max = L.x_max(a);
+    p.v_max = L.v_max(a);
+    p.a_max = L.a_max(a);
+    p.rho = cfg_.rho;
+    AxisOutcome& o = outcomes_[a];
+    o = AxisOutcome{};
+    o.status = qps_[a].solve(p);
+    solve_time_s_ += qps_[a].info().solve_time_s;
+    if (o.status != qp::Status::optimal) {
+      // Nearest feasible terminal point: inside the reachable displacement and the box.
+      double d_lo = 0.0, d_hi = 0.0;
+      reachable_displacement(T, dt, p.v_prev, p.v_max, p.a_max, d_lo, d_hi);
+      const double lo = std::max(p.x0 + d_lo, p.x_min), hi = std::min(p.x0 + d_hi, p.x_max);
+      const double margin = 1e-6 + 1e-3 * std::max(hi - lo, 0.0);
+      if (lo + margin <= hi - margin) {
+        p.x_target = std::clamp(p.x_target, lo + margin, hi - margin);
+        o.clamped = true;
+        o.status = qps_[a].solve(p);
+        solve_time_s_ += qps_[a].info().solve_time_s;
+      }
+    }
+    if (o.status == qp::Status::optimal) {
+      plan_.v.row(a).head(T) = qps_[a].v().transpose();
+      if (o.clamped) status = PlanStatus::nearest_feasible;
+    } else {
+      o.braking = true;
+      const double dv = p.a_max * dt;
+      for (int i = 0; i < T; ++i) {
+        const double m = std::max(std::abs(p.v_prev) - (i + 1) * dv, 0.0);
+        plan_.v(a, i) = std::copysign(m, p.v_prev);
+      }
+      status = PlanStatus::hold;
+    }
+  }
+  plan_.T = T;
+  plan_.t0 = now.t;
+  plan_.dt = dt;
+  plan_.x0 = now.x;
+  plan_.v0 = now.v;
+  has_plan_ = status != PlanStatus::hold;
+  solved_ = true;
+  return status;
+}
+
+}  // namespace imacatch::planning

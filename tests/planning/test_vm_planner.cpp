@@ -1,0 +1,232 @@
+// Velocity-matching planner (eq:general_QP_formulation): constraints on the returned plan, Euler
+// integral to the catch point, exact match when possible, the closed-form kinematic bound when not,
+// fallbacks; FP planner.
+#include "imacatch/planning/fixed_position_planner.hpp"
+#include "imacatch/planning/kinematic_bound.hpp"
+#include "imacatch/planning/velocity_matching_planner.hpp"
+#include "planning_checks.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <stdexcept>
+#include <string>
+
+namespace imacatch::planning {
+namespace {
+
+ReferenceState start_state(double t = 0.0) {
+  ReferenceState s;
+  s.t = t;
+  s.x << 0.45, 0.0, 0.47, 0.0, 0.0, 0.0;
+  return s;
+}
+
+CatchTarget drop_target(double t_c = 0.2428) {
+  // Reference drop: ball centre from 0.67 m at rest, catch at 0.35 m + 0.031 m radius.
+  const double vz = -9.81 * t_c;
+  return CatchTarget{t_c, Eigen::Vector3d(0.45, 0.0, 0.35), Eigen::Vector3d(0.0, 0.0, vz)};
+}
+
+TEST(VelocityMatchingPlanner, ReferenceDropHitsTheKinematicBound) {
+  VelocityMatchingPlanner vm;
+  const ReferenceState s = start_state();
+  const CatchTarget c = drop_target();
+  ASSERT_EQ(vm.plan(s, c), PlanStatus::ok);
+  const Plan& p = vm.current_plan();
+  EXPECT_EQ(p.T, 25);  // ceil(0.2428 / 0.01)
+  EXPECT_NEAR(p.t_end(), c.t_c, 1e-12);
+  test::expect_plan_within_limits(p, vm.config().limits);
+  const Vec6 xe = p.euler_end();
+  EXPECT_NEAR(xe(2), 0.35, 1e-9);
+  EXPECT_NEAR(xe(0), 0.45, 1e-9);
+  EXPECT_NEAR(xe(1), 0.0, 1e-9);
+  const double bound = best_terminal_velocity(p.T, p.dt, 0.0, 0.35 - 0.47, 1.0, 6.0, c.velocity.z());
+  EXPECT_NEAR(bound, -1.0, 1e-12);  // v_max binds
+  EXPECT_NEAR(p.v(2, p.T - 1), bound, 1e-7);
+  std::printf("[ figures  ] 1-D drop, first plan: T_p = %d, planned terminal v_z = %.6f m/s, ball %.4f m/s, "
+              "kinematic bound %.6f m/s\n", p.T, p.v(2, p.T - 1), c.velocity.z(), bound);
+  for (int a = 3; a < 6; ++a) EXPECT_NEAR(p.v(a, p.T - 1), 0.0, 1e-9);
+}
+
+TEST(VelocityMatchingPlanner, RandomProblemsRespectEveryConstraintAndReachTheTarget) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  VelocityMatchingPlanner vm;
+  int solved = 0;
+  for (int k = 0; k < 300; ++k) {
+    ReferenceState s = start_state(0.1);
+    s.x.head<3>() += 0.05 * Eigen::Vector3d(U(rng), U(rng), U(rng));
+    s.v.head<3>() = 0.5 * Eigen::Vector3d(U(rng), U(rng), U(rng));
+    s.x.tail<3>() = 0.2 * Eigen::Vector3d(U(rng), U(rng), U(rng));
+    s.v.tail<3>() = 1.0 * Eigen::Vector3d(U(rng), U(rng), U(rng));
+    CatchTarget c;
+    c.t_c = s.t + 0.15 + 0.25 * (U(rng) + 1.0);
+    c.position = Eigen::Vector3d(0.45, 0.0, 0.35) + 0.1 * Eigen::Vector3d(U(rng), U(rng), U(rng));
+    c.velocity = Eigen::Vector3d(U(rng), 2.0 * U(rng), -2.0 + 1.5 * U(rng));
+    const PlanStatus st = vm.plan(s, c);
+    ASSERT_TRUE(st == PlanStatus::ok || st == PlanStatus::nearest_feasible) << k;
+    const Plan& p = vm.current_plan();
+    test::expect_plan_within_limits(p, vm.config().limits);
+    if (st == PlanStatus::ok) {
+      ++solved;
+      const Vec6 xe = p.euler_end();
+      for (int a = 0; a < 3; ++a) EXPECT_NEAR(xe(a), c.position(a), 1e-9) << k;
+      for (int a = 3; a < 6; ++a) EXPECT_NEAR(xe(a), 0.0, 1e-9) << k;
+    }
+  }
+  EXPECT_GT(solved, 250);
+}
+
+TEST(VelocityMatchingPlanner, ExactMatchWhenTheLimitsAllow) {
+  VelocityMatchingPlanner vm;
+  for (double vt : {-0.3, -0.6, -0.9}) {
+    CatchTarget c{0.3, Eigen::Vector3d(0.5, -0.05, 0.35), Eigen::Vector3d(0.2, -0.1, vt)};
+    ASSERT_EQ(vm.plan(start_state(), c), PlanStatus::ok);
+    const Plan& p = vm.current_plan();
+    for (int a = 0; a < 3; ++a) {
+      // rho's pull on the terminal velocity is O(rho a_max dt) ~ 1e-6 m/s.
+      EXPECT_NEAR(p.v(a, p.T - 1), c.velocity(a), 1e-5) << "axis " << a << " vt " << vt;
+    }
+  }
+}
+
+TEST(VelocityMatchingPlanner, TerminalErrorEqualsTheClosedFormBoundWhenNoMatchIsPossible) {
+  // One axis (z) without a position box: random start velocity, distance, time, limits.
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  int binding = 0;
+  for (int k = 0; k < 300; ++k) {
+    PlannerConfig cfg;
+    cfg.T_max = 60;
+    cfg.limits = test::unbounded_box();
+    cfg.limits.v_max(2) = 0.5 + 1.5 * U(rng);
+    cfg.limits.a_max(2) = 2.0 + 8.0 * U(rng);
+    VelocityMatchingPlanner vm(cfg);
+    ReferenceState s = start_state();
+    s.v(2) = cfg.limits.v_max(2) * (2.0 * U(rng) - 1.0);
+    CatchTarget c = drop_target(0.02 + 0.55 * U(rng));
+    c.position.z() = s.x(2) + (-0.25 + 0.3 * U(rng));
+    c.velocity.z() = -4.0 + 5.0 * U(rng);
+    const PlanStatus st = vm.plan(s, c);
+    const Plan& p = vm.current_plan();
+    const TerminalVelocityRange r =
+        reachable_terminal_velocity(p.T, p.dt, s.v(2), c.position.z() - s.x(2), cfg.limits.v_max(2),
+                                    cfg.limits.a_max(2));
+    if (!r.feasible) {
+      EXPECT_NE(st, PlanStatus::ok) << k;
+      continue;
+    }
+    ASSERT_EQ(st, PlanStatus::ok) << k;
+    const double best = std::clamp(c.velocity.z(), r.lo, r.hi);
+    const double err_qp = std::abs(p.v(2, p.T - 1) - c.velocity.z());
+    const double err_bound = std::abs(best - c.velocity.z());
+    if (err_bound > 1e-3) {
+      ++binding;
+      EXPECT_NEAR(err_qp, err_bound, 1e-7) << "k " << k << " T " << p.T << " [" << r.lo << ", " << r.hi << "]";
+    } else {
+      EXPECT_NEAR(err_qp, err_bound, 1e-5) << k;  // rho's O(rho a dt) pull
+    }
+    EXPECT_NEAR(p.euler_end()(2), c.position.z(), 1e-9) << k;
+  }
+  EXPECT_GT(binding, 60);
+}
+
+TEST(KinematicBound, ContinuousLimitFromRest) {
+  // dt -> 0 from rest. With exactly the time t = sqrt(2 |d| / a) the best is full acceleration,
+  // -a t = -sqrt(2 a |d|); with more time the axis may first back up (no box) and reach -v_max.
+  const double dt = 1e-5;
+  const double t = std::sqrt(2.0 * 0.02 / 6.0);
+  const int T = static_cast<int>(std::round(t / dt));
+  EXPECT_NEAR(best_terminal_velocity(T, t / T, 0.0, -0.02, 1.0, 6.0, -3.0), -std::sqrt(2 * 6.0 * 0.02), 1e-3);
+  EXPECT_NEAR(best_terminal_velocity(5000, 1e-4, 0.0, -0.02, 1.0, 6.0, -3.0), -1.0, 1e-9);
+  EXPECT_NEAR(best_terminal_velocity(5000, 1e-4, 0.0, -0.12, 1.0, 6.0, -3.0), -1.0, 1e-9);
+  EXPECT_FALSE(reachable_terminal_velocity(10, 0.01, 0.0, -0.5, 1.0, 6.0).feasible);
+}
+
+TEST(VelocityMatchingPlanner, UnreachableCatchPlansToTheNearestFeasiblePoint) {
+  VelocityMatchingPlanner vm;
+  // 0.4 m down in 0.1 s: at most ~0.07 m reachable.
+  CatchTarget c{0.1, Eigen::Vector3d(0.45, 0.0, 0.07), Eigen::Vector3d(0, 0, -1.0)};
+  EXPECT_EQ(vm.plan(start_state(), c), PlanStatus::nearest_feasible);
+  EXPECT_TRUE(vm.outcome(2).clamped);
+  test::expect_plan_within_limits(vm.current_plan(), vm.config().limits);
+  // Below the box (z_min = 0.22): clamped into it.
+  CatchTarget below{0.5, Eigen::Vector3d(0.45, 0.0, 0.1), Eigen::Vector3d(0, 0, -1.0)};
+  EXPECT_EQ(vm.plan(start_state(), below), PlanStatus::nearest_feasible);
+  EXPECT_GE(vm.current_plan().euler_end()(2), 0.22 - 1e-9);
+  // No usable target: hold (brake).
+  ReferenceState moving = start_state();
+  moving.v(2) = -0.8;
+  CatchTarget bad = c;
+  bad.t_c = NAN;
+  EXPECT_EQ(vm.plan(moving, bad), PlanStatus::hold);
+  const Plan& h = vm.current_plan();
+  test::expect_plan_within_limits(h, test::unbounded_box());
+  EXPECT_NEAR(h.v(2, h.T - 1), 0.0, 1e-12);
+}
+
+TEST(VelocityMatchingPlanner, FreezesInTheFinalApproach) {
+  VelocityMatchingPlanner vm;
+  const CatchTarget c = drop_target();
+  ASSERT_EQ(vm.plan(start_state(), c), PlanStatus::ok);
+  EXPECT_EQ(vm.plan(start_state(c.t_c - 0.005), c), PlanStatus::frozen);
+}
+
+TEST(VelocityMatchingPlanner, ConfigValidationNamesTheField) {
+  PlannerConfig c;
+  c.limits.a_max(4) = 0.0;
+  try {
+    VelocityMatchingPlanner vm(c);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("PlannerConfig.limits.a_max[4]"), std::string::npos) << e.what();
+  }
+  PlannerConfig d;
+  d.dt_p = 0.0;
+  EXPECT_THROW(FixedPositionPlanner{d}, std::invalid_argument);
+}
+
+TEST(FixedPositionPlanner, GoesToTheCatchPointAndWaitsAtRest) {
+  FixedPositionPlanner fp;
+  const CatchTarget c{0.6, Eigen::Vector3d(0.40, -0.3, 0.35), Eigen::Vector3d(0, 1.0, -3.0)};
+  ASSERT_EQ(fp.plan(start_state(), c), PlanStatus::ok);
+  const Plan& p = fp.current_plan();
+  test::expect_plan_within_limits(p, PlannerConfig{}.limits);
+  EXPECT_GE(p.t_end(), c.t_c - 1e-12);
+  EXPECT_LT(fp.arrival_time(), c.t_c);
+  for (int a = 0; a < 6; ++a) EXPECT_NEAR(p.v(a, p.T - 1), 0.0, 1e-12);
+  // The sampled profile's positions reach the target to O(a dt^2).
+  const Vec6 xe = p.euler_end();
+  EXPECT_NEAR(xe(0), 0.40, 2e-3);
+  EXPECT_NEAR(xe(1), -0.3, 2e-3);
+  EXPECT_NEAR(xe(2), 0.35, 2e-3);
+  // Reference drop: rest-to-rest 0.12 m needs 2 sqrt(0.12 / 6) = 0.283 s > t_c: late.
+  EXPECT_EQ(fp.plan(start_state(), drop_target()), PlanStatus::late);
+  EXPECT_NEAR(fp.arrival_time(), 2.0 * std::sqrt(0.12 / 6.0), 1e-9);
+}
+
+TEST(FixedPositionPlanner, ProfileIsTimeOptimalAndWithinLimits) {
+  for (double v0 : {-0.9, -0.3, 0.0, 0.4, 0.95}) {
+    for (double d : {-0.4, -0.05, 0.0, 0.02, 0.3}) {
+      const RestToRestProfile p = RestToRestProfile::make(0.0, v0, d, 1.0, 6.0);
+      double x = 0.0, v = p.velocity(0.0);
+      EXPECT_NEAR(v, v0, 1e-12);
+      const double h = 1e-5;
+      for (double s = 0.0; s < p.duration() + 0.01; s += h) {
+        const double vn = p.velocity(s + h);
+        EXPECT_LE(std::abs(vn), 1.0 + 1e-12);
+        EXPECT_LE(std::abs(vn - v), 6.0 * h + 1e-9);
+        x += 0.5 * h * (v + vn);
+        v = vn;
+      }
+      EXPECT_NEAR(x, d, 1e-4) << v0 << " " << d;
+      EXPECT_EQ(v, 0.0);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace imacatch::planning
