@@ -116,6 +116,7 @@ Status AxisPlannerQp::solve(const AxisPlannerProblem& p) noexcept {
   DenseQp::Changes changes;
   changes.H_is_leading_block = true;
   changes.A = T != last_T_;
+  changes.H = T != last_T_ || p.rho != last_rho_;  // leading block of the prefactored H
   if (p.rho != last_rho_) {
     H_.setZero();
     for (int j = 0; j < T_max_; ++j) {

@@ -112,7 +112,7 @@ Status DenseQp::solve() noexcept {
   return solve(QpView{H_, g_, lb_, ub_, A_, bl_, bu_}, c);
 }
 
-Status DenseQp::validate(const QpView& p, bool a_changed) noexcept {
+Status DenseQp::validate(const QpView& p, bool h_changed, bool a_changed) noexcept {
   const auto n = p.H.rows();
   const auto m = p.A.rows();
   if (n < 1 || n > n_cap_ || m > m_cap_ || p.H.cols() != n || p.g.size() != n ||
@@ -123,7 +123,9 @@ Status DenseQp::validate(const QpView& p, bool a_changed) noexcept {
   n_ = static_cast<int>(n);
   m_ = static_cast<int>(m);
   const bool check_A = a_changed || n_ != norm_n_ || m_ != norm_m_;
-  if (!p.H.allFinite() || !p.g.allFinite() || (check_A && m_ > 0 && !p.A.allFinite())) {
+  const bool check_H = h_changed;
+  if ((check_H && !p.H.allFinite()) || !p.g.allFinite() ||
+      (check_A && m_ > 0 && !p.A.allFinite())) {
     norm_n_ = -1;
     return Status::invalid_input;
   }
@@ -613,7 +615,11 @@ void DenseQp::finish(const QpView& p) noexcept {
 Status DenseQp::solve(const QpView& p, const Changes& changes) noexcept {
   const auto t0 = std::chrono::steady_clock::now();
   info_ = Info{};
-  Status status = validate(p, changes.A);
+  // H is checked for NaN whenever it will be (re)factorised or the caller says it changed.
+  const auto n_new = static_cast<int>(p.H.rows());
+  const bool check_H = changes.H || fact_n_ < n_new ||
+                       (fact_n_ != n_new && !changes.H_is_leading_block);
+  Status status = validate(p, check_H, changes.A);
   if (status == Status::optimal) {
     // The working set is kept across size changes (rows / bounds are matched by index; any
     // set is a valid start, see the header); the proximal centre only for the same n.

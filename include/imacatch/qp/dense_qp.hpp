@@ -139,7 +139,7 @@ public:
   const Info& info() const { return info_; }
 
 private:
-  Status validate(const QpView& p, bool a_changed) noexcept;
+  Status validate(const QpView& p, bool h_changed, bool a_changed) noexcept;
   Status factorize(const QpView& p) noexcept;
   Status gi_solve(const QpView& p, int& iters, bool reuse_equalities) noexcept;  // on g_eff_
   bool add_to_working_set(int k, int side) noexcept;       // updates J, R with d_
