@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# One command for a fresh Debian 12 machine: install what is missing, build, run every test.
+# One command for a fresh Debian 12 machine: install what is missing, build, run every test, then
+# run each event-reader fuzzer for a short fixed budget (IMACATCH_FUZZ_SECONDS, default 5; 0 skips).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bash "$root/scripts/setup.sh"
@@ -8,5 +9,10 @@ bash "$root/scripts/build.sh"
 built=$(date +%s)
 build_dir="${IMACATCH_BUILD_DIR:-$root/build}"
 ctest --test-dir "$build_dir" --output-on-failure -j "${IMACATCH_JOBS:-$(nproc)}"
+tested=$(date +%s)
+fuzz_seconds="${IMACATCH_FUZZ_SECONDS:-5}"
+if [ "$fuzz_seconds" != "0" ]; then
+  bash "$root/scripts/fuzz.sh" "$fuzz_seconds" "$build_dir/fuzz"
+fi
 done_t=$(date +%s)
-echo "build: $((built - start)) s, tests: $((done_t - built)) s"
+echo "build: $((built - start)) s, tests: $((tested - built)) s, fuzz: $((done_t - tested)) s"
