@@ -8,7 +8,7 @@ start=$(date +%s)
 bash "$root/scripts/build.sh"
 built=$(date +%s)
 build_dir="${IMACATCH_BUILD_DIR:-$root/build}"
-ctest --test-dir "$build_dir" --output-on-failure -j "${IMACATCH_JOBS:-$(nproc)}"
+ctest --test-dir "$build_dir" --output-on-failure -j "${IMACATCH_JOBS:-$(nproc)}" 2>&1 | tee "$build_dir/ctest.log"
 tested=$(date +%s)
 fuzz_seconds="${IMACATCH_FUZZ_SECONDS:-5}"
 if [ "$fuzz_seconds" != "0" ]; then
@@ -16,3 +16,5 @@ if [ "$fuzz_seconds" != "0" ]; then
 fi
 done_t=$(date +%s)
 echo "build: $((built - start)) s, tests: $((tested - built)) s, fuzz: $((done_t - tested)) s"
+# ctest's summary last, so that it is the run's closing line.
+grep -E "tests passed|tests failed" "$build_dir/ctest.log" | tail -n 1
