@@ -19,6 +19,15 @@ std::array<qp::AxisPlannerQp, 6> make_qps(const PlannerConfig& c) {
 VelocityMatchingPlanner::VelocityMatchingPlanner(const PlannerConfig& config)
     : cfg_(config), qps_(make_qps(config)) {
   plan_.v.setZero(6, cfg_.T_max);
+  // Factorise H for rho now (O(T_max^3)), not in the first real-time plan().
+  qp::AxisPlannerProblem warm;
+  warm.T = 1;
+  warm.x_target = 0.01;
+  warm.rho = cfg_.rho;
+  for (auto& q : qps_) {
+    q.solve(warm);
+    q.reset_warm_start();
+  }
 }
 
 void VelocityMatchingPlanner::reset() noexcept {
@@ -63,6 +72,14 @@ PlanStatus VelocityMatchingPlanner::plan(const ReferenceState& now, const CatchT
     p.rho = cfg_.rho;
     AxisOutcome& o = outcomes_[a];
     o = AxisOutcome{};
+    if (p.x0 == p.x_target && p.v_prev == 0.0 && p.v_target == 0.0 && p.x_min <= p.x0 &&
+        p.x0 <= p.x_max) {
+      // At rest on its target (e.g. x, y and the orientation in the drop): v = 0 has cost 0,
+      // the unique optimum; no QP needed.
+      plan_.v.row(a).head(T).setZero();
+      o.status = qp::Status::optimal;
+      continue;
+    }
     o.status = qps_[a].solve(p);
     solve_time_s_ += qps_[a].info().solve_time_s;
     if (o.status != qp::Status::optimal) {

@@ -1,0 +1,1 @@
+imacatch_add_bench(bench_planning SOURCES bench_planning.cpp DEPS imacatch_planning)
