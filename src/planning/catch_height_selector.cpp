@@ -26,6 +26,13 @@ CatchHeightSelector::CatchHeightSelector(const CatchHeightConfig& c, const Plann
   c_.validate();
   p_.validate();
   qp_.resize(c_.T_max, 2 * c_.T_max);
+  H_.setZero(c_.T_max, c_.T_max);
+  A_.setZero(2 * c_.T_max, c_.T_max);
+  g_.setZero(c_.T_max);
+  lb_.setZero(c_.T_max);
+  ub_.setZero(c_.T_max);
+  bl_.setZero(2 * c_.T_max);
+  bu_.setZero(2 * c_.T_max);
 }
 
 CatchHeightResult CatchHeightSelector::select(const ReferenceState& now, double t_o, double z_o0,
@@ -43,17 +50,12 @@ CatchHeightResult CatchHeightSelector::select(const ReferenceState& now, double 
   const double z0 = now.x(2), v_prev = now.v(2);
   const double V = p_.limits.v_max(2), A = p_.limits.a_max(2);
   const double zmin = p_.limits.x_min(2), zmax = p_.limits.x_max(2);
-  Eigen::MatrixXd& H = qp_.H();
-  Eigen::VectorXd& gv = qp_.g();
-  Eigen::MatrixXd& Am = qp_.A();
-  // Problem of size T inside the capacity: unused variables fixed at 0 with unit curvature.
-  H.setIdentity();
-  gv.setZero();
+  // T-sized problem in the preallocated buffers (leading blocks), solved as an external view.
+  auto H = H_.topLeftCorner(T, T);
+  auto gv = g_.head(T);
+  auto Am = A_.topLeftCorner(2 * T, T);
+  auto lb = lb_.head(T), ub = ub_.head(T), bl = bl_.head(2 * T), bu = bu_.head(2 * T);
   Am.setZero();
-  qp_.lb().setZero();
-  qp_.ub().setZero();
-  qp_.bl().setConstant(-qp::kInfinity);
-  qp_.bu().setConstant(qp::kInfinity);
   // H = alpha I + (beta - gamma) dt^2 L'L;  (L'L)_{jk} = T - max(j, k).
   const double w = (c_.beta - c_.gamma) * dt * dt;
   for (int j = 0; j < T; ++j)
@@ -65,20 +67,20 @@ CatchHeightResult CatchHeightSelector::select(const ReferenceState& now, double 
     gv(j) = -c_.alpha * vo(s0 + j * dt) + dt * suffix;
   }
   for (int j = 0; j < T; ++j) {
-    qp_.lb()(j) = -V;
-    qp_.ub()(j) = V;
+    lb(j) = -V;
+    ub(j) = V;
     // Position row j: z0 + dt sum_{k<=j} v_k in [zmin, zmax].
     Am.row(j).head(j + 1).setConstant(dt);
-    qp_.bl()(j) = zmin - z0;
-    qp_.bu()(j) = zmax - z0;
+    bl(j) = zmin - z0;
+    bu(j) = zmax - z0;
     // Acceleration row: v_j - v_{j-1} (v_{-1} = v_prev).
     Am(T + j, j) = 1.0;
     if (j > 0) Am(T + j, j - 1) = -1.0;
-    qp_.bl()(T + j) = -A * dt + (j == 0 ? v_prev : 0.0);
-    qp_.bu()(T + j) = A * dt + (j == 0 ? v_prev : 0.0);
+    bl(T + j) = -A * dt + (j == 0 ? v_prev : 0.0);
+    bu(T + j) = A * dt + (j == 0 ? v_prev : 0.0);
   }
-  // Rows beyond 2T stay unbounded; rows T..2T-1 of capacity are used above (T <= T_max).
-  r.status = qp_.solve();
+  qp_.reset_warm_start();
+  r.status = qp_.solve(qp::QpView{H, gv, lb, ub, Am, bl, bu}, true);
   r.solve_time_s = qp_.info().solve_time_s;
   r.T = T;
   if (r.status != qp::Status::optimal) return r;

@@ -1,6 +1,7 @@
 // Velocity-matching planner (eq:general_QP_formulation): constraints on the returned plan, Euler
 // integral to the catch point, exact match when possible, the closed-form kinematic bound when not,
 // fallbacks; FP planner.
+#include "imacatch/planning/catch_height_selector.hpp"
 #include "imacatch/planning/fixed_position_planner.hpp"
 #include "imacatch/planning/kinematic_bound.hpp"
 #include "imacatch/planning/velocity_matching_planner.hpp"
@@ -226,6 +227,37 @@ TEST(FixedPositionPlanner, ProfileIsTimeOptimalAndWithinLimits) {
       EXPECT_EQ(v, 0.0);
     }
   }
+}
+
+}  // namespace
+}  // namespace imacatch::planning
+
+namespace imacatch::planning {
+namespace {
+
+TEST(CatchHeightSelector, OldFormulationPicksAMeetingHeightAboveTheFixedOne) {
+  // Reference drop seen 20 ms after release; robot at rest at 0.47 m.
+  const PlannerConfig pc;
+  CatchHeightSelector sel(CatchHeightConfig{}, pc);
+  ReferenceState now;
+  now.t = 0.02;
+  now.x << 0.45, 0.0, 0.47, 0.0, 0.0, 0.0;
+  const double z0 = 0.67 - 0.031 - 0.5 * 9.81 * 0.02 * 0.02, vz0 = -9.81 * 0.02;
+  const CatchHeightResult r = sel.select(now, 0.02, z0, vz0, 9.81, 0.35);
+  ASSERT_EQ(r.status, qp::Status::optimal);
+  EXPECT_TRUE(r.met);
+  EXPECT_GE(r.height, 0.35);
+  EXPECT_LE(r.height, 0.75);
+  // The ball's catching point is at that height at the meeting time (within one sample).
+  const double s = r.t_meet - 0.02;
+  EXPECT_NEAR(z0 + vz0 * s - 0.5 * 9.81 * s * s, r.height, 9.81 * 0.3 * 0.01 + 1e-3);
+  // No meeting (ball far below the workspace floor): fallback height.
+  const CatchHeightResult none = sel.select(now, 0.02, 0.1, -1.0, 9.81, 0.35);
+  EXPECT_FALSE(none.met);
+  EXPECT_EQ(none.height, 0.35);
+  CatchHeightConfig bad;
+  bad.gamma = bad.beta;
+  EXPECT_THROW(CatchHeightSelector(bad, pc), std::invalid_argument);
 }
 
 }  // namespace

@@ -13,7 +13,8 @@
 // clamped to [h_min, h_max]; without a meeting the fixed height is kept.
 // The paper gives no weights; defaults: beta/alpha = 100 (1 cm of position ~ 0.1 m/s of velocity,
 // the catch first, as the paper's beta > alpha), gamma = beta/100 (biases the tracked height up
-// by about 1 %). Allocates at construction; select() does not allocate.
+// by about 1 %). Allocates at construction; select() does not allocate (one cold dense solve of
+// T ~ flight / Delta t_p variables: run it once, at the first converged estimate).
 #include "imacatch/planning/plan_types.hpp"
 #include "imacatch/qp/dense_qp.hpp"
 
@@ -49,6 +50,8 @@ private:
   CatchHeightConfig c_;
   PlannerConfig p_;
   qp::DenseQp qp_;
+  Eigen::MatrixXd H_, A_;
+  Eigen::VectorXd g_, lb_, ub_, bl_, bu_;
 };
 
 }  // namespace imacatch::planning
