@@ -16,6 +16,11 @@
 // the nearest reachable point (reachable displacement within the limits, inside the box) and
 // re-solved: status nearest_feasible. If that fails too, or there is no usable target: a braking
 // plan (hold): status hold. plan() allocates, throws and logs nothing.
+// Measured (imacatch plan on the drops): the last 1-5 plans of a run are typically
+// nearest_feasible by a fraction of a millimetre: the axis is saturated at v_max and the 1 kHz
+// trapezoid reference lags the Euler plan by dt (v_prev - v_i) / 2 per accelerating sample, which
+// a saturated axis cannot make up; the residual at t_c was 0.2-1.3 mm (3 mm on a 2-D throw).
+// Axes at rest on their target with zero target velocity skip the QP (v = 0 is the optimum).
 #include "imacatch/planning/plan_types.hpp"
 #include "imacatch/qp/axis_planner_qp.hpp"
 
