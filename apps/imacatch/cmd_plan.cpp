@@ -188,8 +188,7 @@ void run_plan(const PlanOptions& o) {
       estimation::CatchPrediction pred = std::visit([&](auto& f) { return predictor.predict(f, t); }, kf);
       if (pred.usable() && auto_height && height_info.is_null()) {
         const planning::ReferenceState now = interp.sample(t);
-        const double zc = pred.ball_position.z();  // ball centre at t_c; back to the estimate's time
-        (void)zc;
+        // Stage 1 from the filter's current estimate of the ball's height and vertical velocity.
         const auto [zs, vzs, ts] = std::visit([&](auto& f) {
           const int iz = f.index_of_axis(2);
           return std::make_tuple(f.x()(2 * iz), f.x()(2 * iz + 1), f.time());
