@@ -7,7 +7,8 @@
 
 namespace imacatch::planning {
 
-ReferenceInterpolator::ReferenceInterpolator(int T_max, const Vec6& a_brake) : a_brake_(a_brake) {
+ReferenceInterpolator::ReferenceInterpolator(int T_max, const Vec6& a_brake, InterpolationMode mode)
+    : a_brake_(a_brake), mode_(mode) {
   if (T_max < 1) throw std::invalid_argument("ReferenceInterpolator.T_max: must be >= 1");
   if (!a_brake.allFinite() || (a_brake.array() <= 0.0).any())
     throw std::invalid_argument("ReferenceInterpolator.a_brake: must be finite and > 0");
@@ -31,7 +32,9 @@ void ReferenceInterpolator::load(const Plan& p) noexcept {
   xk_.col(0) = p.x0;
   for (int i = 0; i < T_; ++i) {
     u_.col(i + 1) = p.v.col(i);
-    xk_.col(i + 1) = xk_.col(i) + 0.5 * dt_ * (u_.col(i) + u_.col(i + 1));
+    xk_.col(i + 1) = mode_ == InterpolationMode::euler
+                         ? Vec6(xk_.col(i) + dt_ * u_.col(i + 1))
+                         : Vec6(xk_.col(i) + 0.5 * dt_ * (u_.col(i) + u_.col(i + 1)));
   }
 }
 
@@ -42,6 +45,11 @@ ReferenceState ReferenceInterpolator::sample(double t) const noexcept {
   if (T_ > 0 && s_all < T_ * dt_) {
     const int i = std::min(static_cast<int>(s_all / dt_), T_ - 1);
     const double s = s_all - i * dt_;
+    if (mode_ == InterpolationMode::euler) {
+      r.v = u_.col(i + 1);
+      r.x = xk_.col(i) + u_.col(i + 1) * s;
+      return r;
+    }
     const auto du = u_.col(i + 1) - u_.col(i);
     r.v = u_.col(i) + du * (s / dt_);
     r.x = xk_.col(i) + u_.col(i) * s + du * (0.5 * s * s / dt_);

@@ -24,9 +24,12 @@ CatchTarget estimate(double t, double amplitude) {
 }
 
 template <class Planner>
-void run(Planner& planner, double amplitude, bool vm) {
+void run(Planner& planner, double amplitude, bool vm,
+         InterpolationMode mode = InterpolationMode::linear) {
   const PlannerConfig cfg;
-  ReferenceInterpolator interp(cfg.T_max, cfg.limits.a_max);
+  ReferenceInterpolator interp(cfg.T_max, cfg.limits.a_max, mode);
+  const bool euler = mode == InterpolationMode::euler;
+  int nearest = 0;
   ReferenceState s;
   s.x << 0.45, 0.0, 0.47, 0.0, 0.0, 0.0;
   interp.reset(s);
@@ -39,6 +42,7 @@ void run(Planner& planner, double amplitude, bool vm) {
       const ReferenceState now = interp.sample(t);
       const PlanStatus st = planner.plan(now, estimate(t, amplitude));
       ASSERT_NE(st, PlanStatus::hold) << "t " << t;
+      if (st == PlanStatus::nearest_feasible) ++nearest;
       if (st != PlanStatus::frozen) {
         interp.load(planner.current_plan());
         ++replans;
@@ -46,14 +50,17 @@ void run(Planner& planner, double amplitude, bool vm) {
       const ReferenceState after = interp.sample(t);
       for (int a = 0; a < 6; ++a) {
         EXPECT_NEAR(after.x(a), now.x(a), 1e-12) << "position jump at t " << t << " axis " << a;
-        EXPECT_NEAR(after.v(a), now.v(a), 1e-12) << "velocity jump at t " << t << " axis " << a;
+        // euler: the new plan's first velocity may differ by up to one acceleration step.
+        EXPECT_NEAR(after.v(a), now.v(a), euler ? cfg.limits.a_max(a) * cfg.dt_p + 1e-9 : 1e-12)
+            << "velocity jump at t " << t << " axis " << a;
       }
     }
     const ReferenceState r = interp.sample(t);
     if (k > 0) {
       for (int a = 0; a < 6; ++a) {
         const double dv = std::abs(r.v(a) - prev.v(a));
-        EXPECT_LE(dv, cfg.limits.a_max(a) * 1e-3 + 1e-9) << "t " << t << " axis " << a;
+        // linear: |dv| per 1 ms tick <= a_max 1 ms; euler: steps <= a_max dt_p at the samples.
+        EXPECT_LE(dv, cfg.limits.a_max(a) * (euler ? cfg.dt_p : 1e-3) + 1e-9) << "t " << t << " axis " << a;
         EXPECT_LE(std::abs(r.v(a)), cfg.limits.v_max(a) + 1e-9);
         EXPECT_LE(std::abs(r.x(a) - prev.x(a)), cfg.limits.v_max(a) * 1e-3 + 1e-9);
         max_dv_ratio = std::max(max_dv_ratio, dv / (cfg.limits.a_max(a) * 1e-3));
@@ -66,12 +73,16 @@ void run(Planner& planner, double amplitude, bool vm) {
   const ReferenceState at = interp.sample(fin.t_c);
   if (vm) {
     // Catch point reached to the interpolation residual a_max dt^2 / 2 (+ the estimate's drift).
-    EXPECT_NEAR(at.x(2), 0.35, 5e-4);
-    EXPECT_NEAR(at.x(0), fin.position.x(), 5e-4);
+    EXPECT_NEAR(at.x(2), 0.35, euler ? 1e-4 : 5e-4);
+    EXPECT_NEAR(at.x(0), fin.position.x(), euler ? 2e-4 : 5e-4);
+    if (euler) {
+      EXPECT_EQ(nearest, 0);
+    }
     EXPECT_NEAR(at.v(2), -1.0, 1e-5);  // v_max binds: the kinematic bound of the drop
-    std::printf("[ figures  ] receding VM run (amplitude %.1f): z(t_c) - 0.35 = %.3g m, vz(t_c) = %.6f m/s, "
-                "ball %.4f, max |dv|/(a_max 1 ms) = %.3f\n",
-                amplitude, at.x(2) - 0.35, at.v(2), fin.velocity.z(), max_dv_ratio);
+    std::printf("[ figures  ] receding VM run (%s, amplitude %.1f): z(t_c) - 0.35 = %.3g m, vz(t_c) = %.6f m/s, "
+                "ball %.4f, max |dv|/(a_max 1 ms) = %.3f, nearest_feasible plans %d\n",
+                euler ? "euler" : "linear", amplitude, at.x(2) - 0.35, at.v(2), fin.velocity.z(),
+                max_dv_ratio, nearest);
   } else {
     EXPECT_NEAR(at.x(2), 0.35, 0.03);  // FP is late on the drop (0.283 s > t_c): still moving
     std::printf("[ figures  ] receding FP run: z(t_c) = %.4f m, vz(t_c) = %.4f m/s\n", at.x(2), at.v(2));
@@ -86,6 +97,11 @@ TEST(RecedingHorizon, VmReferenceIsContinuousWithAChangingEstimate) {
 TEST(RecedingHorizon, VmReferenceWithAConstantEstimate) {
   VelocityMatchingPlanner vm;
   run(vm, 0.0, true);
+}
+
+TEST(RecedingHorizon, VmEulerReferenceIsExactAtTheCatch) {
+  VelocityMatchingPlanner vm;
+  run(vm, 1.0, true, InterpolationMode::euler);
 }
 
 TEST(RecedingHorizon, FpReferenceIsContinuous) {

@@ -11,13 +11,21 @@
 // Delta t_p absorbs it, leaving at most a_max dt^2 / 2 (0.3 mm) after the final (frozen) plan.
 // After the plan's end the reference brakes to rest at a_brake (a catch that does not happen
 // must not drive the basket on at the ball's velocity). sample() allocates nothing.
+//
+// Mode euler: the reference is the plan's own Euler trajectory, x = x_i + v_i (t - t_i), xdot = v_i
+// (piecewise-constant velocity, steps of at most a_max dt at the samples, position continuous and
+// exactly the planner's at every sample: no lag for the next plan to make up). Smoothness against
+// exactness; linear is the default.
 #include "imacatch/planning/plan_types.hpp"
 
 namespace imacatch::planning {
 
+enum class InterpolationMode { linear, euler };
+
 class ReferenceInterpolator {
 public:
-  ReferenceInterpolator(int T_max, const Vec6& a_brake);
+  ReferenceInterpolator(int T_max, const Vec6& a_brake,
+                        InterpolationMode mode = InterpolationMode::linear);
 
   void reset(const ReferenceState& s) noexcept;  // no plan: brake from s
   void load(const Plan& p) noexcept;             // p.T <= T_max (longer plans are truncated)
@@ -30,6 +38,7 @@ private:
   double t0_ = 0.0, dt_ = 0.01;
   Eigen::Matrix<double, 6, Eigen::Dynamic> u_, xk_;  // knot velocities / positions, T_max + 1
   Vec6 a_brake_;
+  InterpolationMode mode_;
 };
 
 }  // namespace imacatch::planning
