@@ -42,6 +42,7 @@ struct PlanOptions {
   std::string planner;  // vm | fp (default: from the scenario's method)
   std::string catch_height;  // "" (scenario) | auto | metres
   std::string filter = "auto";  // auto | 1d | 2d | 3d
+  std::string interpolation = "linear";  // linear | euler
   double rate_hz = 500.0;
   double noise_m = 0.002;
   std::vector<double> basket_start{0.45, 0.0, 0.47};
@@ -154,7 +155,11 @@ void run_plan(const PlanOptions& o) {
   planning::PlannerConfig pc;
   planning::VelocityMatchingPlanner vm(pc);
   planning::FixedPositionPlanner fp(pc);
-  planning::ReferenceInterpolator interp(pc.T_max, pc.limits.a_max);
+  if (o.interpolation != "linear" && o.interpolation != "euler")
+    throw app::CommandError("--interpolation: linear or euler", 2);
+  planning::ReferenceInterpolator interp(pc.T_max, pc.limits.a_max,
+                                         o.interpolation == "euler" ? planning::InterpolationMode::euler
+                                                                    : planning::InterpolationMode::linear);
   planning::ReferenceState start;
   start.x.head<3>() = basket;
   interp.reset(start);
@@ -265,6 +270,7 @@ void run_plan(const PlanOptions& o) {
       {"scenario", sc.name},
       {"planner", planner_kind},
       {"filter", filter},
+      {"interpolation", o.interpolation},
       {"catch_height_mode", auto_height ? "auto" : "fixed"},
       {"catch_height_m", catch_height},
       {"catch_height_auto", height_info},
@@ -300,6 +306,7 @@ void setup_plan(CLI::App& sub) {
   sub.add_option("--catch-height", o->catch_height,
                  "auto (first stage eq:general_QP_formulation_old) or metres (default: the scenario's)");
   sub.add_option("--filter", o->filter, "Kalman filter: auto, 1d, 2d, 3d");
+  sub.add_option("--interpolation", o->interpolation, "1 kHz reference: linear (default) or euler");
   sub.add_option("--rate-hz", o->rate_hz, "measurement rate (default 500)")->check(CLI::PositiveNumber);
   sub.add_option("--noise-m", o->noise_m, "measurement noise sigma (default 0.002)")->check(CLI::NonNegativeNumber);
   sub.add_option("--basket-start", o->basket_start, "basket start x y z (default 0.45 0 0.47)")->expected(3);
