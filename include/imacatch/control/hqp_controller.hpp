@@ -43,7 +43,7 @@ struct HqpControllerConfig {
   JointImpedanceConfig impedance{};    // libfranka example joint stiffness, critically damped
   double regularisation_weight = 1.0;  // last level |w qdot|^2 (its scale does not matter alone)
   double velocity_feedforward = 0.0;   // ClikTask: 0 = eq:min_kyn_clik as written
-  qp::DenseQpSettings qp{};
+  qp::DenseQpSettings qp = qp::hqp_settings();
 };
 
 enum class ControllerStatus {
