@@ -10,18 +10,16 @@
 namespace imacatch::perception::detail {
 namespace {
 
-class DatReader final : public EventReader {
+class DatReader final : public ReaderBase {
 public:
   DatReader(std::unique_ptr<std::istream> in, const std::string& source, StreamInfo info)
-      : in_(std::move(in), info.header_bytes, info.chunk_bytes), source_(source) {
-    info_ = info;
+      : ReaderBase(source, info), in_(std::move(in), info.header_bytes, info.chunk_bytes) {
     max_x_ = info.width > 0 ? static_cast<std::uint32_t>(info.width) : 0x4000u;
     max_y_ = info.height > 0 ? static_cast<std::uint32_t>(info.height) : 0x4000u;
   }
 
   std::size_t read(std::span<Event> out) override {
-    if (error_) throw *error_;
-    if (out.size() < 16) throw std::invalid_argument("EventReader::read needs room for 16 events");
+    begin_read(out);
     if (!started_) {
       while (in_.size() < 2 && in_.refill()) {
       }
@@ -65,14 +63,9 @@ public:
   }
 
 private:
-  [[noreturn]] void fail(std::uint64_t offset, const std::string& why) {
-    error_.emplace(source_, offset, false, why);
-    throw *error_;
-  }
+  [[noreturn]] void fail(std::uint64_t offset, const std::string& why) { fail_at(offset, false, why); }
 
   ChunkedInput in_;
-  std::string source_;
-  std::optional<FormatError> error_;
   std::uint32_t max_x_, max_y_;
   bool started_ = false;
 };

@@ -9,18 +9,16 @@
 namespace imacatch::perception::detail {
 namespace {
 
-class Evt2Reader final : public EventReader {
+class Evt2Reader final : public ReaderBase {
 public:
   Evt2Reader(std::unique_ptr<std::istream> in, const std::string& source, StreamInfo info)
-      : in_(std::move(in), info.header_bytes, info.chunk_bytes), source_(source) {
-    info_ = info;
+      : ReaderBase(source, info), in_(std::move(in), info.header_bytes, info.chunk_bytes) {
     max_x_ = info.width > 0 ? static_cast<std::uint32_t>(info.width) : 2048u;
     max_y_ = info.height > 0 ? static_cast<std::uint32_t>(info.height) : 2048u;
   }
 
   std::size_t read(std::span<Event> out) override {
-    if (error_) throw *error_;
-    if (out.size() < 16) throw std::invalid_argument("EventReader::read needs room for 16 events");
+    begin_read(out);
     std::size_t n = 0;
     const std::size_t cap = out.size();
     Event* o = out.data();
@@ -77,14 +75,9 @@ public:
   }
 
 private:
-  [[noreturn]] void fail(std::uint64_t offset, const std::string& why) {
-    error_.emplace(source_, offset, false, why);
-    throw *error_;
-  }
+  [[noreturn]] void fail(std::uint64_t offset, const std::string& why) { fail_at(offset, false, why); }
 
   ChunkedInput in_;
-  std::string source_;
-  std::optional<FormatError> error_;
   std::int64_t time_high_ = -1;
   std::uint32_t max_x_ = 2048, max_y_ = 2048;
 };

@@ -10,17 +10,15 @@
 namespace imacatch::perception::detail {
 namespace {
 
-class YarpReader final : public EventReader {
+class YarpReader final : public ReaderBase {
 public:
   YarpReader(std::unique_ptr<std::istream> in, const std::string& source, StreamInfo info)
-      : scan_(std::move(in), 0, info.chunk_bytes), source_(source) {
-    info_ = info;
+      : ReaderBase(source, info), scan_(std::move(in), 0, info.chunk_bytes) {
     info_.header_bytes = 0;
   }
 
   std::size_t read(std::span<Event> out) override {
-    if (error_) throw *error_;
-    if (out.size() < 16) throw std::invalid_argument("EventReader::read needs room for 16 events");
+    begin_read(out);
     std::size_t n = 0;
     std::string_view w;
     while (n < out.size()) {
@@ -81,16 +79,11 @@ private:
     in_list_ = true;
     return true;
   }
-  [[noreturn]] void fail(const std::string& why) {
-    error_.emplace(source_, scan_.line(), true, why);
-    throw *error_;
-  }
+  [[noreturn]] void fail(const std::string& why) { fail_at(scan_.line(), true, why); }
 
   static constexpr std::uint64_t kTickMask = (1ull << 30) - 1;
   static constexpr std::uint64_t kHalf = 1ull << 29;
   TextScanner scan_;
-  std::string source_;
-  std::optional<FormatError> error_;
   bool in_list_ = false;
   bool has_last_ = false;
   std::uint64_t last_ts_ = 0;
