@@ -118,6 +118,7 @@ TrialResult run_trial(const Scenario& sc) {
     row.in_contact = tr.in_contact;
     for (int j = 0; j < 7; ++j) {
       row.tau_Nm[j] = m.tau_J[j];
+      row.q_rad[j] = m.q[j];
       row.tau_cmd_Nm[j] = tau[j];
     }
     row.safety_locked = bed.safety().locked;

@@ -29,7 +29,9 @@ void write_csv(const TrialLog& log, std::ostream& out) {
   for (int j = 1; j <= 7; ++j) out << ",tau" << j << "_Nm";
   out << ",w_fd";
   for (int j = 1; j <= 7; ++j) out << ",tau_cmd" << j << "_Nm";
-  out << ",safety_locked\n";
+  out << ",safety_locked";
+  for (int j = 1; j <= 7; ++j) out << ",q" << j << "_rad";
+  out << ",ball_est_x_m,ball_est_y_m,ball_est_z_m,xc_est_x_m,xc_est_y_m,xc_est_z_m,tc_est_s,Kd_z,measurement\n";
   for (const auto& r : log.rows) {
     put(out, r.t_s);
     out << ',' << to_string(r.phase);
@@ -51,7 +53,18 @@ void write_csv(const TrialLog& log, std::ostream& out) {
       out << ',';
       put(out, t);
     }
-    out << ',' << (r.safety_locked ? 1 : 0) << '\n';
+    out << ',' << (r.safety_locked ? 1 : 0);
+    for (double q : r.q_rad) {
+      out << ',';
+      put(out, q);
+    }
+    put3(out, r.ball_est_m);
+    put3(out, r.xc_est_m);
+    out << ',';
+    put(out, r.tc_est_s);
+    out << ',';
+    put(out, r.Kd_z);
+    out << ',' << (r.measurement ? 1 : 0) << '\n';
   }
 }
 

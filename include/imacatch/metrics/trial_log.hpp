@@ -35,6 +35,14 @@ struct LogRow {
   std::array<double, 7> tau_cmd_Nm{};        // commanded joint torques
   double w_fd = kNotAvailable;               // dynamic impact measure eq:dm_index
   bool safety_locked = false;
+  // Appended columns (after the contract's): the robot's joint positions (so a run can be
+  // replayed and rendered), and what the pipeline believed at this tick.
+  std::array<double, 7> q_rad{};             // measured joint positions
+  Eigen::Vector3d ball_est_m = Eigen::Vector3d::Constant(kNotAvailable);  // Kalman estimate
+  Eigen::Vector3d xc_est_m = Eigen::Vector3d::Constant(kNotAvailable);    // predicted catch point
+  double tc_est_s = kNotAvailable;           // predicted catch time (absolute, s)
+  double Kd_z = kNotAvailable;               // learned/used Cartesian z stiffness K_d (N/m), VIC
+  bool measurement = false;                  // a perception measurement arrived at this tick
 };
 
 struct TrialLog {
