@@ -8,4 +8,5 @@ imacatch_add_library(control
     ${CMAKE_CURRENT_SOURCE_DIR}/joint_limits.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/stiffness_policy.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/hqp_controller.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/impact_detector.cpp
   DEPS mujoco::mujoco Eigen3::Eigen imacatch_qp)

@@ -10,3 +10,7 @@ imacatch_add_test(control_hqp_tasks_test
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/hqp_tasks_test.cpp
   DEPS imacatch_control
   TIMEOUT 60)
+imacatch_add_test(control_impact_detector_test
+  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/impact_detector_test.cpp
+  DEPS imacatch_control
+  ALLOC_COUNTER TIMEOUT 60)
