@@ -1,1 +1,2 @@
 imacatch_add_test(test_metrics SOURCES test_metrics.cpp DEPS imacatch_metrics)
+imacatch_add_test(test_log_reader SOURCES test_log_reader.cpp DEPS imacatch_metrics)

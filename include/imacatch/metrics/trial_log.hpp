@@ -5,9 +5,11 @@
 
 #include <array>
 #include <cstdint>
+#include <filesystem>
 #include <iosfwd>
 #include <limits>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -57,7 +59,36 @@ struct TrialLog {
   std::vector<LogRow> rows;
 };
 
-// Writes log.csv: header, then one row per tick. NaN values are written as empty fields.
+// Writes log.csv: header, then one row per tick. NaN values are written as empty fields; numbers
+// as %.9g. After the per-row columns come three trial-level ones, so that a log alone can be
+// scored exactly like the trial that wrote it: `ball_mass_kg` (every row), `released` (1 from
+// the ball's release on) and `lock_reason` (the safety lock's reason on the locked rows; commas,
+// quotes and line breaks in it are replaced by ';', '\'' and ' ').
 void write_csv(const TrialLog& log, std::ostream& out);
+
+// A log.csv that cannot be read: the message names the source, and for a bad field the line
+// (1-based, the header is line 1) and the column.
+struct CsvError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// Reads the schema write_csv writes (or any CSV with the same column names, e.g. a real robot's
+// log). Columns are found by header name, in any order; unknown columns are ignored.
+//  - required (DESIGN.md contract): t_s, phase, x_m..z_m, vx_mps..vz_mps, xd_m..zd_m,
+//    ball_x_m..ball_z_m, ball_vx_mps..ball_vz_mps, Fx_N..Fz_N, in_contact, Kp_z, tau1_Nm..tau7_Nm,
+//    w_fd; a missing one is an error that names it;
+//  - optional: every other column write_csv writes; a missing numeric column reads as NaN (the
+//    metrics that need it are null), a missing flag (safety_locked, measurement) as 0;
+//  - an empty field is NaN (a flag: 0); a malformed number, a phase other than PRC/POC, or a row
+//    with the wrong number of fields throws CsvError naming source, line and column.
+// Trial-level fields: dt_s = median spacing of t_s (snapped to 1 µs); ball_mass_kg from its
+// column (else 0.1 kg, the paper's ball); t_release_s = t of the first row with released = 1
+// (else the first row's t); safety_lock = any row locked, t_lock_s = the first locked row's t,
+// lock_reason = the first non-empty lock_reason field. t_c_est_s / x_c_est_m stay empty: the
+// metrics take the estimate from the per-row tc_est_s / xc_est_* columns.
+// Round trip: read_csv(write_csv(log)) holds the logged values rounded to 9 significant digits,
+// and writing it again gives the same text byte for byte.
+TrialLog read_csv(std::istream& in, const std::string& source);
+TrialLog read_csv(const std::filesystem::path& path);
 
 }  // namespace imacatch::metrics
