@@ -15,6 +15,55 @@ std::optional<std::size_t> impact_index(const TrialLog& log, const MetricParams&
   return std::nullopt;
 }
 
+std::vector<ForcePeak> find_force_peaks(const std::vector<double>& f, double delta) {
+  std::vector<ForcePeak> peaks;
+  if (f.empty()) return peaks;
+  bool seeking_max = true;
+  std::size_t i_max = 0, i_min = 0;
+  double v_max = -INFINITY, v_min = INFINITY;
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    const double v = f[i];
+    if (std::isnan(v)) continue;
+    if (v > v_max) {
+      v_max = v;
+      i_max = i;
+    }
+    if (v < v_min) {
+      v_min = v;
+      i_min = i;
+    }
+    if (seeking_max && v < v_max - delta) {
+      peaks.push_back({i_max, v_max});
+      seeking_max = false;
+      v_min = v;
+      i_min = i;
+    } else if (!seeking_max && v > v_min + delta) {
+      seeking_max = true;
+      v_max = v;
+      i_max = i;
+    }
+  }
+  (void)i_min;
+  return peaks;
+}
+
+namespace {
+// F_z noise: a robust σ from the first differences of the rows before the impact (differences
+// remove the smooth inertial force of an accelerating basket): σ ≈ MAD(ΔF) / 0.6745 / √2.
+double noise_sigma(const TrialLog& log, std::size_t imp) {
+  const std::size_t n = std::min<std::size_t>(imp, 100);
+  if (n < 10) return 0.0;
+  std::vector<double> d;
+  for (std::size_t i = imp - n + 1; i < imp; ++i) {
+    const double x = log.rows[i].F_N.z() - log.rows[i - 1].F_N.z();
+    if (std::isfinite(x)) d.push_back(std::abs(x));
+  }
+  if (d.size() < 5) return 0.0;
+  std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2), d.end());
+  return d[d.size() / 2] / 0.6745 / std::sqrt(2.0);
+}
+}  // namespace
+
 TrialMetrics compute_metrics(const TrialLog& log, const MetricParams& params) {
   TrialMetrics m;
   m.safety_lock = log.safety_lock;
@@ -23,63 +72,124 @@ TrialMetrics compute_metrics(const TrialLog& log, const MetricParams& params) {
   if (log.rows.empty()) return m;
   const double dt = log.dt_s;
 
-  // Joint effort over the trial from the release on: τ_max and Σ_j τ_RMS,j.
+  // Joint effort from the release on: τ_max and Σ_j τ_RMS,j (NaN samples skipped).
   {
-    double tau_max = 0.0;
-    std::array<double, 7> sq{};
-    std::size_t n = 0;
+    std::array<double, 7> mx{}, sq{};
+    std::array<std::size_t, 7> n{};
     for (const auto& r : log.rows) {
-      if (r.t_s < log.t_release_s) continue;
+      if (r.t_s < log.t_release_s - 1e-12) continue;
       for (int j = 0; j < 7; ++j) {
-        tau_max = std::max(tau_max, std::abs(r.tau_Nm[j]));
-        sq[j] += r.tau_Nm[j] * r.tau_Nm[j];
+        const double t = r.tau_Nm[j];
+        if (std::isnan(t)) continue;
+        mx[j] = std::max(mx[j], std::abs(t));
+        sq[j] += t * t;
+        ++n[j];
       }
-      ++n;
     }
-    if (n > 0) {
+    if (std::all_of(n.begin(), n.end(), [](std::size_t c) { return c > 0; })) {
+      std::array<double, 7> rms{};
       double sum = 0.0;
-      for (double s : sq) sum += std::sqrt(s / static_cast<double>(n));
-      m.tau_max_Nm = tau_max;
+      for (int j = 0; j < 7; ++j) {
+        rms[j] = std::sqrt(sq[j] / static_cast<double>(n[j]));
+        sum += rms[j];
+      }
+      m.tau_max_Nm = *std::max_element(mx.begin(), mx.end());
       m.tau_rms_sum_Nm = sum;
+      m.tau_max_joint_Nm = mx;
+      m.tau_rms_joint_Nm = rms;
     }
   }
 
   const auto imp = impact_index(log, params);
-  if (imp) {
-    const auto& c = log.rows[*imp];
-    m.t_contact_s = c.t_s;
-    // VME: basket minus ball velocity at the effective impact, taken on the last tick before the
-    // contact (a contact lasts a few ms: on the first contact tick the ball is already braking).
-    const auto& pre = log.rows[*imp > 0 ? *imp - 1 : *imp];
-    m.VME_mps = (pre.v_mps - pre.ball_v_mps).norm();
-    if (log.x_c_est_m) m.x_err_m = (c.x_m - *log.x_c_est_m).norm();
-
-    // Window [t_impact, t_impact + Δt_poc): F_max, LOI = ∫|F_z − F_w| dt, BTI = Σ Δt without contact.
-    // LOI and BTI need the whole window and a robot that was not locked by its safety.
-    const double f_w = log.ball_mass_kg * params.gravity_mps2;
-    const double t_end = c.t_s + params.t_poc_s;
-    double f_max = 0.0, loi = 0.0, bti = 0.0;
-    bool window_complete = false, locked_in_window = false;
-    for (std::size_t i = *imp; i < log.rows.size(); ++i) {
-      const auto& r = log.rows[i];
-      if (r.t_s >= t_end - 1e-12) {
-        window_complete = true;
-        break;
-      }
-      f_max = std::max(f_max, std::abs(r.F_N.z()));
-      loi += std::abs(r.F_N.z() - f_w) * dt;
-      if (!r.in_contact) bti += dt;
-      locked_in_window = locked_in_window || r.safety_locked;
+  // The pipeline's last catch estimate at or before a row (NaN-free), else the log's.
+  const std::size_t est_end = imp ? *imp : log.rows.size() - 1;
+  for (std::size_t i = est_end + 1; i-- > 0;) {
+    if (std::isfinite(log.rows[i].tc_est_s)) {
+      m.t_c_est_s = log.rows[i].tc_est_s;
+      break;
     }
-    m.F_max_N = f_max;
-    if (window_complete && !locked_in_window && !log.safety_lock) {
-      m.LOI_Ns = loi;
-      m.BTI_ms = bti * 1e3;
+  }
+  bool have_xc = log.x_c_est_m.has_value();
+  Eigen::Vector3d xc_est = have_xc ? *log.x_c_est_m : Eigen::Vector3d::Zero();
+  for (std::size_t i = est_end + 1; i-- > 0;) {
+    if (log.rows[i].xc_est_m.allFinite()) {
+      xc_est = log.rows[i].xc_est_m;
+      have_xc = true;
+      break;
     }
   }
 
+  if (imp) {
+    const auto& c = log.rows[*imp];
+    m.t_contact_s = c.t_s;
+    const auto& pre = log.rows[*imp > 0 ? *imp - 1 : *imp];
+    const double vme = (pre.v_mps - pre.ball_v_mps).norm();
+    if (std::isfinite(vme)) m.VME_mps = vme;
+    if (have_xc && c.x_m.allFinite()) m.x_err_m = (c.x_m - xc_est).norm();
+
+    // Window W = [t_c, t_c + Δt_poc).
+    const double f_w = log.ball_mass_kg * params.gravity_mps2;
+    const double t_end = c.t_s + params.t_poc_s;
+    double f_max = 0.0, loi = 0.0, bti = 0.0, w_sum = 0.0;
+    std::size_t w_n = 0;
+    bool window_complete = false, locked_in_window = false, force_nan = false;
+    std::vector<double> fz;
+    for (std::size_t i = *imp; i < log.rows.size(); ++i) {
+      const auto& r = log.rows[i];
+      if (r.t_s >= t_end - 1e-9) {
+        window_complete = true;
+        break;
+      }
+      const double f = r.F_N.z();
+      fz.push_back(f);
+      if (std::isnan(f)) {
+        force_nan = true;
+      } else {
+        f_max = std::max(f_max, std::abs(f));
+        loi += std::abs(f - f_w) * dt;
+      }
+      if (!r.in_contact) bti += dt;
+      if (std::isfinite(r.w_fd)) {
+        w_sum += r.w_fd;
+        ++w_n;
+      }
+      locked_in_window = locked_in_window || r.safety_locked;
+    }
+    if (fz.size() > static_cast<std::size_t>(std::count_if(fz.begin(), fz.end(), [](double f) { return std::isnan(f); })))
+      m.F_max_N = f_max;
+    if (w_n > 0) m.ADIM = w_sum / static_cast<double>(w_n);
+    const bool valid = window_complete && !locked_in_window && !log.safety_lock;
+    if (valid) m.BTI_ms = bti * 1e3;
+    if (valid && !force_nan) {
+      m.LOI_Ns = loi;
+      const double delta = std::max({params.peak_min_N, params.peak_noise_sigmas * noise_sigma(log, *imp),
+                                     params.peak_rel * f_max});
+      // Impact peaks stand above the resting weight: a plateau at F_w is not one.
+      std::vector<ForcePeak> peaks;
+      for (const auto& p : find_force_peaks(fz, delta)) {
+        if (p.value_N >= f_w + delta) peaks.push_back(p);
+      }
+      if (!peaks.empty()) {
+        m.f_peak1_N = peaks[0].value_N;
+        m.t_peak1_s = log.rows[*imp + peaks[0].index].t_s;
+      }
+      if (peaks.size() >= 2 && peaks[0].value_N > 0.0 && peaks[1].value_N > 0.0) {
+        m.f_peak2_N = peaks[1].value_N;
+        m.t_peak2_s = log.rows[*imp + peaks[1].index].t_s;
+        const double d = std::log(peaks[0].value_N / peaks[1].value_N);
+        m.DRI = d / std::sqrt(4.0 * M_PI * M_PI + d * d);
+      }
+    }
+  }
+
+  // Success: the ball resting in the basket at the end.
   const auto& last = log.rows.back();
-  m.success = !log.safety_lock && last.in_contact && (last.ball_v_mps - last.v_mps).norm() < params.rest_speed_mps;
+  bool resting = (last.ball_v_mps - last.v_mps).norm() < params.rest_speed_mps;
+  for (std::size_t i = log.rows.size(); i-- > 0 && resting;) {
+    if (log.rows[i].t_s < last.t_s - params.rest_time_s + 1e-9) break;
+    resting = log.rows[i].in_contact;
+  }
+  m.success = !log.safety_lock && resting;
   return m;
 }
 

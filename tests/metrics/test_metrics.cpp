@@ -103,6 +103,110 @@ TEST(Metrics, WindowCutByEndOfLogLeavesLoiEmpty) {
   EXPECT_FALSE(m.LOI_Ns.has_value());
 }
 
+TEST(Metrics, PeakDetectorHysteresis) {
+  const std::vector<double> f = {0, 1, 5, 3, 4, 0, 0.2, 0.1, 2, 1};
+  const auto p = find_force_peaks(f, 0.5);
+  ASSERT_EQ(p.size(), 3u);
+  EXPECT_EQ(p[0].index, 2u);
+  EXPECT_EQ(p[0].value_N, 5.0);
+  EXPECT_EQ(p[1].index, 4u);
+  EXPECT_EQ(p[2].index, 8u);
+  // A larger hysteresis merges the 5/4 pair and drops the last maximum (never left by 1.5).
+  const auto q = find_force_peaks(f, 1.5);
+  ASSERT_EQ(q.size(), 1u);
+  EXPECT_EQ(q[0].index, 2u);
+}
+
+namespace {
+// Two impact peaks on a noisy force: 8 N at tick 102 and 4 N at tick 140 (triangles), the ball
+// airborne at 0 N from 106 to 130, then resting at F_w. Noise ±0.15 N alternating on every tick
+// except the two peak ticks.
+TrialLog two_peak_log() {
+  TrialLog log = two_bounce_log();
+  const double fw = 0.981;
+  for (int k = 0; k < 500; ++k) {
+    auto& r = log.rows[k];
+    double f = 0.0;
+    bool contact = k >= 100;
+    if (k >= 100 && k <= 105) f = 8.0 - 2.0 * std::abs(k - 102);    // 4,6,8,6,4,2
+    else if (k > 105 && k < 131) { f = 0.0; contact = false; }
+    else if (k >= 131 && k <= 149) f = std::max(fw, 4.0 - 0.4 * std::abs(k - 140));
+    else if (k > 149) f = fw;
+    const double noise = (k == 102 || k == 140) ? 0.0 : ((k % 2) ? 0.15 : -0.15);
+    r.F_N.z() = f + noise;
+    r.in_contact = contact;
+    r.w_fd = (k >= 100 && k < 300) ? 2.2 + 0.001 * (k - 100) : 5.0;
+    r.xc_est_m = Eigen::Vector3d(0.0, 0.0, k <= 100 ? 0.35 : 0.30);
+    r.tc_est_s = 0.1 + 0.0001 * k;
+  }
+  log.rows[100].x_m = Eigen::Vector3d(0.0, 0.0, 0.39);
+  return log;
+}
+}  // namespace
+
+TEST(Metrics, DriFromFirstTwoPeaksOnNoisyForce) {
+  const TrialMetrics m = compute_metrics(two_peak_log(), {});
+  ASSERT_TRUE(m.DRI && m.f_peak1_N && m.f_peak2_N);
+  EXPECT_EQ(*m.f_peak1_N, 8.0);
+  EXPECT_EQ(*m.f_peak2_N, 4.0);
+  EXPECT_NEAR(*m.t_peak1_s, 0.102, 1e-12);
+  EXPECT_NEAR(*m.t_peak2_s, 0.140, 1e-12);
+  const double delta = std::log(2.0);
+  EXPECT_NEAR(*m.DRI, 1.0 / std::sqrt(1.0 + std::pow(2.0 * M_PI / delta, 2.0)), 1e-12);  // 0.1096
+  EXPECT_NEAR(*m.BTI_ms, 25.0, 1e-9);   // ticks 106..130 without contact
+  EXPECT_NEAR(*m.F_max_N, 8.0, 1e-12);
+  // ADIM: mean of w_fd over the window 100..299 ms = 2.2 + 0.001 * 99.5.
+  ASSERT_TRUE(m.ADIM);
+  EXPECT_NEAR(*m.ADIM, 2.2995, 1e-12);
+  // x̃ against the last estimate logged at or before the impact row (0.35), not the later 0.30.
+  ASSERT_TRUE(m.x_err_m && m.t_c_est_s);
+  EXPECT_NEAR(*m.x_err_m, 0.04, 1e-12);
+  EXPECT_NEAR(*m.t_c_est_s, 0.11, 1e-12);
+}
+
+TEST(Metrics, NoiseAfterASinglePeakGivesNoDri) {
+  TrialLog log = two_peak_log();
+  for (int k = 106; k < 500; ++k) {
+    log.rows[k].F_N.z() = 0.981 + ((k % 3) ? 0.3 : -0.3);  // ±0.3 N noise around the weight
+    log.rows[k].in_contact = true;
+  }
+  // 0.1 N noise before the impact: σ estimate from differences raises the hysteresis too.
+  for (int k = 0; k < 100; ++k) log.rows[k].F_N.z() = (k % 2) ? 0.1 : -0.1;
+  const TrialMetrics m = compute_metrics(log, {});
+  ASSERT_TRUE(m.f_peak1_N);
+  EXPECT_EQ(*m.f_peak1_N, 8.0);
+  EXPECT_FALSE(m.DRI.has_value());
+  EXPECT_FALSE(m.f_peak2_N.has_value());
+  EXPECT_NEAR(*m.BTI_ms, 0.0, 1e-12);
+}
+
+TEST(Metrics, HigherSecondPeakGivesNegativeDri) {
+  TrialLog log = two_peak_log();
+  log.rows[140].F_N.z() = 16.0;
+  const TrialMetrics m = compute_metrics(log, {});
+  ASSERT_TRUE(m.DRI);
+  const double d = std::log(0.5);
+  EXPECT_NEAR(*m.DRI, d / std::sqrt(4 * M_PI * M_PI + d * d), 1e-12);
+  EXPECT_LT(*m.DRI, 0.0);
+}
+
+TEST(Metrics, PerJointTorquesAndBouncingAtTheEndIsNoSuccess) {
+  TrialLog log = two_bounce_log();
+  const TrialMetrics m0 = compute_metrics(log, {});
+  ASSERT_TRUE(m0.tau_max_joint_Nm && m0.tau_rms_joint_Nm);
+  EXPECT_EQ((*m0.tau_max_joint_Nm)[3], 20.0);
+  EXPECT_EQ((*m0.tau_max_joint_Nm)[4], 11.5);
+  EXPECT_EQ((*m0.tau_max_joint_Nm)[0], 1.0);
+  EXPECT_NEAR((*m0.tau_rms_joint_Nm)[4], std::sqrt((499.0 + 11.5 * 11.5) / 500.0), 1e-12);
+  // Release at 0.301 s: the 11.5 Nm sample at 300 ms no longer counts.
+  log.t_release_s = 0.301;
+  const TrialMetrics m1 = compute_metrics(log, {});
+  EXPECT_EQ((*m1.tau_max_joint_Nm)[4], 1.0);
+  // In contact on the last row but airborne 20 ms before the end: not resting.
+  for (int k = 470; k < 480; ++k) log.rows[k].in_contact = false;
+  EXPECT_FALSE(compute_metrics(log, {}).success);
+}
+
 TEST(TrialLog, CsvHasContractColumnsAndEmptyForNan) {
   TrialLog log = two_bounce_log();
   log.rows.resize(2);
