@@ -1,2 +1,3 @@
 imacatch_add_test(test_metrics SOURCES test_metrics.cpp DEPS imacatch_metrics)
 imacatch_add_test(test_log_reader SOURCES test_log_reader.cpp DEPS imacatch_metrics)
+imacatch_add_test(test_summary SOURCES test_summary.cpp DEPS imacatch_metrics)
