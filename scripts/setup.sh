@@ -9,7 +9,7 @@ PACKAGES=(
   libmujoco-dev libqhull-dev libgl-dev libglu1-mesa-dev libosmesa6-dev
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  gnuplot-nox
+  gnuplot-nox ffmpeg
   libpng-dev zlib1g-dev
   clang libclang-rt-14-dev
 )

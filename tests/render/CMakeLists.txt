@@ -1,0 +1,1 @@
+imacatch_add_test(test_render_projection SOURCES test_render_projection.cpp DEPS imacatch_render TIMEOUT 120)
