@@ -9,6 +9,34 @@
 namespace imacatch::planning {
 
 namespace {
+// A feasible velocity sequence with the best reachable terminal velocity u (clamp of v_o to the
+// reachable range): the convex combination of the lower and upper envelopes at u
+// (kinematic_bound.hpp) that meets the displacement. false if there is none.
+bool envelope_guess(const qp::AxisPlannerProblem& p, Eigen::VectorXd& v) {
+  if (!std::isfinite(p.v_max) || !std::isfinite(p.a_max)) return false;
+  const double d = p.x_target - p.x0;
+  const TerminalVelocityRange r =
+      reachable_terminal_velocity(p.T, p.dt, p.v_prev, d, p.v_max, p.a_max);
+  if (!r.feasible) return false;
+  const double u = std::clamp(p.v_target, r.lo, r.hi);
+  const double delta = p.a_max * p.dt;
+  double s_lo = 0.0, s_hi = 0.0;
+  for (int i = 0; i < p.T; ++i) {
+    const double back = (p.T - 1 - i) * delta;
+    s_lo += std::max({-p.v_max, p.v_prev - (i + 1) * delta, u - back});
+    s_hi += std::min({p.v_max, p.v_prev + (i + 1) * delta, u + back});
+  }
+  const double S = d / p.dt;
+  const double w = s_hi > s_lo ? std::clamp((s_hi - S) / (s_hi - s_lo), 0.0, 1.0) : 0.0;
+  for (int i = 0; i < p.T; ++i) {
+    const double back = (p.T - 1 - i) * delta;
+    const double lo = std::max({-p.v_max, p.v_prev - (i + 1) * delta, u - back});
+    const double hi = std::min({p.v_max, p.v_prev + (i + 1) * delta, u + back});
+    v[i] = w * lo + (1.0 - w) * hi;
+  }
+  return true;
+}
+
 std::array<qp::AxisPlannerQp, 6> make_qps(const PlannerConfig& c) {
   c.validate();
   return {qp::AxisPlannerQp(c.T_max), qp::AxisPlannerQp(c.T_max), qp::AxisPlannerQp(c.T_max),
@@ -19,6 +47,7 @@ std::array<qp::AxisPlannerQp, 6> make_qps(const PlannerConfig& c) {
 VelocityMatchingPlanner::VelocityMatchingPlanner(const PlannerConfig& config)
     : cfg_(config), qps_(make_qps(config)) {
   plan_.v.setZero(6, cfg_.T_max);
+  guess_.setZero(cfg_.T_max);
   // Factorise H for rho now (O(T_max^3)), not in the first real-time plan().
   qp::AxisPlannerProblem warm;
   warm.T = 1;
@@ -80,17 +109,28 @@ PlanStatus VelocityMatchingPlanner::plan(const ReferenceState& now, const CatchT
       o.status = qp::Status::optimal;
       continue;
     }
-    o.status = qps_[a].solve(p);
-    solve_time_s_ += qps_[a].info().solve_time_s;
+    // Every feasible sequence moves within [d_lo, d_hi] (closed form): a target clearly outside
+    // it is infeasible, so its QP (which would only say so, at the cost of a failed solve) is
+    // skipped and the nearest feasible target is solved at once.
+    double d_lo = 0.0, d_hi = 0.0;
+    reachable_displacement(T, dt, p.v_prev, p.v_max, p.a_max, d_lo, d_hi);
+    const double d = p.x_target - p.x0;
+    const double slack = 1e-7 * std::max(1.0, std::abs(d));
+    if (d < d_lo - slack || d > d_hi + slack) {
+      o.status = qp::Status::infeasible;
+    } else {
+      if (!has_plan_ && envelope_guess(p, guess_)) qps_[a].guess_working_set(p, guess_.head(T));
+      o.status = qps_[a].solve(p);
+      solve_time_s_ += qps_[a].info().solve_time_s;
+    }
     if (o.status != qp::Status::optimal) {
       // Nearest feasible terminal point: inside the reachable displacement and the box.
-      double d_lo = 0.0, d_hi = 0.0;
-      reachable_displacement(T, dt, p.v_prev, p.v_max, p.a_max, d_lo, d_hi);
       const double lo = std::max(p.x0 + d_lo, p.x_min), hi = std::min(p.x0 + d_hi, p.x_max);
       const double margin = 1e-6 + 1e-3 * std::max(hi - lo, 0.0);
       if (lo + margin <= hi - margin) {
         p.x_target = std::clamp(p.x_target, lo + margin, hi - margin);
         o.clamped = true;
+        if (envelope_guess(p, guess_)) qps_[a].guess_working_set(p, guess_.head(T));
         o.status = qps_[a].solve(p);
         solve_time_s_ += qps_[a].info().solve_time_s;
       }

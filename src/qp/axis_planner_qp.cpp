@@ -92,7 +92,7 @@ DenseProblem stack_block_diagonal(const std::vector<DenseProblem>& parts) {
 }
 
 AxisPlannerQp::AxisPlannerQp(int T_max, const DenseQpSettings& settings)
-    : T_max_(T_max), qp_(T_max, 1 + 2 * T_max, settings) {
+    : T_max_(T_max), qp_(T_max, 1 + 2 * T_max, settings), banded_(T_max) {
   H_.setZero(T_max, T_max);
   A_.setZero(1 + 2 * T_max, T_max);
   g_.setZero(T_max);
@@ -109,9 +109,26 @@ AxisPlannerQp::AxisPlannerQp(int T_max, const DenseQpSettings& settings)
 // when the horizon shrinks, so the working set carries over from tick to tick.
 Status AxisPlannerQp::solve(const AxisPlannerProblem& p) noexcept {
   if (!valid(p, T_max_)) {
+    info_ = Info{};
+    info_.status = Status::invalid_input;
+    path_ = AxisPlannerPath::none;
     return Status::invalid_input;
   }
   const int T = p.T;
+  constant_ = 0.5 * p.v_target * p.v_target + 0.5 * p.rho * p.v_prev * p.v_prev;
+  double structured_time = 0.0;
+  if (structured_) {
+    const Status s = banded_.solve(p);
+    if (s == Status::optimal) {
+      v_.head(T) = banded_.v();
+      T_ = T;
+      info_ = banded_.info();
+      info_.objective -= constant_;
+      path_ = AxisPlannerPath::structured;
+      return s;
+    }
+    structured_time = banded_.info().solve_time_s;
+  }
   const int m = 1 + 2 * T;
   DenseQp::Changes changes;
   changes.H_is_leading_block = true;
@@ -159,13 +176,28 @@ Status AxisPlannerQp::solve(const AxisPlannerProblem& p) noexcept {
     bl_(2 + 2 * j) = -dv + shift;
     bu_(2 + 2 * j) = dv + shift;
   }
-  constant_ = 0.5 * p.v_target * p.v_target + 0.5 * p.rho * p.v_prev * p.v_prev;
   const Status s = qp_.solve(QpView{H_.topLeftCorner(T, T), g, lb_.head(T), ub_.head(T), A,
                                     bl_.head(m), bu_.head(m)},
                              changes);
   v_.head(T) = qp_.x().reverse();
   T_ = T;
+  info_ = qp_.info();
+  info_.solve_time_s += structured_time;
+  path_ = AxisPlannerPath::dense;
+  if (structured_ && s == Status::optimal) import_dense_working_set(T);
   return s;
+}
+
+// Dense (time-reversed) indices are time-to-go: bound j = velocity j, row 1 + 2j = position j,
+// row 2 + 2j = acceleration j; the structured solver stores its working set the same way.
+void AxisPlannerQp::import_dense_working_set(int T) noexcept {
+  auto side = [](Active a) { return a == Active::lower ? 1 : a == Active::upper ? -1 : 0; };
+  for (int j = 0; j <= T_max_; ++j) {
+    const bool in = j < T;
+    banded_.set_working(AxisRow::velocity, j, in ? side(qp_.active(j)) : 0);
+    banded_.set_working(AxisRow::position, j, in && j >= 1 ? side(qp_.active(T + 1 + 2 * j)) : 0);
+    banded_.set_working(AxisRow::acceleration, j, in ? side(qp_.active(T + 2 + 2 * j)) : 0);
+  }
 }
 
 }  // namespace imacatch::qp

@@ -21,6 +21,11 @@
 // trapezoid reference lags the Euler plan by dt (v_prev - v_i) / 2 per accelerating sample, which
 // a saturated axis cannot make up; the residual at t_c was 0.2-1.3 mm (3 mm on a 2-D throw).
 // Axes at rest on their target with zero target velocity skip the QP (v = 0 is the optimum).
+// Solver warm starts: the previous tick's working set; for the first plan (no plan yet) and for
+// nearest-feasible re-solves the active constraints of a closed-form kinematic envelope with the
+// best reachable terminal velocity (kinematic_bound.hpp), which is the optimum itself when the
+// velocity match is out of reach. A target outside the closed-form reachable displacement skips
+// the (certainly infeasible) first QP.
 #include "imacatch/planning/plan_types.hpp"
 #include "imacatch/qp/axis_planner_qp.hpp"
 
@@ -61,6 +66,7 @@ private:
   std::array<qp::AxisPlannerProblem, 6> problems_{};
   std::array<AxisOutcome, 6> outcomes_{};
   Plan plan_;
+  Eigen::VectorXd guess_;  // T_max: kinematic-envelope warm start of first / clamped solves
   bool has_plan_ = false;
   bool solved_ = false;
   double solve_time_s_ = 0.0;

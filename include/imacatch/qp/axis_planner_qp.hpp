@@ -13,30 +13,24 @@
 // (2) internally time-reversed variables, so H for any T is the leading block of H for T_max
 // and one Cholesky factor (computed when rho changes) serves every horizon; (3) constraints keep
 // their index as the horizon shrinks, so the previous tick's working set warm-starts the next;
-// (4) A is rebuilt (and its row norms recomputed) only when T or dt changes. The solver is DenseQp
-// (Goldfarb-Idnani) on the T-variable problem.
+// (4) A is rebuilt (and its row norms recomputed) only when T or dt changes.
+// Solvers: first AxisBandedQp (axis_banded_qp.hpp: the same problem in scaled positions, where
+// every constraint is local, solved by a primal-dual active set on a banded KKT system, O(T) per
+// working-set change, warm-started by time-to-go); if that does not certify an optimum (outside
+// its scope, infeasible problems, a dependent working set, no convergence) DenseQp
+// (Goldfarb-Idnani) on the T-variable velocity problem, whose final working set then seeds the
+// structured solver's next warm start. Both return the same unique optimum (tested to 1e-8).
+#include "imacatch/qp/axis_banded_qp.hpp"
+#include "imacatch/qp/axis_planner_problem.hpp"
 #include "imacatch/qp/dense_qp.hpp"
 
 #include <Eigen/Core>
 
+#include <cstdint>
 #include <limits>
 #include <vector>
 
 namespace imacatch::qp {
-
-struct AxisPlannerProblem {
-  int T = 0;             // T_p, planner samples until the catch (1 <= T <= capacity)
-  double dt = 0.01;      // Delta t_p [s]
-  double x0 = 0.0;       // x_r^i, current position
-  double v_prev = 0.0;   // current velocity (v_{-1})
-  double x_target = 0.0; // x_o^{t_c}
-  double v_target = 0.0; // xdot_o^{t_c}
-  double x_min = -std::numeric_limits<double>::infinity();
-  double x_max = std::numeric_limits<double>::infinity();
-  double v_max = std::numeric_limits<double>::infinity();
-  double a_max = std::numeric_limits<double>::infinity();
-  double rho = 1e-3;     // smoothing weight (> 0)
-};
 
 // The same problem in DenseQp form: rows = [catch equality; T position rows; T acceleration rows],
 // bounds = velocity box. Allocating (for dumps and tests).
@@ -50,9 +44,22 @@ DenseProblem axis_planner_dense_form(const AxisPlannerProblem& p);
 // axis-major), for dumping the whole eq:general_QP_formulation QP as one file.
 DenseProblem stack_block_diagonal(const std::vector<DenseProblem>& parts);
 
+// Which solver a solve() used.
+enum class AxisPlannerPath : std::int8_t { none = 0, structured = 1, dense = 2 };
+
 class AxisPlannerQp {
 public:
   explicit AxisPlannerQp(int T_max = 100, const DenseQpSettings& settings = {});
+
+  // false: always DenseQp (the reference path, e.g. for comparisons). Default true.
+  void set_structured(bool on) noexcept { structured_ = on; }
+  bool structured() const noexcept { return structured_; }
+  AxisPlannerPath last_path() const noexcept { return path_; }
+  const AxisBandedQp& structured_solver() const { return banded_; }
+  // Warm start of the structured path from a velocity guess (see AxisBandedQp).
+  void guess_working_set(const AxisPlannerProblem& p, Eigen::Ref<const Eigen::VectorXd> v) noexcept {
+    banded_.guess_working_set(p, v);
+  }
 
   // Solves one axis. No allocation (a new rho re-factorises, O(T_max^3)). Returns invalid_input
   // for T outside [1, T_max], dt <= 0, rho <= 0, NaN; infeasible if the catch position cannot be
@@ -60,14 +67,26 @@ public:
   Status solve(const AxisPlannerProblem& p) noexcept;
 
   Eigen::Ref<const Eigen::VectorXd> v() const { return v_.head(T_); }  // v_0..v_{T-1}
-  const Info& info() const { return qp_.info(); }
-  double cost() const { return qp_.info().objective + constant_; }
+  // Of the last solve (either path): status, iterations (working-set solves on the structured
+  // path, active-set changes on the dense one), objective in the dense form (cost() - constant),
+  // solve_time_s (including a structured attempt that fell back).
+  const Info& info() const { return info_; }
+  double cost() const { return info_.objective + constant_; }
   int capacity() const { return T_max_; }
-  void reset_warm_start() noexcept { qp_.reset_warm_start(); }
+  void reset_warm_start() noexcept {
+    qp_.reset_warm_start();
+    banded_.reset_warm_start();
+  }
 
 private:
+  void import_dense_working_set(int T) noexcept;
+
   int T_max_;
   DenseQp qp_;
+  AxisBandedQp banded_;
+  Info info_{};
+  bool structured_ = true;
+  AxisPlannerPath path_ = AxisPlannerPath::none;
   Eigen::MatrixXd H_, A_;
   Eigen::VectorXd g_, lb_, ub_, bl_, bu_, v_;
   int last_T_ = -1;
