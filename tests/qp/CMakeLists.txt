@@ -1,6 +1,9 @@
 imacatch_add_test(test_qp_dense SOURCES test_dense_qp.cpp DEPS imacatch_qp)
 imacatch_add_test(test_qp_hqp SOURCES test_hqp.cpp DEPS imacatch_qp)
 imacatch_add_test(test_qp_axis_planner SOURCES test_axis_planner_qp.cpp DEPS imacatch_qp)
+# The structured planner-axis solver against the dense one, also on whole planner runs.
+imacatch_add_test(test_qp_axis_banded SOURCES test_axis_banded_qp.cpp DEPS imacatch_qp imacatch_planning
+  TIMEOUT 120)
 imacatch_add_test(test_qp_json SOURCES test_qp_json.cpp DEPS imacatch_qp nlohmann_json::nlohmann_json)
 imacatch_add_test(test_qp_alloc SOURCES test_qp_alloc.cpp DEPS imacatch_qp ALLOC_COUNTER)
 

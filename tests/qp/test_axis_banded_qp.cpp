@@ -1,0 +1,217 @@
+// AxisBandedQp (structured path of the planner axis QP, eq:general_QP_formulation) against
+// DenseQp on the dense velocity form: random instances cold and from arbitrary warm starts,
+// receding-horizon re-plans of the VelocityMatchingPlanner on the hard 2-D throw and on
+// randomised throws like the paper's, infeasible problems (left to the dense path).
+#include "imacatch/planning/reference_interpolator.hpp"
+#include "imacatch/planning/velocity_matching_planner.hpp"
+#include "imacatch/qp/axis_banded_qp.hpp"
+#include "imacatch/qp/axis_planner_qp.hpp"
+#include "qp_test_utils.hpp"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+namespace imacatch::qp {
+namespace {
+
+// Feasible by construction (a random admissible trajectory defines the target), rho over five
+// decades down to the planner's 1e-5, the position box often active.
+AxisPlannerProblem random_problem(std::mt19937& rng, int T) {
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  AxisPlannerProblem p;
+  p.T = T;
+  p.dt = 0.005 + 0.005 * std::abs(U(rng));
+  p.v_max = 1.0;
+  p.a_max = 6.0;
+  p.rho = std::pow(10.0, -1.0 - 4.0 * std::abs(U(rng)));
+  p.x0 = 0.4 + 0.1 * U(rng);
+  p.v_prev = 0.9 * U(rng);
+  double v = p.v_prev, x = p.x0, lo = x, hi = x;
+  for (int i = 0; i < T; ++i) {
+    v = std::clamp(v + p.dt * p.a_max * U(rng), -p.v_max, p.v_max);
+    x += p.dt * v;
+    lo = std::min(lo, x);
+    hi = std::max(hi, x);
+  }
+  p.x_target = x;
+  p.x_min = lo - 0.02 * std::abs(U(rng));
+  p.x_max = hi + 0.02 * std::abs(U(rng));
+  p.v_target = 3.0 * U(rng);
+  return p;
+}
+
+struct DenseReference {
+  Eigen::VectorXd v;
+  double cost = 0.0;
+};
+
+// The dense velocity form solved cold by DenseQp, its KKT conditions checked independently.
+DenseReference dense_reference(const AxisPlannerProblem& p) {
+  const DenseProblem d = axis_planner_dense_form(p);
+  test::Problem t;
+  t.H = d.H;
+  t.g = d.g;
+  t.A = d.A;
+  t.lb = d.lb;
+  t.ub = d.ub;
+  t.bl = d.bl;
+  t.bu = d.bu;
+  DenseQp dense(p.T, static_cast<int>(d.A.rows()));
+  test::load(dense, t);
+  EXPECT_EQ(dense.solve(), Status::optimal);
+  EXPECT_LT(test::kkt_error(t, dense.x(), dense.y_bounds(), dense.y_rows()).max(), 1e-8);
+  return {dense.x(), dense.info().objective + d.constant};
+}
+
+// v meets every constraint of the dense form (to tol, in its own units).
+double max_violation(const AxisPlannerProblem& p, const Eigen::VectorXd& v) {
+  const DenseProblem d = axis_planner_dense_form(p);
+  const Eigen::VectorXd Av = d.A * v;
+  double worst = 0.0;
+  for (int i = 0; i < v.size(); ++i) worst = std::max({worst, d.lb(i) - v(i), v(i) - d.ub(i)});
+  for (int i = 0; i < Av.size(); ++i) worst = std::max({worst, d.bl(i) - Av(i), Av(i) - d.bu(i)});
+  return worst;
+}
+
+void expect_same_optimum(const AxisPlannerProblem& p, const Eigen::VectorXd& v, double cost,
+                         const char* what, int trial) {
+  const DenseReference ref = dense_reference(p);
+  EXPECT_LT((v - ref.v).lpNorm<Eigen::Infinity>(), 1e-8) << what << " trial " << trial;
+  EXPECT_LT(max_violation(p, v), 1e-9) << what << " trial " << trial;
+  EXPECT_NEAR(cost, ref.cost, 1e-10 * std::max(1.0, ref.cost)) << what << " trial " << trial;
+}
+
+TEST(qpAxisBanded, ColdSolvesEqualTheDenseSolver) {
+  std::mt19937 rng(51);
+  AxisBandedQp banded(150);
+  banded.settings().max_iter = 2000;  // the method itself, without the fallback's budget
+  for (int trial = 0; trial < 300; ++trial) {
+    const int T = std::uniform_int_distribution<int>(2, 150)(rng);
+    const AxisPlannerProblem p = random_problem(rng, T);
+    banded.reset_warm_start();
+    ASSERT_EQ(banded.solve(p), Status::optimal) << "trial " << trial << " T " << T;
+    expect_same_optimum(p, banded.v(), banded.info().objective, "cold", trial);
+  }
+}
+
+TEST(qpAxisBanded, AnyWarmStartGivesTheSameOptimum) {
+  std::mt19937 rng(52);
+  std::uniform_int_distribution<int> side(-1, 1);
+  AxisBandedQp banded(80);
+  banded.settings().max_iter = 2000;
+  for (int trial = 0; trial < 100; ++trial) {
+    const int T = std::uniform_int_distribution<int>(2, 80)(rng);
+    const AxisPlannerProblem p = random_problem(rng, T);
+    for (int j = 0; j <= 80; ++j) {  // a random, mostly inconsistent and dependent working set
+      for (AxisRow r : {AxisRow::position, AxisRow::velocity, AxisRow::acceleration}) {
+        banded.set_working(r, j, side(rng));
+      }
+    }
+    ASSERT_EQ(banded.solve(p), Status::optimal) << "trial " << trial;
+    expect_same_optimum(p, banded.v(), banded.info().objective, "random warm", trial);
+    // Solved again from its own optimum: no change of the working set.
+    ASSERT_EQ(banded.solve(p), Status::optimal);
+    EXPECT_EQ(banded.info().iterations, 1);
+  }
+}
+
+TEST(qpAxisBanded, InfeasibleAndOutOfScopeAreLeftToTheDensePath) {
+  AxisPlannerProblem p;
+  p.T = 10;
+  p.rho = 1e-3;
+  p.v_max = 1.0;
+  p.a_max = 6.0;
+  p.x_target = 1.0;  // 1 m in 0.1 s at |v| <= 1 m/s: unreachable
+  AxisBandedQp banded(50);
+  EXPECT_NE(banded.solve(p), Status::optimal);
+  AxisPlannerQp planner(50);
+  EXPECT_EQ(planner.solve(p), Status::infeasible);
+  EXPECT_EQ(planner.last_path(), AxisPlannerPath::dense);
+  p.x_target = 0.02;  // reachable in 10 samples (at most 0.033 m from rest)
+  p.T = 1;  // out of scope (no free variable): dense
+  EXPECT_EQ(banded.solve(p), Status::not_solved);
+  p.T = 10;
+  p.x_max = 0.01;  // target outside the box: dense decides (infeasible)
+  EXPECT_EQ(banded.solve(p), Status::not_solved);
+  EXPECT_EQ(planner.solve(p), Status::infeasible);
+  p.x_max = 1.0;
+  ASSERT_EQ(planner.solve(p), Status::optimal);
+  EXPECT_EQ(planner.last_path(), AxisPlannerPath::structured);
+  expect_same_optimum(p, planner.v(), planner.cost(), "feasible again", 0);
+}
+
+// Receding-horizon re-plans of the planner (the structured path with its fallback) against a
+// cold dense solve of every axis problem it solved.
+struct Throw {
+  Eigen::Vector3d p0, v0;
+  double tc() const {
+    const double dz = p0.z() - (0.35 + 0.031);
+    return (v0.z() + std::sqrt(v0.z() * v0.z() + 2 * 9.81 * dz)) / 9.81;
+  }
+};
+
+void replans_equal_dense(const Throw& f, int& structured, int& solved) {
+  using namespace imacatch::planning;
+  const PlannerConfig cfg;
+  VelocityMatchingPlanner vm(cfg);
+  ReferenceInterpolator interp(cfg.T_max, cfg.limits.a_max);
+  ReferenceState s0;
+  s0.x << 0.45, 0.0, 0.47, 0.0, 0.0, 0.0;
+  interp.reset(s0);
+  const double tc = f.tc();
+  for (int k = 0; k * cfg.dt_p < tc; ++k) {
+    const double t = k * cfg.dt_p;
+    const double tcv = tc + 0.003 * std::exp(-t / 0.05);  // converging estimate
+    Eigen::Vector3d pc = f.p0 + f.v0 * tcv + Eigen::Vector3d(0, 0, -0.5 * 9.81 * tcv * tcv);
+    pc.z() = 0.35;
+    const CatchTarget c{tcv, pc, f.v0 + Eigen::Vector3d(0, 0, -9.81 * tcv)};
+    const ReferenceState now = interp.sample(t);
+    const PlanStatus st = vm.plan(now, c);
+    if (st == PlanStatus::frozen) continue;
+    ASSERT_NE(st, PlanStatus::hold) << "tick " << k;
+    interp.load(vm.current_plan());
+    for (int a = 0; a < 6; ++a) {
+      const AxisPlannerProblem& p = vm.problem(a);
+      const AxisPlannerQp& q = vm.axis_qp(a);
+      if (p.x0 == p.x_target && p.v_prev == 0.0 && p.v_target == 0.0) continue;  // skipped
+      ++solved;
+      if (q.last_path() == AxisPlannerPath::structured) ++structured;
+      AxisPlannerQp dense(cfg.T_max);
+      dense.set_structured(false);
+      ASSERT_EQ(dense.solve(p), Status::optimal) << "tick " << k << " axis " << a;
+      const Eigen::VectorXd v = vm.current_plan().v.row(a).head(p.T).transpose();
+      EXPECT_LT((v - Eigen::VectorXd(dense.v())).lpNorm<Eigen::Infinity>(), 1e-8)
+          << "tick " << k << " axis " << a << " T " << p.T;
+      EXPECT_NEAR(q.cost(), dense.cost(), 1e-10 * std::max(1.0, dense.cost()));
+    }
+  }
+}
+
+TEST(qpAxisBanded, HardThrowReplansEqualTheDenseSolver) {
+  // The benchmark's 2-D throw: apex 0.88 m, 1.07 m travel in y, T_p from 62 down.
+  int structured = 0, solved = 0;
+  replans_equal_dense({Eigen::Vector3d(0.45, -1.5, 0.45), Eigen::Vector3d(0.0, 1.74, 2.9)},
+                      structured, solved);
+  EXPECT_GT(solved, 100);
+  EXPECT_EQ(structured, solved);  // no fallback on this flight
+}
+
+TEST(qpAxisBanded, RandomisedPaperThrowsReplanEqualTheDenseSolver) {
+  // Throws in the y-z plane like the paper's: apex 0.84-0.98 m, 1.02-1.12 m travel in y.
+  std::mt19937 rng(53);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  int structured = 0, solved = 0;
+  for (int n = 0; n < 8; ++n) {
+    const double z0 = 0.25 + 0.2 * U(rng), apex = 0.84 + 0.14 * U(rng);
+    const double travel = 1.02 + 0.10 * U(rng);
+    Throw f{Eigen::Vector3d(0.45, -1.7 + 0.2 * U(rng), z0),
+            Eigen::Vector3d(0.0, 0.0, std::sqrt(2 * 9.81 * (apex - z0)))};
+    f.v0.y() = travel / f.tc();
+    replans_equal_dense(f, structured, solved);
+  }
+  EXPECT_GT(structured, 0.95 * solved);
+}
+
+}  // namespace
+}  // namespace imacatch::qp
