@@ -1,9 +1,20 @@
-// BM_VmPlannerSolve: the velocity-matching planner (all 6 axes) re-planned every Delta t_p over a
-// whole receding-horizon run from the 1 kHz interpolated reference, T_p from ~60 (throw) or ~25
-// (drop) down to 1. Each benchmark iteration is one plan() call; counters: median / p99 / max
-// (worst) of the per-call time in microseconds over the warm re-plans of all runs, and the median
-// of the first (cold) plan of each flight. Goal: worst <= 20 us. max_us includes OS preemption on
-// shared cores.
+// BM_VmPlannerSolve: the velocity-matching planner (all 6 axes) re-planned every Delta t_p over
+// whole receding-horizon runs from the 1 kHz interpolated reference, T_p from ~60-70 (throws) or
+// ~25 (drop) down to 1. Each benchmark iteration is one plan() call; the flights are replayed
+// over and over.
+//
+// Counters (microseconds): median_us / p99_us / max_us of the warm re-plans of all replays (max_us
+// includes OS preemption on shared cores); worst_tick_us = the slowest tick of the flights, each
+// tick timed by its fastest replay (every replay of a tick does the same work, so this is the
+// algorithm's worst case with the preemption removed); first_plan_median_us and
+// first_plan_worst_us (fastest replay, slowest flight) of the first (cold) plan of a flight.
+// Goal: worst <= 20 us.
+//
+// Flights: the paper's 1-D drop (released at rest from 0.67 m), one 2-D throw in the y-z plane
+// (from (y, z) = (-1.5, 0.45) m at (1.74, 2.9) m/s: apex 0.88 m, 1.07 m travel in y, T_p 62), and
+// 16 seeded throws randomised like the paper's (DESIGN.md: the Kalman guess [p_z, pdot_z, p_y,
+// pdot_y] = [0.3, 1, -1.6, 2.5]; the throws rose to 0.84-0.98 m and travelled 1.02-1.12 m in y):
+// release at y in [-1.7, -1.5] m, z in [0.25, 0.45] m, apex and travel drawn in those ranges.
 #include "imacatch/planning/reference_interpolator.hpp"
 #include "imacatch/planning/velocity_matching_planner.hpp"
 
@@ -12,43 +23,66 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
+#include <random>
 #include <vector>
 
 namespace {
 
 using namespace imacatch::planning;
 
+constexpr double kG = 9.81;
+
 struct Flight {
   Eigen::Vector3d p0, v0;
-  double catch_z = 0.35 + 0.031;
-  double tc() const { return (v0.z() + std::sqrt(v0.z() * v0.z() + 2 * 9.81 * (p0.z() - catch_z))) / 9.81; }
+  double catch_z = 0.35 + 0.031;  // ball centre at the catching height
+  double tc() const {
+    return (v0.z() + std::sqrt(v0.z() * v0.z() + 2 * kG * (p0.z() - catch_z))) / kG;
+  }
   CatchTarget target(double t) const {
     // A converging estimate: t_c off by up to 3 ms early on.
     const double tcv = tc() + 0.003 * std::exp(-t / 0.05);
-    Eigen::Vector3d p = p0 + v0 * tcv + Eigen::Vector3d(0, 0, -0.5 * 9.81 * tcv * tcv);
+    Eigen::Vector3d p = p0 + v0 * tcv + Eigen::Vector3d(0, 0, -0.5 * kG * tcv * tcv);
     p.z() = 0.35;
-    return {tcv, p, v0 + Eigen::Vector3d(0, 0, -9.81 * tcv)};
+    return {tcv, p, v0 + Eigen::Vector3d(0, 0, -kG * tcv)};
   }
 };
 
-void run(benchmark::State& state, const Flight& f) {
+std::vector<Flight> paper_like_throws(int count, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  std::vector<Flight> out;
+  for (int n = 0; n < count; ++n) {
+    const double z0 = 0.25 + 0.2 * U(rng), apex = 0.84 + 0.14 * U(rng);
+    const double travel = 1.02 + 0.10 * U(rng);
+    Flight f{Eigen::Vector3d(0.45, -1.7 + 0.2 * U(rng), z0),
+             Eigen::Vector3d(0.0, 0.0, std::sqrt(2 * kG * (apex - z0)))};
+    f.v0.y() = travel / f.tc();
+    out.push_back(f);
+  }
+  return out;
+}
+
+void run(benchmark::State& state, const std::vector<Flight>& flights) {
   const PlannerConfig cfg;
   VelocityMatchingPlanner vm(cfg);
   ReferenceInterpolator interp(cfg.T_max, cfg.limits.a_max);
   std::vector<double> us, cold;
   us.reserve(1 << 20);
   cold.reserve(1 << 16);
+  std::vector<std::vector<double>> fastest(flights.size());  // per flight and tick
+  for (std::size_t i = 0; i < flights.size(); ++i) {
+    fastest[i].assign(static_cast<std::size_t>(flights[i].tc() / cfg.dt_p) + 1,
+                      std::numeric_limits<double>::infinity());
+  }
   ReferenceState s0;
   s0.x << 0.45, 0.0, 0.47, 0.0, 0.0, 0.0;
+  std::size_t fi = 0;
   int k = 0, max_T = 0;
-  const int ticks = static_cast<int>(f.tc() / cfg.dt_p);
   interp.reset(s0);
+  vm.reset();
   for (auto _ : state) {
-    if (k > ticks) {
-      k = 0;
-      interp.reset(s0);
-      vm.reset();
-    }
+    const Flight& f = flights[fi];
     const double t = k * cfg.dt_p;
     const ReferenceState now = interp.sample(t);
     const CatchTarget c = f.target(t);
@@ -61,11 +95,21 @@ void run(benchmark::State& state, const Flight& f) {
     const double d = std::chrono::duration<double, std::micro>(t1 - t0).count();
     state.SetIterationTime(d * 1e-6);
     if (k == 0) {
-      cold.push_back(d);  // first plan of a flight: no useful warm start
+      cold.push_back(d);  // first plan of a flight: no warm start from a previous tick
     } else if (st != PlanStatus::frozen) {
       us.push_back(d);
     }
+    if (st != PlanStatus::frozen) {
+      auto& best = fastest[fi][static_cast<std::size_t>(k)];
+      best = std::min(best, d);
+    }
     ++k;
+    if (k >= static_cast<int>(fastest[fi].size())) {  // next flight
+      k = 0;
+      fi = (fi + 1) % flights.size();
+      interp.reset(s0);
+      vm.reset();
+    }
   }
   std::sort(us.begin(), us.end());
   if (!us.empty()) {
@@ -74,17 +118,30 @@ void run(benchmark::State& state, const Flight& f) {
     state.counters["max_us"] = us.back();
     state.counters["T_p_max"] = max_T;
   }
+  double worst = 0.0, worst_first = 0.0;
+  for (const auto& ticks : fastest) {
+    if (std::isfinite(ticks[0])) worst_first = std::max(worst_first, ticks[0]);
+    for (double d : ticks) {
+      if (std::isfinite(d)) worst = std::max(worst, d);
+    }
+  }
+  state.counters["worst_tick_us"] = worst;
+  state.counters["first_plan_worst_us"] = worst_first;
   std::sort(cold.begin(), cold.end());
   if (!cold.empty()) state.counters["first_plan_median_us"] = cold[cold.size() / 2];
 }
 
 void BM_VmPlannerSolve_Drop1D(benchmark::State& state) {
-  run(state, Flight{Eigen::Vector3d(0.45, 0.0, 0.67), Eigen::Vector3d::Zero()});
+  run(state, {Flight{Eigen::Vector3d(0.45, 0.0, 0.67), Eigen::Vector3d::Zero()}});
 }
 void BM_VmPlannerSolve_Throw2D(benchmark::State& state) {
-  run(state, Flight{Eigen::Vector3d(0.45, -1.5, 0.45), Eigen::Vector3d(0.0, 1.74, 2.9)});
+  run(state, {Flight{Eigen::Vector3d(0.45, -1.5, 0.45), Eigen::Vector3d(0.0, 1.74, 2.9)}});
+}
+void BM_VmPlannerSolve_Throw2DRandom(benchmark::State& state) {
+  run(state, paper_like_throws(16, 2024));
 }
 BENCHMARK(BM_VmPlannerSolve_Drop1D)->UseManualTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_VmPlannerSolve_Throw2D)->UseManualTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_VmPlannerSolve_Throw2DRandom)->UseManualTime()->Unit(benchmark::kMicrosecond);
 
 }  // namespace
