@@ -47,6 +47,7 @@ AxisBandedQp::AxisBandedQp(int T_max, const AxisBandedSettings& settings)
   res_.setZero(N);
   tmp_.setZero(N);
   y_.setZero(n);
+  yfull_.setZero(n + 1);
   v_.setZero(n);
 }
 
@@ -135,12 +136,6 @@ bool AxisBandedQp::bounds(int type, double& lo, double& up) const noexcept {
   lo = -dv_;
   up = dv_;
   return has_acc_;
-}
-
-double AxisBandedQp::value(const Row& r) const noexcept {
-  double s = r.c0;
-  for (int t = 0; t < r.count; ++t) s += r.coef[t] * y_[r.var[t]];
-  return s;
 }
 
 // Blocks run from the catch backwards: block b holds the free variable y_{T-1-b} and then the
@@ -319,28 +314,36 @@ void AxisBandedQp::kkt_solve(Eigen::VectorXd& x) const noexcept {
   }
 }
 
-// Equality QP of the working set through its KKT system, with one step of iterative
-// refinement: y_ = its minimiser, u_ = its multipliers (>= 0 = the right sign).
-bool AxisBandedQp::solve_eqp() noexcept {
+// Equality QP of the working set through its KKT system with one step of iterative refinement:
+// y_ = its minimiser, u_ = its multipliers (>= 0 = the right sign). from_current: the current
+// (y_, u_) is the first solution (after Goldfarb-Idnani steps), so only the refinement is done.
+bool AxisBandedQp::solve_eqp(bool from_current) noexcept {
   const int N = N_;
   for (int r = 0; r < N; ++r) {
     const auto ru = static_cast<std::size_t>(r);
     const int type = row_type_[ru];
     if (type < 0) {
-      rhs_[r] = -g_[nf_ - 1 - row_j_[ru]];
+      const int k = nf_ - 1 - row_j_[ru];
+      rhs_[r] = -g_[k];
+      z_[r] = y_[k];
       continue;
     }
-    const int side = ws_[static_cast<std::size_t>(type)][static_cast<std::size_t>(row_j_[ru])];
+    const auto j = static_cast<std::size_t>(row_j_[ru]);
+    const int side = ws_[static_cast<std::size_t>(type)][j];
     if (dead_[ru] || side == 0) {
       rhs_[r] = 0.0;
+      z_[r] = 0.0;
       continue;
     }
     double lo = 0.0, up = 0.0;
     bounds(type, lo, up);
     rhs_[r] = (side > 0 ? lo : up) - make_row(type, natural(type, row_j_[ru])).c0;
+    z_[r] = -side * u_[static_cast<std::size_t>(type)][j];
   }
-  z_.head(N) = rhs_.head(N);
-  kkt_solve(z_);
+  if (!from_current) {
+    z_.head(N) = rhs_.head(N);
+    kkt_solve(z_);
+  }
   res_.head(N) = rhs_.head(N);
   for (int r = 0; r < N; ++r) {
     const auto ru = static_cast<std::size_t>(r);
@@ -354,6 +357,9 @@ bool AxisBandedQp::solve_eqp() noexcept {
       res_[c] -= Kr[c - f] * zr;
     }
     res_[r] -= acc;
+  }
+  for (int r = 0; r < N; ++r) {
+    if (dead_[static_cast<std::size_t>(r)]) res_[r] = 0.0;
   }
   kkt_solve(res_);
   z_.head(N) += res_.head(N);
@@ -372,7 +378,13 @@ bool AxisBandedQp::solve_eqp() noexcept {
 }
 
 // The inactive row violated most (distance in y beyond feas_tol relative to its bound).
-bool AxisBandedQp::most_violated(int& type_out, int& i_out, int& side_out) const noexcept {
+bool AxisBandedQp::most_violated(int& type_out, int& i_out, int& side_out) noexcept {
+  // Full sequence y_0..y_T (y_0 = 0, y_T = Y) and whether each is free.
+  double* yf = yfull_.data();
+  yf[0] = 0.0;
+  for (int k = 0; k < nf_; ++k) yf[k + 1] = y_[k];
+  yf[T_] = Y_;
+  auto free2 = [&](int m) { return m >= 1 && m <= T_ - 1 ? 1.0 : 0.0; };
   double worst = 0.0;
   bool found = false;
   for (int type = 0; type < 3; ++type) {
@@ -380,12 +392,18 @@ bool AxisBandedQp::most_violated(int& type_out, int& i_out, int& side_out) const
     if (!bounds(type, lo, up)) continue;
     const double tol_lo = settings_.feas_tol * std::max(1.0, std::abs(lo));
     const double tol_up = settings_.feas_tol * std::max(1.0, std::abs(up));
-    const auto& ws = ws_[static_cast<std::size_t>(type)];
+    const std::int8_t* ws = ws_[static_cast<std::size_t>(type)].data();
     for (int i = type == kBox ? 1 : 0; i < T_; ++i) {
       const int j = type == kBox ? T_ - i : T_ - 1 - i;
-      if (ws[static_cast<std::size_t>(j)] != 0) continue;
-      const Row row = make_row(type, i);
-      const double val = value(row);
+      if (ws[j] != 0) continue;
+      double val = 0.0;
+      if (type == kBox) {
+        val = yf[i];
+      } else if (type == kVel) {
+        val = yf[i + 1] - yf[i];
+      } else {
+        val = i == 0 ? yf[1] - vp_ : yf[i + 1] - 2.0 * yf[i] + yf[i - 1];
+      }
       double viol = 0.0;
       int side = 0;
       if (lo - val > tol_lo) {
@@ -397,8 +415,13 @@ bool AxisBandedQp::most_violated(int& type_out, int& i_out, int& side_out) const
       } else {
         continue;
       }
-      double nn = 0.0;
-      for (int t = 0; t < row.count; ++t) nn += row.coef[t] * row.coef[t];
+      // Distance: divide by the norm of the row's free coefficients.
+      double nn = 1.0;
+      if (type == kVel) {
+        nn = free2(i + 1) + free2(i);
+      } else if (type == kAcc) {
+        nn = i == 0 ? 1.0 : free2(i + 1) + 4.0 * free2(i) + free2(i - 1);
+      }
       viol /= std::sqrt(nn);
       if (viol > worst) {
         worst = viol;
@@ -608,7 +631,7 @@ Status AxisBandedQp::solve(const AxisPlannerProblem& p) noexcept {
   }
   // 3. Polish on the final working set and certify the KKT conditions.
   if (changed) {
-    if (!solve_eqp()) return fail(Status::iteration_limit);
+    if (!solve_eqp(true)) return fail(Status::iteration_limit);
     int pt = -1, pi = 0, pside = 0;
     if (most_violated(pt, pi, pside)) return fail(Status::iteration_limit);
     for (int r = 0; r < N_; ++r) {

@@ -89,14 +89,13 @@ private:
   };
   Row make_row(int type, int i) const noexcept;
   bool bounds(int type, double& lo, double& up) const noexcept;
-  double value(const Row& r) const noexcept;
   int block_of(int type, int i) const noexcept;  // KKT block of a row (see the .cpp)
   int natural(int type, int j) const noexcept;   // time-to-go -> natural row index
   unsigned signature(int block) const noexcept;  // working-set rows of a block
   bool refactor(int from_block) noexcept;
   void kkt_solve(Eigen::VectorXd& x) const noexcept;
-  bool solve_eqp() noexcept;
-  bool most_violated(int& type, int& i, int& side) const noexcept;
+  bool solve_eqp(bool from_current = false) noexcept;
+  bool most_violated(int& type, int& i, int& side) noexcept;
 
   AxisBandedSettings settings_;
   int T_max_ = 0;
@@ -118,7 +117,7 @@ private:
   double fact_rho_ = -1.0;
   bool allow_drop_ = false;
   Eigen::VectorXd K_, L_, Dinv_, rhs_, z_, res_, tmp_;
-  Eigen::VectorXd y_, v_;
+  Eigen::VectorXd y_, yfull_, v_;
   Info info_{};
 };
 
