@@ -221,9 +221,12 @@ BENCHMARK(BM_DenseQp600Warm)->UseManualTime()->Unit(benchmark::kMicrosecond);
 
 // The whole 6-axis planner solve at T = 60 with AxisPlannerQp: receding-horizon ticks (the catch
 // estimate moves, T shrinks by one every 10 ticks, warm started); Cold: no warm start, T = 60.
-void planner_bench(benchmark::State& state, bool cold) {
+// Dense: AxisPlannerQp restricted to its DenseQp path (the reference), for comparison with the
+// default structured path (AxisBandedQp).
+void planner_bench(benchmark::State& state, bool cold, bool dense = false) {
   std::array<AxisPlannerQp, 6> axes{AxisPlannerQp(100), AxisPlannerQp(100), AxisPlannerQp(100),
                                     AxisPlannerQp(100), AxisPlannerQp(100), AxisPlannerQp(100)};
+  for (auto& a : axes) a.set_structured(!dense);
   Timings t;
   long it = 0;
   for (auto _ : state) {
@@ -249,7 +252,11 @@ void planner_bench(benchmark::State& state, bool cold) {
 }
 void BM_PlannerQpStructured(benchmark::State& state) { planner_bench(state, false); }
 void BM_PlannerQpStructuredCold(benchmark::State& state) { planner_bench(state, true); }
+void BM_PlannerQpDense(benchmark::State& state) { planner_bench(state, false, true); }
+void BM_PlannerQpDenseCold(benchmark::State& state) { planner_bench(state, true, true); }
 BENCHMARK(BM_PlannerQpStructured)->UseManualTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_PlannerQpStructuredCold)->UseManualTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PlannerQpDense)->UseManualTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PlannerQpDenseCold)->UseManualTime()->Unit(benchmark::kMicrosecond);
 
 }  // namespace
