@@ -1,0 +1,65 @@
+// imacatch demos generate --out DIR [--seed N] [--trials 9]: writes SYNTHETIC human catching
+// demonstrations (learning/synthetic_demonstrations.hpp, docs/demonstrations.md) as
+// DIR/trial_NN.csv and prints a JSON summary (files, seed, each trial's true stroke).
+#include "command_registry.hpp"
+
+#include "imacatch/learning/error.hpp"
+#include "imacatch/learning/synthetic_demonstrations.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <iostream>
+#include <memory>
+#include <string>
+
+namespace {
+
+using namespace imacatch;
+
+struct DemosGenerateOptions {
+  std::string out;
+  std::uint64_t seed = learning::kDefaultDemoSeed;
+  int trials = learning::kDefaultDemoTrials;
+};
+
+void run_demos_generate(const DemosGenerateOptions& o) {
+  learning::SyntheticDemonstrations demos;
+  std::vector<std::string> files;
+  try {
+    demos = learning::generate_synthetic_demonstrations(o.seed, o.trials);
+    files = learning::write_synthetic_demonstrations(o.out, o.seed, o.trials);
+  } catch (const learning::LearningError& e) {
+    throw app::CommandError(e.what(), 2);
+  }
+  nlohmann::json out;
+  out["synthetic"] = true;
+  out["seed"] = o.seed;
+  out["trials"] = o.trials;
+  out["omega_n_rad_s"] = demos.omega_n;
+  nlohmann::json list = nlohmann::json::array();
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    list.push_back({{"file", files[i]},
+                    {"stroke_depth_m", demos.truth[i].stroke_depth_m},
+                    {"stroke_time_s", demos.truth[i].stroke_time_s}});
+  }
+  out["files"] = list;
+  std::cout << out.dump(2) << "\n";
+}
+
+void setup_demos(CLI::App& sub) {
+  sub.require_subcommand(1);
+  auto opts = std::make_shared<DemosGenerateOptions>();
+  CLI::App* gen = sub.add_subcommand(
+      "generate", "Write synthetic demonstrations of a human catching a 5 kg box (50 Hz CSV)");
+  gen->add_option("--out", opts->out, "output directory (created)")->required();
+  gen->add_option("--seed", opts->seed, "random seed (default 1)");
+  gen->add_option("--trials", opts->trials, "number of trials (default 9, as the paper)")
+      ->check(CLI::PositiveNumber);
+  gen->callback([opts] { run_demos_generate(*opts); });
+}
+
+const app::CommandRegistrar reg{"demos", "Human catching demonstrations (synthetic generator)",
+                                &setup_demos};
+
+}  // namespace

@@ -1,0 +1,1 @@
+imacatch_add_bench(bench_learning SOURCES bench_learning.cpp DEPS imacatch_learning)

@@ -1,0 +1,6 @@
+imacatch_add_test(test_learning_arm_stiffness SOURCES test_arm_stiffness.cpp DEPS imacatch_learning TIMEOUT 60)
+imacatch_add_test(test_learning_gmm SOURCES test_gmm.cpp DEPS imacatch_learning TIMEOUT 120)
+imacatch_add_test(test_learning_demonstrations SOURCES test_demonstrations.cpp DEPS imacatch_learning TIMEOUT 60)
+imacatch_add_test(test_learning_pipeline SOURCES test_learning_pipeline.cpp DEPS imacatch_learning TIMEOUT 120)
+imacatch_add_test(test_learning_alloc SOURCES test_learning_alloc.cpp DEPS imacatch_learning
+  ALLOC_COUNTER TIMEOUT 60)
