@@ -1,5 +1,7 @@
 #include "support_outputs.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -13,9 +15,34 @@ namespace fs = std::filesystem;
 
 namespace {
 nlohmann::json opt(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); }
+nlohmann::json opt7(const std::optional<std::array<double, 7>>& v) {
+  return v ? nlohmann::json(std::vector<double>(v->begin(), v->end())) : nlohmann::json(nullptr);
+}
+// A gnuplot string literal.
+std::string gp_quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += (c == '\'') ? std::string("''") : std::string(1, c);
+  return q + "'";
+}
+}  // namespace
 
-// Writes through a temporary file and a rename, so a failure never leaves a half-written output
-// and never destroys an earlier complete one.
+std::map<std::string, int> log_columns(const fs::path& log_csv) {
+  std::ifstream in(log_csv);
+  std::string header;
+  std::map<std::string, int> col;
+  if (!std::getline(in, header)) return col;
+  std::stringstream ss(header);
+  int i = 1;
+  for (std::string name; std::getline(ss, name, ',');) col[name] = i++;
+  return col;
+}
+
+std::string shell_quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += (c == '\'') ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
 void write_file_atomically(const fs::path& path, const std::string& content) {
   const fs::path tmp = path.string() + ".tmp";
   {
@@ -28,12 +55,22 @@ void write_file_atomically(const fs::path& path, const std::string& content) {
   fs::rename(tmp, path);
 }
 
-std::string shell_quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += (c == '\'') ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
+std::string run_gnuplot(const fs::path& script_path, const std::string& script) {
+  try {
+    write_file_atomically(script_path, script);
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  const fs::path log = script_path.string() + ".log";
+  const std::string cmd = "gnuplot " + shell_quote(script_path.string()) + " 2>" + shell_quote(log.string());
+  const int rc = std::system(cmd.c_str());
+  if (rc != 0) {
+    return "gnuplot failed (exit " + std::to_string(rc) + "); is gnuplot installed (scripts/setup.sh)? see " + log.string();
+  }
+  std::error_code ec;
+  fs::remove(log, ec);
+  return "";
 }
-}  // namespace
 
 nlohmann::json metrics_to_json(const metrics::TrialMetrics& m) {
   nlohmann::json j;
@@ -51,97 +88,170 @@ nlohmann::json metrics_to_json(const metrics::TrialMetrics& m) {
   j["tau_rms_sum_Nm"] = opt(m.tau_rms_sum_Nm);
   j["t_contact_s"] = opt(m.t_contact_s);
   j["t_c_est_s"] = opt(m.t_c_est_s);
+  j["tau_max_joint_Nm"] = opt7(m.tau_max_joint_Nm);
+  j["tau_rms_joint_Nm"] = opt7(m.tau_rms_joint_Nm);
+  j["DRI_peaks"] = {{"f1_N", opt(m.f_peak1_N)}, {"t1_s", opt(m.t_peak1_s)}, {"f2_N", opt(m.f_peak2_N)},
+                    {"t2_s", opt(m.t_peak2_s)}};
   return j;
+}
+
+metrics::MetricParams metric_params(const catcher::Scenario& scenario) {
+  metrics::MetricParams params;
+  params.t_poc_s = scenario.poc.t_poc_s;
+  params.force_threshold_N = scenario.poc.force_threshold_N;
+  return params;
+}
+
+metrics::TrialMetrics trial_metrics(const catcher::TrialResult& result, const catcher::Scenario& scenario,
+                                    std::string* csv_out) {
+  std::ostringstream csv;
+  metrics::write_csv(result.log, csv);
+  std::string text = csv.str();
+  std::istringstream in(text);
+  const metrics::TrialLog as_written = metrics::read_csv(in, "log.csv");
+  metrics::TrialMetrics m = metrics::compute_metrics(as_written, metric_params(scenario));
+  if (!result.sim_error.empty()) m.success = false;
+  if (csv_out) *csv_out = std::move(text);
+  return m;
+}
+
+nlohmann::json timing_json(const catcher::TrialResult& result) {
+  return {{"controller_tick_us",
+           {{"median", result.controller_tick.median_us},
+            {"p99", result.controller_tick.p99_us},
+            {"max", result.controller_tick.max_us}}},
+          {"wall_s", result.wall_s}};
 }
 
 nlohmann::json write_trial_outputs(const catcher::TrialResult& result, const catcher::Scenario& scenario,
                                    const fs::path& dir) {
   fs::create_directories(dir);
-  metrics::MetricParams params;
-  params.t_poc_s = scenario.poc.t_poc_s;
-  params.force_threshold_N = scenario.poc.force_threshold_N;
-  nlohmann::json j = metrics_to_json(metrics::compute_metrics(result.log, params));
-  if (!result.sim_error.empty()) {
-    j["success"] = false;
-    j["sim_error"] = result.sim_error;
-  }
+  std::string csv;
+  nlohmann::json j = metrics_to_json(trial_metrics(result, scenario, &csv));
+  if (!result.sim_error.empty()) j["sim_error"] = result.sim_error;
   j["scenario"] = scenario.name;
   j["method"] = scenario.method;
   j["seed"] = scenario.seed;
-  j["controller_tick_us"] = {{"median", result.controller_tick.median_us},
-                             {"p99", result.controller_tick.p99_us},
-                             {"max", result.controller_tick.max_us}};
   j["simulated_s"] = result.simulated_s;
-  j["wall_s"] = result.wall_s;
-
-  std::ostringstream csv;
-  metrics::write_csv(result.log, csv);
-  write_file_atomically(dir / "log.csv", csv.str());
+  j["timing"] = timing_json(result);
+  write_file_atomically(dir / "log.csv", csv);
   write_file_atomically(dir / "metrics.json", j.dump(2) + "\n");
   return j;
 }
 
 std::string write_report_png(const fs::path& dir, const nlohmann::json& metrics, const std::string& title) {
-  // Column numbers from the log's header, so the plot follows the schema.
-  std::ifstream in(dir / "log.csv");
-  std::string header;
-  if (!in || !std::getline(in, header)) return (dir / "log.csv").string() + ": cannot read";
-  std::map<std::string, int> col;
-  {
-    std::stringstream ss(header);
-    int i = 1;
-    for (std::string name; std::getline(ss, name, ',');) col[name] = i++;
-  }
-  auto c = [&](const std::string& name) { return std::to_string(col.at(name)); };
-  const double tau_lim[7] = {87, 87, 87, 87, 12, 12, 12};
-
-  std::ostringstream gp;
-  gp << "set terminal pngcairo size 1400,1000 font 'sans,10'\n"
-     << "set output " << shell_quote((dir / "report.png").string()) << "\n"
-     << "set datafile separator ','\n"
-     << "set datafile missing ''\n"
-     << "set key top right\nset grid\n"
-     << "set multiplot layout 2,2 title " << shell_quote(title) << "\n";
-  std::string contact_line;
-  if (metrics.contains("t_contact_s") && metrics["t_contact_s"].is_number()) {
-    std::ostringstream a;
-    a << "set arrow 1 from " << metrics["t_contact_s"].get<double>() << ", graph 0 to "
-      << metrics["t_contact_s"].get<double>() << ", graph 1 nohead dt 2 lc rgb 'red'\n";
-    contact_line = a.str();
-  }
-  const std::string log = shell_quote((dir / "log.csv").string());
-  gp << contact_line << "set title 'position z'\nset xlabel 't [s]'\nset ylabel 'z [m]'\n"
-     << "plot " << log << " every ::1 using " << c("t_s") << ":" << c("z_m") << " w l lw 2 t 'z (basket)', '' every ::1 using "
-     << c("t_s") << ":" << c("zd_m") << " w l dt 3 t 'z_d', '' every ::1 using " << c("t_s") << ":" << c("ball_z_m")
-     << " w l t 'z_O (ball)'\n";
-  gp << contact_line << "set title 'velocity z'\nset ylabel 'vz [m/s]'\n"
-     << "plot " << log << " every ::1 using " << c("t_s") << ":" << c("vz_mps") << " w l lw 2 t 'vz (basket)', '' every ::1 using "
-     << c("t_s") << ":" << c("ball_vz_mps") << " w l t 'vz_O (ball)'\n";
-  gp << contact_line << "set title 'F/T force z (tared, world)'\nset ylabel 'F_z [N]'\n"
-     << "plot " << log << " every ::1 using " << c("t_s") << ":" << c("Fz_N") << " w l t 'F_z'\n";
-  gp << contact_line << "set title 'joint torques / limits'\nset ylabel 'tau / tau_{lim}'\nset yrange [-1.05:1.05]\n"
-     << "plot ";
-  for (int j = 1; j <= 7; ++j) {
-    gp << (j == 1 ? log : std::string("''")) << " every ::1 using " << c("t_s") << ":($" << c("tau" + std::to_string(j) + "_Nm")
-       << "/" << tau_lim[j - 1] << ") w l t 'tau" << j << "'" << (j < 7 ? ", " : "\n");
-  }
-  gp << "unset multiplot\n";
-
-  const fs::path script = dir / "report.gp";
+  metrics::TrialLog log;
   try {
-    write_file_atomically(script, gp.str());
+    log = metrics::read_csv(dir / "log.csv");
   } catch (const std::exception& e) {
     return e.what();
   }
-  const std::string cmd = "gnuplot " + shell_quote(script.string()) + " 2>" + shell_quote((dir / "report.gp.log").string());
-  const int rc = std::system(cmd.c_str());
-  if (rc != 0) {
-    return "gnuplot failed (exit " + std::to_string(rc) + "); is gnuplot installed (scripts/setup.sh)? see " +
-           (dir / "report.gp.log").string();
+  if (log.rows.empty()) return (dir / "log.csv").string() + ": no rows";
+  const std::map<std::string, int> col = log_columns(dir / "log.csv");
+  auto c = [&](const std::string& name) {
+    std::string ref(1, '$');
+    ref.append(std::to_string(col.at(name)));
+    return ref;
+  };
+  auto any_finite = [&](auto get) {
+    return std::any_of(log.rows.begin(), log.rows.end(), [&](const metrics::LogRow& r) { return std::isfinite(get(r)); });
+  };
+  double y_min = INFINITY, y_max = -INFINITY;
+  for (const auto& r : log.rows) {
+    y_min = std::min(y_min, r.ball_x_m.y());
+    y_max = std::max(y_max, r.ball_x_m.y());
   }
-  std::error_code ec;
-  fs::remove(dir / "report.gp.log", ec);
-  return "";
+  const bool moves_in_y = y_max - y_min > 0.01;
+  const bool have_kp = any_finite([](const metrics::LogRow& r) { return r.Kp_z; });
+  const bool have_kd = any_finite([](const metrics::LogRow& r) { return r.Kd_z; });
+  const double f_w = log.ball_mass_kg * 9.81;
+
+  std::ostringstream gp;
+  gp << "set terminal pngcairo size 1500,1000 font 'sans,10'\n"
+     << "set output " << gp_quote((dir / "report.png").string()) << "\n"
+     << "set datafile separator ','\n"
+     << "set datafile missing ''\n"
+     << "set key top right font ',9'\nset grid\n"
+     << "set xrange [" << log.rows.front().t_s << ":" << log.rows.back().t_s << "]\n"
+     << "set xlabel 't [s]'\n";
+  // POC bands (shaded) and the contact instant (red dotted line) on every panel.
+  int obj = 1;
+  for (std::size_t i = 0; i < log.rows.size();) {
+    if (log.rows[i].phase != metrics::Phase::POC) {
+      ++i;
+      continue;
+    }
+    std::size_t j = i;
+    while (j + 1 < log.rows.size() && log.rows[j + 1].phase == metrics::Phase::POC) ++j;
+    gp << "set object " << obj++ << " rect from " << log.rows[i].t_s << ", graph 0 to " << log.rows[j].t_s
+       << ", graph 1 fc rgb '#dde8ff' fs solid 0.6 noborder behind\n";
+    gp << "set label " << obj++ << " 'POC' at " << log.rows[i].t_s << ", graph 0.96 offset 0.5,0 tc rgb '#3355aa'\n";
+    i = j + 1;
+  }
+  gp << "set label " << obj++ << " 'PRC' at graph 0.01, graph 0.96 tc rgb '#555555'\n";
+  if (metrics.contains("t_contact_s") && metrics["t_contact_s"].is_number()) {
+    const double tc = metrics["t_contact_s"].get<double>();
+    gp << "set arrow 1 from " << tc << ", graph 0 to " << tc << ", graph 1 nohead dt 3 lw 2 lc rgb 'red'\n";
+  }
+  gp << "set multiplot layout 2,3 title " << gp_quote(title) << "\n";
+  const std::string L = gp_quote((dir / "log.csv").string());
+  auto series = [&](bool first, const std::string& x, const std::string& y, const std::string& style, const std::string& t) {
+    return (first ? L : std::string("''")) + " every ::1 using (" + x + "):(" + y + ") " + style + " t " + gp_quote(t);
+  };
+  const std::string t = c("t_s");
+  // 1. positions
+  gp << "set title 'position'\nset ylabel '[m]'\nplot " << series(true, t, c("z_m"), "w l lw 2 lc rgb '#1f77b4'", "z")
+     << ", " << series(false, t, c("zd_m"), "w l dt 2 lc rgb '#1f77b4'", "z_d") << ", "
+     << series(false, t, c("ball_z_m"), "w l lc rgb '#ff7f0e'", "z_O (ball)");
+  if (moves_in_y) {
+    gp << ", " << series(false, t, c("y_m"), "w l lw 2 lc rgb '#2ca02c'", "y") << ", "
+       << series(false, t, c("yd_m"), "w l dt 2 lc rgb '#2ca02c'", "y_d") << ", "
+       << series(false, t, c("ball_y_m"), "w l lc rgb '#d62728'", "y_O (ball)");
+  }
+  gp << "\n";
+  // 2. velocities
+  gp << "set title 'velocity'\nset ylabel '[m/s]'\nplot " << series(true, t, c("vz_mps"), "w l lw 2 lc rgb '#1f77b4'", "dz/dt")
+     << ", " << series(false, t, c("ball_vz_mps"), "w l lc rgb '#ff7f0e'", "dz_O/dt (ball)");
+  if (moves_in_y) {
+    gp << ", " << series(false, t, c("vy_mps"), "w l lw 2 lc rgb '#2ca02c'", "dy/dt") << ", "
+       << series(false, t, c("ball_vy_mps"), "w l lc rgb '#d62728'", "dy_O/dt (ball)");
+  }
+  gp << "\n";
+  // 3. force
+  gp << "set title 'F/T force z (tared, world frame)'\nset ylabel 'F_z [N]'\nplot " << series(true, t, c("Fz_N"), "w l lc rgb '#1f77b4'", "F_z")
+     << ", " << f_w << " w l dt 2 lc rgb 'black' t 'W_O'\n";
+  // 4. stiffness
+  gp << "set title 'stiffness z'\nset ylabel 'K'\n";
+  if (have_kp || have_kd) {
+    if (have_kd) gp << "set y2tics\n";
+    gp << "plot ";
+    bool first = true;
+    if (have_kp) {
+      gp << series(true, t, c("Kp_z"), "w l lw 2 lc rgb '#9467bd'", "K_p z");
+      first = false;
+    }
+    if (have_kd) gp << (first ? "" : ", ") << series(first, t, c("Kd_z"), "w l lc rgb '#8c564b' axes x1y2", "K_d z [N/m] (right)");
+    gp << "\n";
+    if (have_kd) gp << "unset y2tics\n";
+  } else {
+    gp << "set yrange [0:1]\nplot NaN t 'K_p z not logged (method without a Cartesian stiffness)'\nset autoscale y\n";
+  }
+  // 5. torques
+  gp << "set title 'joint torques / limits'\nset ylabel 'tau / tau_{lim}'\nset yrange [-1.05:1.05]\nplot ";
+  for (int jn = 1; jn <= 7; ++jn) {
+    gp << series(jn == 1, t, c("tau" + std::to_string(jn) + "_Nm") + "/" + std::to_string(kTauLimitNm[jn - 1]), "w l",
+                 "tau" + std::to_string(jn))
+       << (jn < 7 ? ", " : "\n");
+  }
+  gp << "set autoscale y\n";
+  // 6. dynamic impact measure
+  if (any_finite([](const metrics::LogRow& r) { return r.w_fd; })) {
+    gp << "set title 'dynamic impact measure'\nset ylabel 'w_{fd}'\nplot " << series(true, t, c("w_fd"), "w l lw 2", "w_fd") << "\n";
+  } else {
+    gp << "set title 'dynamic impact measure'\nset ylabel 'w_{fd}'\nset yrange [0:1]\nplot NaN t 'w_fd not logged'\n";
+  }
+  gp << "unset multiplot\n";
+  return run_gnuplot(dir / "report.gp", gp.str());
 }
 
 }  // namespace imacatch::app

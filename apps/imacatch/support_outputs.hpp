@@ -1,24 +1,61 @@
 #pragma once
-// Writing a trial's outputs: metrics.json, log.csv, report.png (DESIGN.md contract).
+// Writing a trial's outputs: metrics.json, log.csv, report.png (DESIGN.md contract), and the
+// helpers the multi-trial commands (compare, sweep) share with run.
 #include "imacatch/catcher/trial.hpp"
 #include "imacatch/metrics/metrics.hpp"
 
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
+#include <map>
 #include <string>
 
 namespace imacatch::app {
 
+// The metric keys of the contract (success ... t_c_est_s), then the details (per-joint torques,
+// DRI's peaks). `imacatch metrics LOG.csv` prints exactly this object.
 nlohmann::json metrics_to_json(const metrics::TrialMetrics& m);
 
-// Writes log.csv and metrics.json into dir (created if missing); returns the metrics JSON.
+// Δt_poc and the impact force threshold of a scenario.
+metrics::MetricParams metric_params(const catcher::Scenario& scenario);
+
+// The metrics of a trial as computed from its log.csv text (the log rounded to %.9g, as written),
+// so that `imacatch metrics DIR/log.csv` reproduces metrics.json bit for bit. A physics failure
+// (sim_error) is never a success. csv_out, when given, receives the log.csv text.
+metrics::TrialMetrics trial_metrics(const catcher::TrialResult& result, const catcher::Scenario& scenario,
+                                    std::string* csv_out = nullptr);
+
+// {"controller_tick_us": {"median","p99","max"}, "wall_s"}: everything that varies run to run.
+nlohmann::json timing_json(const catcher::TrialResult& result);
+
+// Writes log.csv and metrics.json into dir (created if missing); returns the metrics JSON:
+// metrics_to_json + sim_error (when the physics failed), scenario, method, seed, simulated_s and
+// "timing" (timing_json). Everything outside "timing" is deterministic for a given scenario.
 nlohmann::json write_trial_outputs(const catcher::TrialResult& result, const catcher::Scenario& scenario,
                                    const std::filesystem::path& dir);
 
-// Renders report.png from dir/log.csv with gnuplot. Returns "" on success, else the reason
-// (gnuplot missing or failed); the other outputs are never affected.
+// Renders report.png from dir/log.csv with gnuplot, in the layout of fig:1d_comparison_plots:
+// positions (z, and y when the ball moves in y), velocities, F_z with the ball's weight, stiffness
+// K_p z (and K_d z when logged), τ/τ_lim per joint; the contact instant is a red dotted line and
+// the POC phase a shaded band. Returns "" on success, else the reason (gnuplot missing or failed,
+// log unreadable); the other outputs are never affected.
 std::string write_report_png(const std::filesystem::path& dir, const nlohmann::json& metrics,
                              const std::string& title);
+
+// Writes through a temporary file and a rename: a failure never leaves a half-written output
+// and never destroys an earlier complete one. Throws std::runtime_error naming the file.
+void write_file_atomically(const std::filesystem::path& path, const std::string& content);
+
+// Runs a gnuplot script (written to script_path); "" on success, else the reason.
+std::string run_gnuplot(const std::filesystem::path& script_path, const std::string& script);
+
+// Column numbers (1-based, as gnuplot counts) of a log.csv's header, by name; empty if unreadable.
+std::map<std::string, int> log_columns(const std::filesystem::path& log_csv);
+
+// A shell-safe single-quoted string (also a valid gnuplot string literal).
+std::string shell_quote(const std::string& s);
+
+// The Panda's joint torque limits (Nm).
+inline constexpr double kTauLimitNm[7] = {87, 87, 87, 87, 12, 12, 12};
 
 }  // namespace imacatch::app

@@ -1,4 +1,5 @@
 // The imacatch command line, end to end: exit codes, error messages, and the files `run` writes.
+#include "cli_util.hpp"
 #include "test_paths.hpp"
 
 #include <gtest/gtest.h>
@@ -16,34 +17,10 @@
 namespace fs = std::filesystem;
 
 namespace {
-struct CliResult {
-  int code;
-  std::string out;  // stdout and stderr together
-};
-
-CliResult run_cli(const std::string& args) {
-  const std::string cmd = std::string(IMACATCH_CLI) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (p && fgets(buf.data(), buf.size(), p)) out += buf.data();
-  const int status = p ? pclose(p) : -1;
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
-
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("imacatch_test_cli_" + name);
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using CliResult = imacatch::test::CliRun;
+CliResult run_cli(const std::string& args) { return imacatch::test::cli(args); }
+fs::path fresh_dir(const std::string& name) { return imacatch::test::clean_dir("cli_" + name); }
+std::string slurp(const fs::path& p) { return imacatch::test::read_text(p); }
 }  // namespace
 
 TEST(Cli, HelpListsTheContractCommands) {
