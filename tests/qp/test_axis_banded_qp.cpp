@@ -6,7 +6,7 @@
 #include "imacatch/planning/velocity_matching_planner.hpp"
 #include "imacatch/qp/axis_banded_qp.hpp"
 #include "imacatch/qp/axis_planner_qp.hpp"
-#include "qp_test_utils.hpp"
+#include "axis_test_utils.hpp"
 
 #include <gtest/gtest.h>
 
@@ -15,30 +15,8 @@
 namespace imacatch::qp {
 namespace {
 
-// Feasible by construction (a random admissible trajectory defines the target), rho over five
-// decades down to the planner's 1e-5, the position box often active.
 AxisPlannerProblem random_problem(std::mt19937& rng, int T) {
-  std::uniform_real_distribution<double> U(-1.0, 1.0);
-  AxisPlannerProblem p;
-  p.T = T;
-  p.dt = 0.005 + 0.005 * std::abs(U(rng));
-  p.v_max = 1.0;
-  p.a_max = 6.0;
-  p.rho = std::pow(10.0, -1.0 - 4.0 * std::abs(U(rng)));
-  p.x0 = 0.4 + 0.1 * U(rng);
-  p.v_prev = 0.9 * U(rng);
-  double v = p.v_prev, x = p.x0, lo = x, hi = x;
-  for (int i = 0; i < T; ++i) {
-    v = std::clamp(v + p.dt * p.a_max * U(rng), -p.v_max, p.v_max);
-    x += p.dt * v;
-    lo = std::min(lo, x);
-    hi = std::max(hi, x);
-  }
-  p.x_target = x;
-  p.x_min = lo - 0.02 * std::abs(U(rng));
-  p.x_max = hi + 0.02 * std::abs(U(rng));
-  p.v_target = 3.0 * U(rng);
-  return p;
+  return test::random_planner_problem(rng, T, /*wide=*/true);
 }
 
 struct DenseReference {
@@ -49,14 +27,7 @@ struct DenseReference {
 // The dense velocity form solved cold by DenseQp, its KKT conditions checked independently.
 DenseReference dense_reference(const AxisPlannerProblem& p) {
   const DenseProblem d = axis_planner_dense_form(p);
-  test::Problem t;
-  t.H = d.H;
-  t.g = d.g;
-  t.A = d.A;
-  t.lb = d.lb;
-  t.ub = d.ub;
-  t.bl = d.bl;
-  t.bu = d.bu;
+  const test::Problem t = test::to_test_problem(d);
   DenseQp dense(p.T, static_cast<int>(d.A.rows()));
   test::load(dense, t);
   EXPECT_EQ(dense.solve(), Status::optimal);

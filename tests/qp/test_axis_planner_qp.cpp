@@ -1,7 +1,7 @@
 // AxisPlannerQp (eq:general_QP_formulation, one axis) against a cold DenseQp solve of its dense
 // form, KKT conditions, warm-started receding-horizon sequences, infeasible velocity matches.
 #include "imacatch/qp/axis_planner_qp.hpp"
-#include "qp_test_utils.hpp"
+#include "axis_test_utils.hpp"
 
 #include <gtest/gtest.h>
 
@@ -10,45 +10,8 @@
 namespace imacatch::qp {
 namespace {
 
-// A problem that is feasible by construction: a random admissible trajectory defines the target.
-AxisPlannerProblem random_planner_problem(std::mt19937& rng, int T) {
-  std::uniform_real_distribution<double> U(-1.0, 1.0);
-  AxisPlannerProblem p;
-  p.T = T;
-  p.dt = 0.01;
-  p.v_max = 1.0;
-  p.a_max = 6.0;
-  p.rho = std::pow(10.0, -1.0 - 3.0 * std::abs(U(rng)));
-  p.x0 = 0.4 + 0.1 * U(rng);
-  p.v_prev = 0.8 * U(rng);
-  double v = p.v_prev;
-  double x = p.x0;
-  double lo = x, hi = x;
-  for (int i = 0; i < T; ++i) {
-    v = std::clamp(v + p.dt * p.a_max * U(rng), -p.v_max, p.v_max);
-    x += p.dt * v;
-    lo = std::min(lo, x);
-    hi = std::max(hi, x);
-  }
-  p.x_target = x;
-  p.x_min = lo - 0.05 * std::abs(U(rng));
-  p.x_max = hi + 0.05 * std::abs(U(rng));
-  // Velocity match is often impossible (|v_o| > v_max, as for a falling ball at 2.5 m/s).
-  p.v_target = 3.0 * U(rng);
-  return p;
-}
-
-test::Problem to_test_problem(const DenseProblem& d) {
-  test::Problem t;
-  t.H = d.H;
-  t.g = d.g;
-  t.A = d.A;
-  t.lb = d.lb;
-  t.ub = d.ub;
-  t.bl = d.bl;
-  t.bu = d.bu;
-  return t;
-}
+using test::random_planner_problem;
+using test::to_test_problem;
 
 TEST(qpAxisPlanner, EqualsDenseSolverOnRandomProblems) {
   std::mt19937 rng(21);
