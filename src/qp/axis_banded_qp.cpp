@@ -294,23 +294,31 @@ bool AxisBandedQp::refactor(int from_block) noexcept {
   return true;
 }
 
-void AxisBandedQp::kkt_solve(Eigen::VectorXd& x) const noexcept {
+void AxisBandedQp::kkt_solve(Eigen::VectorXd& xv) const noexcept {
   const int N = N_;
-  for (int r = 0; r < N; ++r) {
-    const auto ru = static_cast<std::size_t>(r);
-    const int f = first_[ru];
-    const double* Lr = L_.data() + off_[ru];
-    double sum = x[r];
-    for (int c = f; c < r; ++c) sum -= Lr[c - f] * x[c];
-    x[r] = sum;
+  double* x = xv.data();
+  const double* L = L_.data();
+  const int* first = first_.data();
+  const int* off = off_.data();
+  for (int r = 0; r < N; ++r) {  // L z = b (two partial sums: shorter dependency chains)
+    const int f = first[r];
+    const double* Lr = L + off[r] - f;
+    double s0 = x[r], s1 = 0.0;
+    int c = f;
+    for (; c + 1 < r; c += 2) {
+      s0 -= Lr[c] * x[c];
+      s1 -= Lr[c + 1] * x[c + 1];
+    }
+    if (c < r) s0 -= Lr[c] * x[c];
+    x[r] = s0 + s1;
   }
-  for (int r = 0; r < N; ++r) x[r] *= Dinv_[r];  // 0 on dropped rows
-  for (int r = N - 1; r >= 0; --r) {
-    const auto ru = static_cast<std::size_t>(r);
-    const int f = first_[ru];
-    const double* Lr = L_.data() + off_[ru];
+  const double* Dinv = Dinv_.data();
+  for (int r = 0; r < N; ++r) x[r] *= Dinv[r];  // 0 on dropped rows
+  for (int r = N - 1; r >= 0; --r) {  // L' x = D^-1 z
+    const int f = first[r];
+    const double* Lr = L + off[r] - f;
     const double xr = x[r];
-    for (int c = f; c < r; ++c) x[c] -= Lr[c - f] * xr;
+    for (int c = f; c < r; ++c) x[c] -= Lr[c] * xr;
   }
 }
 
