@@ -294,13 +294,13 @@ bool AxisBandedQp::refactor(int from_block) noexcept {
   return true;
 }
 
-void AxisBandedQp::kkt_solve(Eigen::VectorXd& xv) const noexcept {
+void AxisBandedQp::kkt_solve(Eigen::VectorXd& xv, int start) const noexcept {
   const int N = N_;
   double* x = xv.data();
   const double* L = L_.data();
   const int* first = first_.data();
   const int* off = off_.data();
-  for (int r = 0; r < N; ++r) {  // L z = b (two partial sums: shorter dependency chains)
+  for (int r = start; r < N; ++r) {  // L z = b (b = 0 before start; two partial sums)
     const int f = first[r];
     const double* Lr = L + off[r] - f;
     double s0 = x[r], s1 = 0.0;
@@ -325,7 +325,7 @@ void AxisBandedQp::kkt_solve(Eigen::VectorXd& xv) const noexcept {
 // Equality QP of the working set through its KKT system with one step of iterative refinement:
 // y_ = its minimiser, u_ = its multipliers (>= 0 = the right sign). from_current: the current
 // (y_, u_) is the first solution (after Goldfarb-Idnani steps), so only the refinement is done.
-bool AxisBandedQp::solve_eqp(bool from_current) noexcept {
+bool AxisBandedQp::solve_eqp(bool from_current, bool refine) noexcept {
   const int N = N_;
   for (int r = 0; r < N; ++r) {
     const auto ru = static_cast<std::size_t>(r);
@@ -352,6 +352,24 @@ bool AxisBandedQp::solve_eqp(bool from_current) noexcept {
     z_.head(N) = rhs_.head(N);
     kkt_solve(z_);
   }
+  if (refine) refine_step();
+  for (int r = 0; r < N; ++r) {
+    const auto ru = static_cast<std::size_t>(r);
+    if (!std::isfinite(z_[r])) return false;
+    const int type = row_type_[ru];
+    if (type < 0) {
+      y_[nf_ - 1 - row_j_[ru]] = z_[r];
+    } else if (!dead_[ru]) {
+      const auto j = static_cast<std::size_t>(row_j_[ru]);
+      u_[static_cast<std::size_t>(type)][j] = -ws_[static_cast<std::size_t>(type)][j] * z_[r];
+    }
+  }
+  return true;
+}
+
+// One step of iterative refinement of z_ against the unfactorised K and rhs_.
+void AxisBandedQp::refine_step() noexcept {
+  const int N = N_;
   res_.head(N) = rhs_.head(N);
   for (int r = 0; r < N; ++r) {
     const auto ru = static_cast<std::size_t>(r);
@@ -371,18 +389,6 @@ bool AxisBandedQp::solve_eqp(bool from_current) noexcept {
   }
   kkt_solve(res_);
   z_.head(N) += res_.head(N);
-  for (int r = 0; r < N; ++r) {
-    const auto ru = static_cast<std::size_t>(r);
-    if (!std::isfinite(z_[r])) return false;
-    const int type = row_type_[ru];
-    if (type < 0) {
-      y_[nf_ - 1 - row_j_[ru]] = z_[r];
-    } else if (!dead_[ru]) {
-      const auto j = static_cast<std::size_t>(row_j_[ru]);
-      u_[static_cast<std::size_t>(type)][j] = -ws_[static_cast<std::size_t>(type)][j] * z_[r];
-    }
-  }
-  return true;
 }
 
 // The inactive row violated most (distance in y beyond feas_tol relative to its bound).
@@ -536,7 +542,7 @@ Status AxisBandedQp::solve(const AxisPlannerProblem& p) noexcept {
     }
   }
   fact_rho_ = p.rho;
-  if (!refactor(from) || !solve_eqp()) return fail(Status::iteration_limit);
+  if (!refactor(from) || !solve_eqp(false, false)) return fail(Status::iteration_limit);
   for (;;) {
     int first_drop = nf;
     for (int r = 0; r < N_; ++r) {
@@ -551,15 +557,30 @@ Status AxisBandedQp::solve(const AxisPlannerProblem& p) noexcept {
     }
     if (first_drop == nf) break;
     if (++iters > settings_.max_iter) return fail(Status::iteration_limit);
-    if (!refactor(first_drop) || !solve_eqp()) return fail(Status::iteration_limit);
+    if (!refactor(first_drop) || !solve_eqp(false, false)) return fail(Status::iteration_limit);
   }
   allow_drop_ = false;
   // 2. Goldfarb-Idnani iterations on the banded KKT system: add the most violated row with the
   // dual step, dropping blocking rows; each change refactorises from its block on.
-  bool changed = false;
+  // The warm start's solution is refined once no row is violated (and scanned again); after
+  // Goldfarb-Idnani steps the polish below refines instead.
+  bool changed = false, refined = false;
   for (;;) {
     int pt = -1, pi = 0, pside = 0;
-    if (!most_violated(pt, pi, pside)) break;
+    if (!most_violated(pt, pi, pside)) {
+      if (changed || refined) break;
+      if (!solve_eqp(true)) return fail(Status::iteration_limit);
+      refined = true;
+      for (int r = 0; r < N_; ++r) {
+        const auto ru = static_cast<std::size_t>(r);
+        const int type = row_type_[ru];
+        if (type >= 0 && !dead_[ru] &&
+            u_[static_cast<std::size_t>(type)][static_cast<std::size_t>(row_j_[ru])] < -dtol) {
+          return fail(Status::iteration_limit);  // round-off flipped a sign: leave it to DenseQp
+        }
+      }
+      continue;
+    }
     changed = true;
     const Row np = make_row(pt, pi);
     double lo = 0.0, up = 0.0;
@@ -582,8 +603,12 @@ Status AxisBandedQp::solve(const AxisPlannerProblem& p) noexcept {
       // Direction: [H C'; C 0] [z; w] = [n_p; 0]; the multipliers change by side_i w_i.
       const int N = N_;
       z_.head(N).setZero();
-      for (int t = 0; t < np.count; ++t) z_[pos_of_var(np.var[t])] = pside * np.coef[t];
-      kkt_solve(z_);
+      int start = N;
+      for (int t = 0; t < np.count; ++t) {
+        z_[pos_of_var(np.var[t])] = pside * np.coef[t];
+        start = std::min(start, pos_of_var(np.var[t]));
+      }
+      kkt_solve(z_, start);
       double zz = 0.0;
       for (int t = 0; t < np.count; ++t) zz += pside * np.coef[t] * z_[pos_of_var(np.var[t])];
       double rmax = 0.0;

@@ -93,8 +93,9 @@ private:
   int natural(int type, int j) const noexcept;   // time-to-go -> natural row index
   unsigned signature(int block) const noexcept;  // working-set rows of a block
   bool refactor(int from_block) noexcept;
-  void kkt_solve(Eigen::VectorXd& x) const noexcept;
-  bool solve_eqp(bool from_current = false) noexcept;
+  void kkt_solve(Eigen::VectorXd& x, int start = 0) const noexcept;
+  bool solve_eqp(bool from_current = false, bool refine = true) noexcept;
+  void refine_step() noexcept;
   bool most_violated(int& type, int& i, int& side) noexcept;
 
   AxisBandedSettings settings_;
