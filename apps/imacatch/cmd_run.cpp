@@ -1,6 +1,8 @@
 // imacatch run SCENARIO.yaml [--method M] [--out DIR] [--seed N] [--set key=value]...
+//                            [--video [--fps N] [--slowmo K] [--camera NAME] [--hq] [--no-overlays]]
 #include "command_registry.hpp"
 #include "support_outputs.hpp"
+#include "support_render.hpp"
 
 #include "imacatch/catcher/scenario.hpp"
 #include "imacatch/catcher/trial.hpp"
@@ -15,6 +17,8 @@ struct RunOptions {
   std::string out;
   std::int64_t seed = -1;
   std::vector<std::string> set;
+  bool video = false;
+  imacatch::app::VideoRequest video_req;
 };
 
 void setup_run(CLI::App& sub) {
@@ -24,6 +28,8 @@ void setup_run(CLI::App& sub) {
   sub.add_option("--out", opts->out, "output folder (default out/<scenario>)");
   sub.add_option("--seed", opts->seed, "random seed (overrides the scenario's)")->check(CLI::NonNegativeNumber);
   sub.add_option("--set", opts->set, "override a scenario field, e.g. --set ball.restitution=0.5")->take_all();
+  sub.add_flag("--video", opts->video, "also write trial.mp4 (replay through ffmpeg) and snapshots.png");
+  imacatch::app::add_video_options(sub, opts->video_req);
   sub.callback([opts] {
     using namespace imacatch;
     catcher::Overrides ov = catcher::parse_overrides(opts->set);
@@ -43,10 +49,18 @@ void setup_run(CLI::App& sub) {
       throw app::CommandError(e.what(), 2);
     }
     const nlohmann::json metrics = app::write_trial_outputs(result, sc, dir);
+    if (const std::string e = app::write_resolved_scenario(opts->scenario, ov, dir); !e.empty())
+      std::cerr << "warning: scenario.yaml not written: " << e << "\n";
     const std::string title = sc.name + " / " + sc.method + (metrics["success"].get<bool>() ? " - caught" : " - not caught") +
                               (sc.safety_enabled && metrics["safety_lock"].get<bool>() ? " (safety lock)" : "");
     const std::string plot_error = app::write_report_png(dir, metrics, title);
     std::cout << metrics.dump(2) << "\n";
+    if (opts->video) {
+      if (const std::string e = app::write_trial_video(result.log, sc, dir, opts->video_req); !e.empty())
+        throw app::CommandError("trial.mp4 not written: " + e + " (metrics.json and log.csv are written" +
+                                    (plot_error.empty() ? ", and report.png)" : "; report.png not written: " + plot_error + ")"),
+                                4);
+    }
     if (!plot_error.empty()) throw app::CommandError("report.png not written: " + plot_error + " (metrics.json and log.csv are written)");
     if (!result.sim_error.empty()) throw app::CommandError("trial failed in the physics: " + result.sim_error, 3);
   });

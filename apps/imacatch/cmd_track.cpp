@@ -2,11 +2,15 @@
 // DIR/track.csv (t_s,u_px,v_px; t_s = seconds since the file's first event; one row per tracker
 // output that has a position, i.e. while tracking or coasting) and DIR/eros.png (the final EROS
 // surface with the track in red and the last estimate in green), plus DIR/track_info.json.
+// --video [--fps N] [--slowmo K]: also DIR/track.mp4, the EROS surface every 1/(N K) s of event
+// time (played at N fps) with the recent track (red), the estimate and its ring template (green
+// while tracking, yellow while coasting).
 #include "command_registry.hpp"
 
 #include "imacatch/perception/event_reader.hpp"
 #include "imacatch/perception/png_image.hpp"
 #include "imacatch/perception/puck_pipeline.hpp"
+#include "imacatch/render/video_encoder.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -29,7 +33,68 @@ struct TrackOptions {
   std::int64_t period_us = 250;
   bool single_thread = false;
   bool original = false;
+  bool video = false;
+  double fps = 50.0;
+  double slowmo = 1.0;
 };
+
+// DIR/track.mp4: a second pass over the recording rebuilds the same EROS surface (default
+// settings, as the pipeline's) and draws the tracker's outputs up to each frame's time.
+void write_track_video(const TrackOptions& o, int W, int H, const std::vector<TrackOutput>& outs) {
+  using imacatch::render::VideoEncoder;
+  const fs::path path = fs::path(o.out) / "track.mp4";
+  const int vw = W + (W % 2), vh = H + (H % 2);  // yuv420p wants even sizes: pad
+  VideoEncoder enc(path, vw, vh, o.fps);
+  const auto frame_us = std::max<std::int64_t>(1, std::llround(1e6 / (o.fps * o.slowmo)));
+  Eros eros(W, H);
+  std::vector<std::uint8_t> frame(static_cast<std::size_t>(vw) * vh * 3, 0);
+  std::size_t oi = 0;
+  auto emit = [&](std::int64_t t) {
+    while (oi < outs.size() && outs[oi].estimate.t_us <= t) ++oi;
+    RgbImage img = eros_image(eros);
+    const std::size_t first = oi > 400 ? oi - 400 : 0;  // the last 100 ms at 4 kHz
+    for (std::size_t k = first + 1; k < oi; ++k) {
+      const PuckEstimate& a = outs[k - 1].estimate;
+      const PuckEstimate& b = outs[k].estimate;
+      if (a.valid() && b.valid()) img.line(a.u, a.v, b.u, b.v, 255, 0, 0);
+    }
+    if (oi > 0 && outs[oi - 1].estimate.valid()) {
+      const PuckEstimate& e = outs[oi - 1].estimate;
+      const bool tracking = e.status == PuckStatus::tracking;
+      const std::uint8_t g = 255, r = tracking ? 0 : 255;
+      img.circle(e.u, e.v, std::max(2.0, e.radius_px), r, g, 0);  // the ring template
+      img.line(e.u - 3, e.v, e.u + 3, e.v, r, g, 0);
+      img.line(e.u, e.v - 3, e.u, e.v + 3, r, g, 0);
+    }
+    for (int y = 0; y < H; ++y)
+      std::copy_n(img.rgb.data() + static_cast<std::size_t>(y) * W * 3, static_cast<std::size_t>(W) * 3,
+                  frame.data() + static_cast<std::size_t>(y) * vw * 3);
+    enc.write(frame.data());
+  };
+  auto reader = open_event_file(o.file);
+  std::vector<Event> buf(1 << 16);
+  bool started = false;
+  std::int64_t next = 0;
+  while (std::size_t n = reader->read(buf)) {
+    for (std::size_t i = 0; i < n; ++i) {
+      const Event& e = buf[i];
+      if (!started) {
+        started = true;
+        next = e.t + frame_us;
+      }
+      if (e.t - next > 1'000'000) next = e.t - (e.t - next) % frame_us;  // skip gaps over 1 s
+      while (e.t >= next) {
+        emit(next);
+        next += frame_us;
+      }
+      if (e.x < W && e.y < H) eros.update(e);
+    }
+  }
+  if (started) emit(next);
+  enc.finish();
+  std::cerr << "video: " << enc.frames() << " frames " << vw << "x" << vh << " at " << o.fps << " fps ("
+            << static_cast<double>(frame_us) * 1e-3 << " ms of event time per frame) -> " << path.string() << "\n";
+}
 
 void run_track(const TrackOptions& o) {
   auto reader = open_event_file(o.file);
@@ -111,6 +176,15 @@ void run_track(const TrackOptions& o) {
   j["median_latency_us"] = lat.empty() ? 0.0 : lat[lat.size() / 2];
   std::ofstream(fs::path(o.out) / "track_info.json") << j.dump(2) << "\n";
   std::cerr << "tracked " << events << " events: " << rows << " rows -> " << csv.string() << "\n";
+  if (o.video) {
+    try {
+      write_track_video(o, W, H, outs);
+    } catch (const imacatch::render::EncoderError& e) {
+      throw imacatch::app::CommandError(std::string("track.mp4 not written: ") + e.what() +
+                                            " (track.csv, eros.png and track_info.json are written)",
+                                        4);
+    }
+  }
 }
 
 void setup(CLI::App& sub) {
@@ -122,6 +196,11 @@ void setup(CLI::App& sub) {
   sub.add_option("--period-us", o->period_us, "tracker tick in event time, µs (default 250 = 4 kHz)");
   sub.add_flag("--single-thread", o->single_thread, "run EROS and PUCK on one thread (same output)");
   sub.add_flag("--original", o->original, "the original PUCK (raw EROS, no prediction, no loss detection)");
+  sub.add_flag("--video", o->video, "also write track.mp4 (EROS surface, track and template; needs ffmpeg)");
+  sub.add_option("--fps", o->fps, "video frame rate (default 50; one frame per 1/fps s of event time)")
+      ->check(CLI::Range(1.0, 1000.0));
+  sub.add_option("--slowmo", o->slowmo, "video slow motion: K x more frames per second of event time (default 1)")
+      ->check(CLI::Range(1.0, 1000.0));
   sub.callback([o] {
     try {
       run_track(*o);

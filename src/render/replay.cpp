@@ -107,7 +107,7 @@ TrialReplay::TrialReplay(const mjModel* model, const metrics::TrialLog& log, Ren
   ov_.estimate_trail.reserve(200);
 }
 
-void TrialReplay::frame(double t, perception::RgbImage& out, bool overlays, const std::string& caption) {
+void TrialReplay::frame(double t, perception::RgbImage& out, bool overlays, const std::string& caption, bool text) {
   double f = 0.0;
   const std::size_t i = row_at(log_, t, &f);
   const metrics::LogRow& r = log_.rows[i];
@@ -126,6 +126,7 @@ void TrialReplay::frame(double t, perception::RgbImage& out, bool overlays, cons
   o.t_s = t;
   o.phase = metrics::to_string(r.phase);
   o.caption = caption;
+  o.text = text;
   o.basket_m = lerp(r.x_m, n.x_m, f);
   o.force_N = lerp(r.F_N, n.F_N, f);
   o.catch_point_est_m = r.xc_est_m;
@@ -195,7 +196,7 @@ SnapshotStats write_snapshots(const std::filesystem::path& out, const mjModel* m
     const metrics::LogRow& row = log.rows[row_at(log, m.t_s, &f)];
     char caption[96];
     std::snprintf(caption, sizeof caption, "%s\nt = %.3f s  %s", m.name.c_str(), m.t_s, metrics::to_string(row.phase));
-    replay.frame(m.t_s, frame, true, caption);
+    replay.frame(m.t_s, frame, true, caption, false);
     // Box filter down to the tile.
     for (int y = 0; y < th; ++y)
       for (int x = 0; x < tw; ++x)

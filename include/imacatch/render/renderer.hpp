@@ -34,7 +34,7 @@ struct RenderSettings {
   // basket and the drop, the default) or "side" (view along -y, normal to the x-z plane).
   std::string camera = "catch";
   std::optional<Eigen::Vector3d> lookat_m;  // free cameras: point looked at (default 0.45, 0, 0.55)
-  double distance_m = 1.5;                  // free cameras: distance from lookat
+  double distance_m = 1.0;                  // free cameras: distance from lookat
 };
 
 // Names accepted by RenderSettings::camera for this model.

@@ -41,8 +41,10 @@ std::vector<Moment> snapshot_moments(const metrics::TrialLog& log);
 class TrialReplay {
 public:
   TrialReplay(const mjModel* model, const metrics::TrialLog& log, RenderSettings settings);
-  // Renders the state at trial time t into out; caption is drawn large at the bottom left.
-  void frame(double t_s, perception::RgbImage& out, bool overlays = true, const std::string& caption = "");
+  // Renders the state at trial time t into out; caption is drawn large at the bottom left, text
+  // is the 2-D block of time, phase, force and stiffness.
+  void frame(double t_s, perception::RgbImage& out, bool overlays = true, const std::string& caption = "",
+             bool text = true);
   Renderer& renderer() noexcept { return renderer_; }
 
 private:

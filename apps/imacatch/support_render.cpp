@@ -1,0 +1,100 @@
+#include "support_render.hpp"
+
+#include "imacatch/render/replay.hpp"
+#include "imacatch/render/video_encoder.hpp"
+#include "imacatch/sim/testbed.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+namespace imacatch::app {
+namespace {
+
+// The testbed a replay needs: only what changes the model's geometry matters (the ball's size;
+// its mass for completeness). The joint positions and the ball's position come from the log.
+// This is a minimal replica of the trial's testbed configuration (src/catcher), kept here so
+// that rendering does not depend on the catcher's internals.
+sim::TestbedConfig replay_testbed_config(const catcher::Scenario& sc) {
+  sim::TestbedConfig cfg;
+  if (sc.q0_rad) cfg.q0 = *sc.q0_rad;
+  cfg.ball.mass_kg = sc.ball.mass_kg;
+  cfg.ball.radius_m = sc.ball.radius_m;
+  cfg.ball.restitution = sc.ball.restitution;
+  cfg.safety.enabled = sc.safety_enabled;
+  return cfg;
+}
+
+}  // namespace
+
+void add_video_options(CLI::App& sub, VideoRequest& req) {
+  sub.add_option("--fps", req.fps, "video frame rate (default 50)")->check(CLI::Range(1.0, 1000.0));
+  sub.add_option("--slowmo", req.slowmo, "slow motion factor K for the 50 ms around the contact (default 1 = off)")
+      ->check(CLI::Range(1.0, 100.0));
+  sub.add_option("--camera", req.camera, "camera: catch (default), side, or a model camera (drop_cam)");
+  sub.add_flag("--hq", req.expensive, "shadows, reflections, multisampling (about 5x slower)");
+  sub.add_flag("--no-overlays", [&req](std::int64_t) { req.overlays = false; }, "no trails, arrows or text");
+}
+
+std::string write_trial_video(const metrics::TrialLog& log, const catcher::Scenario& scenario,
+                              const std::filesystem::path& dir, const VideoRequest& req) {
+  try {
+    std::filesystem::create_directories(dir);
+    const sim::Testbed bed(replay_testbed_config(scenario));
+    render::VideoOptions opt;
+    opt.fps = req.fps;
+    opt.slowmo = req.slowmo;
+    opt.overlays = req.overlays;
+    opt.render.camera = req.camera;
+    opt.render.cheap = !req.expensive;
+    const render::SnapshotStats snap = render::write_snapshots(dir / "snapshots.png", bed.model(), log, opt.render);
+    std::cerr << "snapshots: " << snap.moments.size() << " frames (";
+    for (std::size_t i = 0; i < snap.moments.size(); ++i)
+      std::cerr << (i ? ", " : "") << snap.moments[i].name << " " << snap.moments[i].t_s << " s";
+    std::cerr << ") -> " << (dir / "snapshots.png").string() << " " << snap.width << "x" << snap.height << "\n";
+    const render::VideoStats v = render::write_video(dir / "trial.mp4", bed.model(), log, opt);
+    std::cerr << "video: " << v.frames << " frames " << v.width << "x" << v.height << " at " << v.fps << " fps ("
+              << v.duration_s << " s" << (req.slowmo > 1.0 ? ", slow motion around the contact" : "") << ") in "
+              << v.wall_s << " s -> " << (dir / "trial.mp4").string() << "\n";
+    return "";
+  } catch (const render::RenderError& e) {
+    return std::string("no renderer: ") + e.what();
+  } catch (const render::EncoderError& e) {
+    return e.what();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+}
+
+std::string write_resolved_scenario(const std::string& scenario_file, const catcher::Overrides& overrides,
+                                    const std::filesystem::path& dir) {
+  try {
+    YAML::Node root = YAML::LoadFile(scenario_file);
+    for (const auto& [key, value] : overrides) {
+      std::vector<std::string> parts;
+      std::stringstream ss(key);
+      for (std::string p; std::getline(ss, p, '.');) parts.push_back(p);
+      if (parts.empty()) continue;
+      YAML::Node node = root;
+      for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+        if (!node[parts[i]].IsMap()) node[parts[i]] = YAML::Node(YAML::NodeType::Map);
+        YAML::Node next = node[parts[i]];
+        node.reset(next);
+      }
+      node[parts.back()] = YAML::Load(value);
+    }
+    std::filesystem::create_directories(dir);
+    std::ofstream out(dir / "scenario.yaml");
+    out << "# " << scenario_file << " with the command line's overrides applied (written by imacatch run)\n";
+    for (const auto& [key, value] : overrides) out << "#   " << key << "=" << value << "\n";
+    out << root << "\n";
+    if (!out) return (dir / "scenario.yaml").string() + ": write failed";
+    return "";
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+}
+
+}  // namespace imacatch::app
