@@ -1,1 +1,7 @@
 imacatch_add_test(test_render_projection SOURCES test_render_projection.cpp DEPS imacatch_render TIMEOUT 120)
+if(TARGET imacatch)
+  imacatch_add_test(test_render_cli SOURCES test_render_cli.cpp DEPS imacatch_render imacatch_perception TIMEOUT 300)
+  target_include_directories(test_render_cli PRIVATE ${IMACATCH_SOURCE_DIR}/tests/perception)
+  target_compile_definitions(test_render_cli PRIVATE IMACATCH_CLI="$<TARGET_FILE:imacatch>")
+  add_dependencies(test_render_cli imacatch)
+endif()

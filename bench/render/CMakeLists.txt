@@ -1,0 +1,1 @@
+imacatch_add_bench(bench_render SOURCES bench_render.cpp DEPS imacatch_render)
