@@ -80,6 +80,12 @@ std::string gp_str(const std::string& s) {
   return q + "'";
 }
 
+// The rows of the DIM table (and polar plot): every -DIM method and its counterpart without DIM.
+bool in_dim_table(const std::vector<MethodRun>& runs, const MethodRun& r) {
+  return is_dim(r.method) ||
+         std::any_of(runs.begin(), runs.end(), [&](const MethodRun& o) { return o.method == r.method + "-DIM"; });
+}
+
 void write_tables(const fs::path& dir, const std::vector<MethodRun>& runs) {
   std::ostringstream md, csv;
   md << "| method | LOI [Ns] | DRI [-] | BTI [ms] | F_max [N] | VME [m/s] | x̃ [m] | safety lock | caught |\n"
@@ -104,8 +110,7 @@ void write_tables(const fs::path& dir, const std::vector<MethodRun>& runs) {
   // The DIM table: every -DIM method and its counterpart without DIM, when run.
   std::vector<const MethodRun*> dim_rows;
   for (const auto& r : runs) {
-    const bool has_dim_twin = std::any_of(runs.begin(), runs.end(), [&](const MethodRun& o) { return o.method == r.method + "-DIM"; });
-    if (is_dim(r.method) || has_dim_twin) dim_rows.push_back(&r);
+    if (in_dim_table(runs, r)) dim_rows.push_back(&r);
   }
   if (std::any_of(runs.begin(), runs.end(), [](const MethodRun& r) { return is_dim(r.method); })) {
     std::ostringstream dcsv;
@@ -159,7 +164,7 @@ std::string plot_dim_polar(const fs::path& dir, const std::vector<MethodRun>& ru
   std::vector<std::string> names;
   for (std::size_t i = 0; i < runs.size(); ++i) {
     const json& j = runs[i].metrics;
-    if (!runs[i].error.empty() || !j["tau_max_joint_Nm"].is_array()) continue;
+    if (!runs[i].error.empty() || !j["tau_max_joint_Nm"].is_array() || !in_dim_table(runs, runs[i])) continue;
     block("max" + std::to_string(i), j["tau_max_joint_Nm"].get<std::vector<double>>());
     block("rms" + std::to_string(i), j["tau_rms_joint_Nm"].get<std::vector<double>>());
     names.push_back(std::to_string(i));
