@@ -2,7 +2,7 @@
 # from z = 0.67 m (ball centre, world = robot base frame) over the basket, which starts at
 # z = 0.47 m; catching height 0.35 m; basket horizontal at the catch.
 scenario: drop-1d
-method: HOLD          # HOLD until the planners and the HQP controller land (issues 4, 5)
+method: VM-VIC        # FP-KL FP-KH VM-KL VM-KH VM-SIC VM-VIC [-DIM], or HOLD (robot holds its pose)
 duration_s: 1.5
 seed: 1
 
@@ -27,6 +27,29 @@ poc:                  # paper sec:exp:robotparams (1-D values)
   t_poc_s: 0.2
   d_lim_m: 0.13
   force_threshold_N: 3.0
+  stiffness_model: ""  # VIC: learned model file; empty = models/stiffness_gmr.json
 
 robot:
   safety: true
+
+controller:             # the HQP catching controller (sec:method_hqp)
+  # CLIK rhs += f * xdot_d. eq:min_kyn_clik as printed (f = 0) lags a moving reference by
+  # xdot_d / K_p (22 mm at 1 m/s with K_H = 45); f = 1 tracks it (README: both tables).
+  velocity_feedforward: 1.0
+
+planner:
+  interpolation: linear   # 100 Hz plan -> 1 kHz reference: linear (default) | euler
+  fp_profile: step        # FP: the reference steps to the predicted point (paper) | time_optimal
+
+perception:           # how the pipeline sees the ball
+  mode: events        # events: camera model -> EROS -> PUCK -> 30-pair calibration; direct: noisy positions
+  camera: drop_cam    # the MJCF camera, normal to the ball's plane
+  rate_hz: 500        # direct mode only
+  noise_m: 0.002      # direct mode only
+  latency_s: 0.0
+  dropout: 0.0
+
+estimator:            # paper sec:estimator
+  filter: auto        # 1-D [p_z, pdot_z] for drops, the paper's 2-D [p_z, pdot_z, p_y, pdot_y] for y-z throws
+  accel_noise_psd: 0.001
+  measurement_sigma_m: 0.002

@@ -86,8 +86,50 @@ Scenario read(YAML::Node root, const std::string& source) {
 
   {
     YamlReader c = top.child("catch");
-    s.catch_height_m = c.number("height_m", s.catch_height_m, 0.0, 2.0);
+    if (c.has("height_m") && c.text("height_m", "") == "auto") {
+      s.catch_height_auto = true;
+    } else {
+      s.catch_height_m = c.number("height_m", s.catch_height_m, 0.0, 2.0);
+    }
     c.finish();
+  }
+  {
+    YamlReader p = top.child("planner");
+    s.interpolation = p.choice("interpolation", s.interpolation, {"linear", "euler"});
+    s.fp_profile = p.choice("fp_profile", s.fp_profile, {"step", "time_optimal"});
+    p.finish();
+  }
+  {
+    YamlReader c = top.child("controller");
+    s.velocity_feedforward = c.number("velocity_feedforward", s.velocity_feedforward, 0.0, 2.0);
+    c.finish();
+  }
+  {
+    YamlReader p = top.child("perception");
+    auto& pe = s.perception;
+    pe.mode = p.choice("mode", pe.mode, {"events", "direct"});
+    pe.rate_hz = p.number("rate_hz", pe.rate_hz, 1.0, 1000.0);
+    pe.noise_m = p.number("noise_m", pe.noise_m, 0.0, 0.5);
+    pe.latency_s = p.number("latency_s", pe.latency_s, 0.0, 0.5);
+    pe.dropout = p.number("dropout", pe.dropout, 0.0, 1.0);
+    pe.calibration_offset_m = p.vector("calibration_offset_m", v3(pe.calibration_offset_m), -1.0, 1.0);
+    pe.camera = p.text("camera", pe.camera);
+    pe.event_noise_rate_hz = p.number("event_noise_rate_hz", pe.event_noise_rate_hz, 0.0, 100.0);
+    pe.calibration_pairs = static_cast<int>(p.integer("calibration_pairs", pe.calibration_pairs, 5, 10000));
+    pe.calibration_noise_px = p.number("calibration_noise_px", pe.calibration_noise_px, 0.0, 20.0);
+    p.finish();
+  }
+  {
+    YamlReader e = top.child("estimator");
+    auto& es = s.estimator;
+    es.filter = e.choice("filter", es.filter, {"auto", "1d", "2d", "3d"});
+    es.accel_noise_psd = e.number("accel_noise_psd", es.accel_noise_psd, 0.0, 1e3);
+    es.measurement_sigma_m = e.number("measurement_sigma_m", es.measurement_sigma_m, 1e-6, 1.0);
+    if (e.has("initial_position_m"))
+      es.initial_position_m = Eigen::Vector3d(e.vector("initial_position_m", Eigen::VectorXd::Zero(3), -10.0, 10.0));
+    if (e.has("initial_velocity_mps"))
+      es.initial_velocity_mps = Eigen::Vector3d(e.vector("initial_velocity_mps", Eigen::VectorXd::Zero(3), -30.0, 30.0));
+    e.finish();
   }
   {
     YamlReader r = top.child("robot");
@@ -108,6 +150,12 @@ Scenario read(YAML::Node root, const std::string& source) {
     ball.release_position_m = b.vector("release_position_m", v3(ball.release_position_m), -5.0, 5.0);
     ball.release_velocity_mps = b.vector("release_velocity_mps", v3(ball.release_velocity_mps), -20.0, 20.0);
     ball.release_time_s = b.number("release_time_s", ball.release_time_s, 0.0, 10.0);
+    {
+      YamlReader r = b.child("randomize");
+      ball.randomize_position_m = r.vector("position_m", v3(ball.randomize_position_m), 0.0, 2.0);
+      ball.randomize_velocity_mps = r.vector("velocity_mps", v3(ball.randomize_velocity_mps), 0.0, 10.0);
+      r.finish();
+    }
     b.finish();
   }
   {
@@ -116,6 +164,7 @@ Scenario read(YAML::Node root, const std::string& source) {
     ft.noise_force_N = f.number("noise_force_N", ft.noise_force_N, 0.0, 100.0);
     ft.noise_torque_Nm = f.number("noise_torque_Nm", ft.noise_torque_Nm, 0.0, 10.0);
     ft.bandwidth_hz = f.number("bandwidth_hz", ft.bandwidth_hz, 0.0, 5000.0);
+    ft.delay_s = f.number("delay_s", ft.delay_s, 0.0, 0.5);
     f.finish();
   }
   {
@@ -124,6 +173,8 @@ Scenario read(YAML::Node root, const std::string& source) {
     poc.t_poc_s = p.number("t_poc_s", poc.t_poc_s, 0.01, 5.0);
     poc.d_lim_m = p.number("d_lim_m", poc.d_lim_m, 0.0, 1.0);
     poc.force_threshold_N = p.number("force_threshold_N", poc.force_threshold_N, 0.01, 1000.0);
+    poc.stiffness_model = p.text("stiffness_model", poc.stiffness_model);
+    poc.after_tc_s = p.number("after_tc_s", poc.after_tc_s, -0.5, 1.0);
     p.finish();
   }
   top.finish();

@@ -1,46 +1,22 @@
 #include "imacatch/catcher/trial.hpp"
 
-#include "imacatch/control/joint_impedance.hpp"
 #include "imacatch/control/mujoco_robot_model.hpp"
-#include "imacatch/sim/testbed.hpp"
+#include "imacatch/catcher/object_sensor.hpp"
+#include "trial_setup.hpp"
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <deque>
+#include <random>
 
 namespace imacatch::catcher {
 
-const std::vector<std::string>& runnable_methods() {
-  static const std::vector<std::string> m{"HOLD"};
-  return m;
-}
+const std::vector<std::string>& runnable_methods() { return known_methods(); }
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
-using sim::Vec7;
-
-sim::TestbedConfig testbed_config(const Scenario& sc) {
-  sim::TestbedConfig cfg;
-  if (sc.q0_rad) cfg.q0 = *sc.q0_rad;
-  cfg.ball.mass_kg = sc.ball.mass_kg;
-  cfg.ball.radius_m = sc.ball.radius_m;
-  cfg.ball.restitution = sc.ball.restitution;
-  cfg.ball.position_m = sc.ball.release_position_m;
-  cfg.ball.velocity_mps = sc.ball.release_velocity_mps;
-  cfg.ball.release_time_s = sc.ball.release_time_s;
-  cfg.ft.noise_force_N = sc.ft_sensor.noise_force_N;
-  cfg.ft.noise_torque_Nm = sc.ft_sensor.noise_torque_Nm;
-  cfg.ft.bandwidth_hz = sc.ft_sensor.bandwidth_hz;
-  cfg.ft.seed = sc.seed;
-  cfg.safety.enabled = sc.safety_enabled;
-  if (sc.ball.release_over_basket) {
-    // Release straight over the basket: read where the catching point starts.
-    const sim::Testbed probe(cfg);
-    cfg.ball.position_m.head<2>() = probe.truth().catch_pos_m.head<2>();
-  }
-  return cfg;
-}
 
 TickTiming timing_of(std::vector<double>& us) {
   TickTiming t;
@@ -52,84 +28,135 @@ TickTiming timing_of(std::vector<double>& us) {
   return t;
 }
 
+double us_since(Clock::time_point t0) { return std::chrono::duration<double, std::micro>(Clock::now() - t0).count(); }
+
 }  // namespace
 
 TrialResult run_trial(const Scenario& sc) {
-  if (std::find(runnable_methods().begin(), runnable_methods().end(), sc.method) == runnable_methods().end()) {
-    throw ScenarioError(sc.source_file + ": method: '" + sc.method +
-                        "' cannot run yet: the planners (issue 5), the HQP controller (issue 4) and the post-catch "
-                        "phase (issue 6) are not implemented; runnable today: HOLD");
-  }
   const auto wall0 = Clock::now();
-  sim::Testbed bed(testbed_config(sc));
-  control::MujocoRobotModel model(bed.model());
-  control::JointImpedance impedance{control::JointImpedanceConfig{}};
+  TrialSetup setup = make_trial_setup(sc);
+  sim::Testbed bed(setup.testbed);
+  control::MujocoRobotModel model(bed.model()), scratch(bed.model());
+  CatchingPipeline pipeline(setup.pipeline, model, &scratch);
+
+  std::unique_ptr<DirectObjectSensor> direct;
+  std::unique_ptr<EventObjectSensor> events;
+  if (sc.perception.mode == "direct") {
+    direct = std::make_unique<DirectObjectSensor>(setup.direct);
+  } else {
+    events = std::make_unique<EventObjectSensor>(make_event_sensor_config(sc, bed));
+  }
+  MeasurementChannel channel(sc.perception.latency_s, sc.perception.dropout, sc.seed);
+  std::vector<ObjectMeasurement> fresh;
+  fresh.reserve(4096);
 
   const double dt = bed.config().control_dt_s;
   const auto n_ticks = static_cast<std::size_t>(std::llround(sc.duration_s / dt));
   TrialResult result;
+  result.release_position_m = setup.testbed.ball.position_m;
+  result.release_velocity_mps = setup.testbed.ball.velocity_mps;
   metrics::TrialLog& log = result.log;
   log.dt_s = dt;
   log.ball_mass_kg = sc.ball.mass_kg;
   log.t_release_s = sc.ball.release_time_s;
   log.rows.reserve(n_ticks);
-  std::vector<double> tick_us;
+  std::vector<double> tick_us, perception_us;
   tick_us.reserve(n_ticks);
+  perception_us.reserve(n_ticks);
 
-  // HOLD: the reference is the start configuration, at rest.
-  const Vec7 q_star = bed.measure().q;
-  const Vec7 dq_star = Vec7::Zero();
-  const Eigen::Vector3d x_start = bed.truth().catch_pos_m;
-
-  // The F/T sensor is biased (tared) while the robot is still, before the release, as in a lab.
+  // The F/T reading as logged is tared while the robot is still, before the release (a lab
+  // biases its sensor); the pipeline tares its own copy (pipeline.hpp).
   Eigen::Vector3d tare_sum = Eigen::Vector3d::Zero();
   int tare_n = 0;
   std::vector<Eigen::Vector3d> raw_force;
   raw_force.reserve(n_ticks);
-  bool impact_detected = false;
+  // Force-sensor transport delay (fault option).
+  const auto ft_delay_ticks = static_cast<std::size_t>(std::llround(sc.ft_sensor.delay_s / dt));
+  std::deque<Eigen::Vector3d> ft_line;
+  bool prediction_frozen = false;
 
   for (std::size_t k = 0; k < n_ticks; ++k) {
     const sim::Measurements& m = bed.measure();
     const sim::Truth tr = bed.truth();
 
+    // Sensors (the plant side): what the camera and tracker deliver this millisecond.
+    fresh.clear();
+    if (direct) {
+      ObjectMeasurement om;
+      if (direct->step(m.t_s, tr.ball_pos_m, om)) fresh.push_back(om);
+    } else {
+      const auto tp = Clock::now();
+      events->step(m.t_s, tr.ball_pos_m, fresh);
+      perception_us.push_back(us_since(tp));
+    }
+    for (const auto& om : fresh) channel.push(om);
+    ft_line.push_back(m.force_world_N);
+    const Eigen::Vector3d F_seen = ft_line.front();
+    if (ft_line.size() > ft_delay_ticks) ft_line.pop_front();
+
+    // The pipeline (what would run on the robot's real-time computer).
     const auto t0 = Clock::now();
-    model.update(m.q, m.dq);
-    const Vec7 tau = impedance.compute(model, m.q, m.dq, q_star, dq_star);
-    tick_us.push_back(std::chrono::duration<double, std::micro>(Clock::now() - t0).count());
+    channel.deliver(m.t_s, pipeline);
+    RobotInput in;
+    in.t_s = m.t_s;
+    in.q = m.q;
+    in.dq = m.dq;
+    in.force_world_N = F_seen;
+    const control::Vec7 tau = pipeline.tick(in);
+    tick_us.push_back(us_since(t0));
+    const PipelineState& ps = pipeline.state();
 
     if (m.t_s < sc.ball.release_time_s || tare_n == 0) {
       tare_sum += m.force_world_N;
       ++tare_n;
     }
-    const Eigen::Vector3d tare = tare_sum / tare_n;
-    if (!impact_detected && m.t_s >= sc.ball.release_time_s &&
-        (m.force_world_N - tare).norm() > sc.poc.force_threshold_N) {
-      impact_detected = true;  // eq. F_th: the post-catch phase starts here
-    }
-
     metrics::LogRow row;
     row.t_s = tr.t_s;
-    row.phase = impact_detected ? metrics::Phase::POC : metrics::Phase::PRC;
+    row.phase = ps.phase == PipelinePhase::POC ? metrics::Phase::POC : metrics::Phase::PRC;
     row.x_m = tr.catch_pos_m;
     row.v_mps = tr.catch_vel_mps.head<3>();
-    row.xd_m = x_start;
+    row.xd_m = ps.reference.x_d;
     row.ball_x_m = tr.ball_pos_m;
     row.ball_v_mps = tr.ball_vel_mps;
     row.in_contact = tr.in_contact;
-    for (int j = 0; j < 7; ++j) {
-      row.tau_Nm[j] = m.tau_J[j];
-      row.q_rad[j] = m.q[j];
-      row.tau_cmd_Nm[j] = tau[j];
+    if (!sc.method.empty() && sc.method != "HOLD") {
+      row.Kp_z = ps.reference.K_p(2);
+      row.Kd_z = row.Kp_z * control::kKdMax_N_per_m / control::kKpMax;  // eq:stiffness_scale
     }
+    for (int j = 0; j < 7; ++j) {
+      row.tau_Nm[static_cast<std::size_t>(j)] = m.tau_J[j];
+      row.q_rad[static_cast<std::size_t>(j)] = m.q[j];
+      row.tau_cmd_Nm[static_cast<std::size_t>(j)] = tau[j];
+    }
+    row.w_fd = ps.w_fd;
+    if (ps.has_estimate) row.ball_est_m = ps.ball_est_m;
+    if (ps.has_prediction) {
+      row.xc_est_m = ps.prediction.position;
+      row.tc_est_s = ps.prediction.t_c;
+    }
+    row.measurement = ps.measurements_this_tick > 0;
     row.safety_locked = bed.safety().locked;
     raw_force.push_back(m.force_world_N);
     log.rows.push_back(row);
+    // x~ and t_c: the estimate the robot acted on when POC started.
+    if (!prediction_frozen && ps.phase == PipelinePhase::POC) {
+      prediction_frozen = true;
+      if (ps.has_prediction) {
+        log.t_c_est_s = ps.prediction.t_c;
+        log.x_c_est_m = ps.prediction.position;
+      }
+    }
 
     const sim::StepStatus status = bed.step(tau);
     if (status == sim::StepStatus::sim_error) {
       result.sim_error = bed.sim_error();
       break;
     }
+  }
+  const PipelineState& ps = pipeline.state();
+  if (!prediction_frozen && ps.has_prediction) {
+    log.t_c_est_s = ps.prediction.t_c;
+    log.x_c_est_m = ps.prediction.position;
   }
 
   const Eigen::Vector3d tare = tare_sum / std::max(tare_n, 1);
@@ -139,6 +166,15 @@ TrialResult run_trial(const Scenario& sc) {
   log.t_lock_s = bed.safety().t_lock_s;
 
   result.controller_tick = timing_of(tick_us);
+  result.perception_tick = timing_of(perception_us);
+  result.measurements = ps.measurements_total;
+  result.measurements_rejected = pipeline.rejected_measurements();
+  result.measurements_lost = channel.lost() + pipeline.dropped_measurements();
+  result.plans = ps.plans;
+  result.poc_by_force = ps.poc_by_force;
+  result.t_poc_start_s = ps.t_poc_start_s;
+  result.catch_height_m = ps.catch_height_m;
+  result.events = events ? events->events() : 0;
   result.simulated_s = static_cast<double>(log.rows.size()) * dt;
   result.wall_s = std::chrono::duration<double>(Clock::now() - wall0).count();
   return result;

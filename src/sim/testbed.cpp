@@ -476,6 +476,24 @@ bool Testbed::ball_touches_basket() const noexcept {
   return false;
 }
 
+double CameraInfo::focal_px() const noexcept {
+  return 0.5 * height / std::tan(0.5 * fovy_deg * M_PI / 180.0);
+}
+
+CameraInfo Testbed::camera(const std::string& name) const {
+  const int id = mj_name2id(m_, mjOBJ_CAMERA, name.c_str());
+  if (id < 0) throw std::invalid_argument("testbed model " + cfg_.model_file + ": no camera named '" + name + "'");
+  if (m_->cam_bodyid[id] != 0) throw std::invalid_argument("camera '" + name + "' is not fixed to the world");
+  CameraInfo c;
+  for (int i = 0; i < 3; ++i) c.position(i) = m_->cam_pos[3 * id + i];
+  const mjtNum* q = m_->cam_quat + 4 * id;
+  c.R_world_camera = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix();
+  c.fovy_deg = m_->cam_fovy[id];
+  c.width = m_->vis.global.offwidth;
+  c.height = m_->vis.global.offheight;
+  return c;
+}
+
 Truth Testbed::truth() const noexcept {
   Truth t;
   t.t_s = d_->time;

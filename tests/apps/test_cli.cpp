@@ -50,17 +50,17 @@ TEST(Cli, BadSetOverrideIsNamed) {
   EXPECT_NE(r.out.find("ball.restitution: 2 is out of range"), std::string::npos) << r.out;
 }
 
-TEST(Cli, MethodNotYetRunnableIsAClearError) {
+TEST(Cli, UnknownMethodIsAClearError) {
   const CliResult r = run_cli("run " + (imacatch::test::config_dir() / "drop-1d.yaml").string() +
-                        " --method VM-VIC --out " + fresh_dir("vm").string());
+                        " --method VM-XY --out " + fresh_dir("vm").string());
   EXPECT_EQ(r.code, 2) << r.out;
-  EXPECT_NE(r.out.find("'VM-VIC' cannot run yet"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("method: 'VM-XY'"), std::string::npos) << r.out;
 }
 
 TEST(Cli, RunWritesMetricsLogAndReport) {
   const fs::path d = fresh_dir("run");
   const CliResult r = run_cli("run " + (imacatch::test::config_dir() / "drop-1d.yaml").string() +
-                        " --set duration_s=0.8 --out " + d.string());
+                        " --set duration_s=0.8 --method HOLD --out " + d.string());
   ASSERT_EQ(r.code, 0) << r.out;
   const auto j = nlohmann::json::parse(slurp(d / "metrics.json"));
   for (const char* key : {"success", "safety_lock", "lock_reason", "LOI_Ns", "DRI", "BTI_ms", "F_max_N", "VME_mps",

@@ -1,1 +1,4 @@
 imacatch_add_test(test_scenario SOURCES test_scenario.cpp DEPS imacatch_catcher)
+if(TARGET imacatch_sim)
+  imacatch_add_test(test_pipeline SOURCES test_pipeline.cpp DEPS imacatch_catcher ALLOC_COUNTER TIMEOUT 300)
+endif()

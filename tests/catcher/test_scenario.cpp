@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <string>
 
 using namespace imacatch::catcher;
@@ -114,4 +115,41 @@ TEST(Scenario, MissingFileIsNamed) {
   } catch (const ScenarioError& e) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/x.yaml: cannot open"), std::string::npos);
   }
+}
+
+TEST(Scenario, PipelineKeysParseAndValidate) {
+  const Scenario a = parse_scenario("catch:\n  height_m: auto\nperception:\n  mode: direct\n  latency_s: 0.01\n", "t.yaml");
+  EXPECT_TRUE(a.catch_height_auto);
+  EXPECT_EQ(a.perception.mode, "direct");
+  EXPECT_DOUBLE_EQ(a.perception.latency_s, 0.01);
+  const Scenario b = parse_scenario("catch:\n  height_m: 0.4\n", "t.yaml");
+  EXPECT_FALSE(b.catch_height_auto);
+  EXPECT_DOUBLE_EQ(b.catch_height_m, 0.4);
+  std::string e = error_of("catch:\n  height_m: high\n");
+  EXPECT_NE(e.find("catch.height_m"), std::string::npos) << e;
+  e = error_of("perception:\n  mode: radar\n");
+  EXPECT_NE(e.find("perception.mode"), std::string::npos) << e;
+  e = error_of("estimator:\n  filter: 4d\n");
+  EXPECT_NE(e.find("estimator.filter"), std::string::npos) << e;
+  e = error_of("ball:\n  randomize:\n    velocity_mps: [0, -1, 0]\n");
+  EXPECT_NE(e.find("ball.randomize.velocity_mps"), std::string::npos) << e;
+}
+
+TEST(Scenario, ThrowMatchesThePaperRange) {
+  const Scenario s = load_scenario((imacatch::test::config_dir() / "throw-2d.yaml").string());
+  EXPECT_EQ(s.method, "VM-VIC");
+  EXPECT_DOUBLE_EQ(s.poc.t_poc_s, 0.15);  // multi-axis POC values (sec:exp:robotparams)
+  EXPECT_DOUBLE_EQ(s.poc.d_lim_m, 0.09);
+  // The nominal throw, by ballistics: apex and travel to the catching plane within the paper's
+  // reported ranges (rose to 0.84-0.98 m, travelled 1.02-1.12 m in y).
+  const double g = 9.81, z0 = s.ball.release_position_m.z(), vz = s.ball.release_velocity_mps.z();
+  const double apex = z0 + vz * vz / (2 * g);
+  const double zc = s.catch_height_m + s.ball.radius_m;
+  const double t_c = (vz + std::sqrt(vz * vz + 2 * g * (z0 - zc))) / g;
+  const double travel = s.ball.release_velocity_mps.y() * t_c;
+  EXPECT_GT(apex, 0.84);
+  EXPECT_LT(apex, 0.98);
+  EXPECT_GT(travel, 1.02);
+  EXPECT_LT(travel, 1.12);
+  EXPECT_GT(s.ball.randomize_velocity_mps.norm(), 0.0);
 }

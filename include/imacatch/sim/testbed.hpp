@@ -155,6 +155,17 @@ enum class StepStatus { ok, safety_lock, sim_error };
 // (tau_j_range_violation, controller_torque_discontinuity, joint_reflex, cartesian_reflex,
 // joint_velocity_violation, cartesian_velocity_violation) plus commanded_torque_limit,
 // invalid_command and brakes (engage_brakes()).
+// A camera of the MJCF (its pose at the model's reference configuration; world-fixed cameras
+// only). MuJoCo's camera frame: x right, y up, the camera looks along -z. The image size is the
+// model's offscreen size (<visual><global offwidth offheight>).
+struct CameraInfo {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d R_world_camera = Eigen::Matrix3d::Identity();  // columns: camera x, y, z in world
+  double fovy_deg = 45.0;
+  int width = 640, height = 480;
+  double focal_px() const noexcept;  // vertical focal length in pixels
+};
+
 struct SafetyState {
   bool locked = false;
   std::string reason;  // e.g. "joint_reflex: joint 5 external torque 23.1 Nm > 20 Nm"
@@ -183,6 +194,8 @@ public:
   int physics_substeps() const noexcept { return substeps_; }
   // Engage the brakes now (as a safety lock would), e.g. to use the basket as a fixed plate.
   void engage_brakes(const char* reason) noexcept;
+  // Throws std::invalid_argument naming the camera if the model has none of that name.
+  CameraInfo camera(const std::string& name) const;
   // Peak |F| of the raw (noise-free, unfiltered) F/T reading over all physics substeps since reset.
   double peak_raw_force_N() const noexcept { return peak_raw_force_; }
   // The robot's own model (arm + end effector), as used for gravity and the observer.

@@ -1,0 +1,61 @@
+# Multi-axis catching (paper sec:exp3D): the ball is thrown in the y-z plane (x = 0.45 m, in front
+# of the robot), seen by one camera normal to that plane. The paper's throws rose to 0.84-0.98 m
+# and travelled 1.02-1.12 m in y; its Kalman initial guess was [p_z, pdot_z, p_y, pdot_y] =
+# [0.3, 1, -1.6, 2.5]. Nominal release here: (0.45, -1.6, 0.3) at (0, 1.57, 3.43) m/s -> apex
+# 0.90 m, 1.07 m of travel to the 0.35 m catching height; every seed draws the release uniformly
+# within the ranges below (apex 0.83-0.98 m, travel 0.96-1.19 m).
+scenario: throw-2d
+method: VM-VIC
+duration_s: 1.5
+seed: 1
+
+catch:
+  height_m: 0.35
+
+ball:
+  mass_kg: 0.1
+  radius_m: 0.031
+  restitution: 0.6
+  release_over_basket: false
+  release_position_m: [0.45, -1.6, 0.3]
+  release_velocity_mps: [0.0, 1.57, 3.43]
+  release_time_s: 0.1
+  randomize:            # uniform +- per component, from the seed
+    position_m: [0.0, 0.05, 0.03]
+    velocity_mps: [0.0, 0.1, 0.12]
+
+ft_sensor:
+  noise_force_N: 0.0
+  noise_torque_Nm: 0.0
+  bandwidth_hz: 0.0
+
+poc:                    # paper sec:exp:robotparams, multi-axis values
+  t_poc_s: 0.15
+  d_lim_m: 0.09
+  force_threshold_N: 3.0
+  stiffness_model: ""
+
+robot:
+  safety: true
+
+controller:             # the HQP catching controller (sec:method_hqp)
+  # CLIK rhs += f * xdot_d. eq:min_kyn_clik as printed (f = 0) lags a moving reference by
+  # xdot_d / K_p (22 mm at 1 m/s with K_H = 45); f = 1 tracks it (README: both tables).
+  velocity_feedforward: 1.0
+
+planner:
+  interpolation: linear   # 100 Hz plan -> 1 kHz reference: linear (default) | euler
+  fp_profile: step        # FP: the reference steps to the predicted point (paper) | time_optimal
+
+perception:
+  mode: events
+  camera: drop_cam
+  rate_hz: 500
+  noise_m: 0.002
+  latency_s: 0.0
+  dropout: 0.0
+
+estimator:
+  filter: auto          # -> the paper's 2-D filter (y-z plane)
+  accel_noise_psd: 0.001
+  measurement_sigma_m: 0.002

@@ -1,0 +1,32 @@
+#include "imacatch/catcher/method.hpp"
+
+#include <stdexcept>
+
+namespace imacatch::catcher {
+
+MethodSpec parse_method(const std::string& name) {
+  MethodSpec m;
+  m.name = name;
+  if (name == "HOLD") return m;
+  std::string base = name;
+  const std::string dim = "-DIM";
+  if (base.size() > dim.size() && base.compare(base.size() - dim.size(), dim.size(), dim) == 0) {
+    m.dim = true;
+    base.resize(base.size() - dim.size());
+  }
+  const auto dash = base.find('-');
+  const std::string prc = base.substr(0, dash), poc = dash == std::string::npos ? "" : base.substr(dash + 1);
+  if (prc == "FP") m.prc = PrcPlanner::fixed_position;
+  else if (prc == "VM") m.prc = PrcPlanner::velocity_matching;
+  if (poc == "KL") m.poc = PocStiffness::low;
+  else if (poc == "KH") m.poc = PocStiffness::high;
+  else if (poc == "SIC" && m.prc == PrcPlanner::velocity_matching) m.poc = PocStiffness::switched;
+  else if (poc == "VIC" && m.prc == PrcPlanner::velocity_matching) m.poc = PocStiffness::variable;
+  if (m.prc == PrcPlanner::none || m.poc == PocStiffness::hold) {
+    throw std::invalid_argument("method '" + name +
+                                "': expected HOLD, FP-KL, FP-KH, VM-KL, VM-KH, VM-SIC or VM-VIC, optionally with -DIM");
+  }
+  return m;
+}
+
+}  // namespace imacatch::catcher

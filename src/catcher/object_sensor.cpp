@@ -1,0 +1,115 @@
+#include "imacatch/catcher/object_sensor.hpp"
+
+#include "imacatch/perception/puck_pipeline.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace imacatch::catcher {
+
+DirectObjectSensor::DirectObjectSensor(const DirectSensorConfig& c) : c_(c), next_t_(c.start_s), rng_(c.seed) {
+  if (!(c.rate_hz > 0.0)) throw std::invalid_argument("DirectSensorConfig.rate_hz must be > 0");
+}
+
+bool DirectObjectSensor::step(double t, const Eigen::Vector3d& ball_true, ObjectMeasurement& out) noexcept {
+  if (t + 1e-9 < next_t_) return false;
+  next_t_ += 1.0 / c_.rate_hz;
+  if (next_t_ < t) next_t_ = t + 1.0 / c_.rate_hz;
+  out.t_s = t;
+  out.p_m = ball_true + c_.calibration_offset_m;
+  for (int i = 0; i < 3; ++i) out.p_m(i) += c_.noise_m * n_(rng_);
+  return true;
+}
+
+namespace {
+
+// N (pixel, world) pairs on a grid in the ball's plane around `centre`, pixels with noise: the
+// paper's least-squares calibration of the pixel-to-world map.
+perception::PlaneCalibration fit_calibration(const EventSensorConfig& c, const perception::PinholeCamera& cam) {
+  const Eigen::Vector3d n = c.plane_normal.normalized();
+  Eigen::Vector3d e1 = n.cross(Eigen::Vector3d::UnitZ());
+  if (e1.norm() < 1e-6) e1 = n.cross(Eigen::Vector3d::UnitX());
+  e1.normalize();
+  const Eigen::Vector3d e2 = n.cross(e1).normalized();
+  const Eigen::Vector3d centre = c.calibration_centre - n * n.dot(c.calibration_centre - c.plane_point);
+  std::mt19937_64 rng(c.seed ^ 0x9e3779b97f4a7c15ull);
+  std::uniform_real_distribution<double> u(-c.calibration_half_extent_m, c.calibration_half_extent_m);
+  std::normal_distribution<double> px(0.0, c.calibration_noise_px);
+  std::vector<Eigen::Vector2d> pixels;
+  std::vector<Eigen::Vector3d> world;
+  for (int i = 0; i < c.calibration_pairs; ++i) {
+    const Eigen::Vector3d w = centre + u(rng) * e1 + u(rng) * e2;
+    const Eigen::Vector2d p = cam.project(w);
+    if (!p.allFinite()) continue;
+    pixels.emplace_back(p.x() + px(rng), p.y() + px(rng));
+    world.push_back(w + c.calibration_offset_m);  // a biased reference (e.g. a wrong TCP offset)
+  }
+  return perception::PlaneCalibration::fit(pixels, world);
+}
+
+}  // namespace
+
+EventObjectSensor::EventObjectSensor(const EventSensorConfig& c)
+    : c_(c), cam_(c.camera, c.scene, c.events), calib_(fit_calibration(c, c.camera)) {
+  perception::PipelineSettings ps;
+  ps.threaded = false;  // deterministic: the tracker runs inline at each 250 us event-time tick
+  puck_ = std::make_unique<perception::PuckPipeline>(
+      c.camera.width, c.camera.height, perception::ErosSettings{}, perception::PuckSettings{}, ps,
+      [this](const perception::TrackOutput& o) {
+        if (!o.estimate.valid() || sink_ == nullptr) return;
+        ObjectMeasurement m;
+        m.t_s = 1e-6 * static_cast<double>(o.estimate.t_us);
+        m.p_m = calib_.to_world(o.estimate.u, o.estimate.v);
+        if (!m.p_m.allFinite()) return;
+        ++tracks_;
+        sink_->push_back(m);
+      });
+  buf_.reserve(1 << 16);
+}
+
+EventObjectSensor::~EventObjectSensor() = default;
+
+void EventObjectSensor::step(double t, const Eigen::Vector3d& ball_true, std::vector<ObjectMeasurement>& out) noexcept {
+  const auto t_us = static_cast<std::int64_t>(std::llround(t * 1e6));
+  if (!started_) {
+    cam_.reset(ball_true, t_us);
+    started_ = true;
+    return;
+  }
+  cam_.step(ball_true, t_us, buf_);
+  events_ += buf_.size();
+  sink_ = &out;
+  puck_->push(buf_);
+  sink_ = nullptr;
+}
+
+MeasurementChannel::MeasurementChannel(double latency_s, double dropout, std::uint64_t seed, int capacity)
+    : latency_(latency_s), dropout_(dropout), rng_(seed ^ 0x51ed2701ull), ring_(static_cast<std::size_t>(capacity)) {
+  if (!(latency_s >= 0.0) || !(dropout >= 0.0 && dropout <= 1.0) || capacity < 1) {
+    throw std::invalid_argument("MeasurementChannel: latency_s >= 0, dropout in [0, 1], capacity >= 1");
+  }
+}
+
+void MeasurementChannel::push(const ObjectMeasurement& m) noexcept {
+  if (dropout_ > 0.0 && u_(rng_) < dropout_) {
+    ++lost_;
+    return;
+  }
+  if (size_ == ring_.size()) {  // full: the oldest is lost
+    head_ = (head_ + 1) % ring_.size();
+    --size_;
+    ++lost_;
+  }
+  ring_[(head_ + size_) % ring_.size()] = m;
+  ++size_;
+}
+
+void MeasurementChannel::deliver(double t, CatchingPipeline& p) noexcept {
+  while (size_ > 0 && ring_[head_].t_s + latency_ <= t + 1e-12) {
+    p.add_measurement(ring_[head_]);
+    head_ = (head_ + 1) % ring_.size();
+    --size_;
+  }
+}
+
+}  // namespace imacatch::catcher

@@ -1,0 +1,277 @@
+#include "imacatch/catcher/pipeline.hpp"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace imacatch::catcher {
+
+namespace {
+
+template <int N>
+estimation::BallisticKalmanFilter<N> make_filter(const estimation::KalmanConfig& kc, const std::array<int, N>& axes,
+                                                 const Eigen::Vector3d& p, const Eigen::Vector3d& v) {
+  typename estimation::BallisticKalmanFilter<N>::State x0;
+  for (int j = 0; j < N; ++j) {
+    x0(2 * j) = p(axes[j]);
+    x0(2 * j + 1) = v(axes[j]);
+  }
+  return estimation::BallisticKalmanFilter<N>(kc, axes, x0);
+}
+
+std::variant<estimation::KalmanFilter1D, estimation::KalmanFilter2D, estimation::KalmanFilter3D> make_kf(
+    const PipelineConfig& c) {
+  switch (c.filter) {
+    case FilterKind::z: return make_filter<1>(c.kalman, {2}, c.x0_position, c.x0_velocity);
+    case FilterKind::zy: return make_filter<2>(c.kalman, {2, 1}, c.x0_position, c.x0_velocity);
+    case FilterKind::xyz: break;
+  }
+  return make_filter<3>(c.kalman, {0, 1, 2}, c.x0_position, c.x0_velocity);
+}
+
+std::unique_ptr<control::StiffnessPolicy> make_policy(const PipelineConfig& c) {
+  switch (c.method.poc) {
+    case PocStiffness::low: return std::make_unique<control::ConstantStiffness>(control::ConstantStiffness::low());
+    case PocStiffness::high: return std::make_unique<control::ConstantStiffness>(control::ConstantStiffness::high());
+    case PocStiffness::switched:
+      return std::make_unique<control::SwitchedStiffness>(control::SwitchedStiffness::high_to_low());
+    case PocStiffness::variable:
+      if (c.vic_profile == nullptr) {
+        throw std::invalid_argument("PipelineConfig.vic_profile: method " + c.method.name +
+                                    " needs a learned stiffness profile (poc.stiffness_model)");
+      }
+      return std::make_unique<control::VariableStiffnessPolicy>(c.vic, *c.vic_profile);
+    case PocStiffness::hold: break;
+  }
+  return std::make_unique<control::ConstantStiffness>(control::ConstantStiffness::high());
+}
+
+void check(bool ok, const std::string& field, double v) {
+  if (!ok) throw std::invalid_argument("PipelineConfig." + field + ": " + std::to_string(v) + " out of range");
+}
+
+}  // namespace
+
+CatchingPipeline::CatchingPipeline(const PipelineConfig& cfg, control::RobotModel& model, control::RobotModel* dim_scratch)
+    : cfg_(cfg),
+      model_(&model),
+      kf_(make_kf(cfg)),
+      predictor_(cfg.catching),
+      height_selector_(cfg.catch_height, cfg.planner),
+      vm_(cfg.planner),
+      fp_(cfg.planner),
+      interp_(cfg.planner.T_max, cfg.planner.limits.a_max, cfg.interpolation),
+      poc_(cfg.poc),
+      impact_(cfg.impact),
+      policy_(make_policy(cfg)),
+      hold_(cfg.hqp.impedance) {
+  check(cfg.dt_s > 0.0 && cfg.dt_s <= 0.01, "dt_s", cfg.dt_s);
+  check(cfg.tare_duration_s >= 0.0, "tare_duration_s", cfg.tare_duration_s);
+  check(std::isfinite(cfg.poc_after_tc_s), "poc_after_tc_s", cfg.poc_after_tc_s);
+  const double ratio = cfg.planner.dt_p / cfg.dt_s;
+  plan_period_ticks_ = static_cast<int>(std::lround(ratio));
+  check(plan_period_ticks_ >= 1 && std::abs(ratio - plan_period_ticks_) < 1e-9, "planner.dt_p", cfg.planner.dt_p);
+  if (!cfg_.method.is_hold()) {
+    control::HqpControllerConfig hc = cfg.hqp;
+    hc.dt_s = cfg.dt_s;
+    hc.dim = cfg.method.dim;
+    hqp_ = std::make_unique<control::HqpController>(hc, model, hc.dim ? dim_scratch : nullptr);
+  }
+  s_.catch_height_m = cfg.catching.catch_height_m;
+}
+
+void CatchingPipeline::add_measurement(const ObjectMeasurement& m) noexcept {
+  if (queued_ >= kMaxMeasurementsPerTick) {
+    ++dropped_;
+    return;
+  }
+  queue_[static_cast<std::size_t>(queued_++)] = m;
+}
+
+int CatchingPipeline::rejected_measurements() const noexcept {
+  return std::visit([](const auto& f) { return f.rejected_count(); }, kf_);
+}
+
+const control::Vec7& CatchingPipeline::tick(const RobotInput& in) noexcept {
+  s_.t_s = in.t_s;
+  model_->update(in.q, in.dq);
+  if (!started_) {
+    started_ = true;
+    q_hold_ = in.q;
+    x_start_ = model_->catch_position();
+    R_start_ = model_->catch_rotation();
+    planning::ReferenceState s0;
+    s0.t = in.t_s;
+    s0.x.head<3>() = x_start_;
+    interp_.reset(s0);
+    if (hqp_) hqp_->reset(in.q, in.dq);
+  }
+  stage_perceive();
+  stage_estimate();
+  stage_plan();
+  stage_detect_impact(in);
+  stage_post_catch();
+  stage_stiffness();
+  stage_control(in);
+  ++tick_index_;
+  return s_.tau;
+}
+
+// perceive: the object measurements that arrived since the last tick feed the Kalman filter.
+void CatchingPipeline::stage_perceive() noexcept {
+  s_.measurements_this_tick = queued_;
+  for (int i = 0; i < queued_; ++i) {
+    const ObjectMeasurement& m = queue_[static_cast<std::size_t>(i)];
+    std::visit(
+        [&](auto& f) {
+          using F = std::decay_t<decltype(f)>;
+          typename F::Measurement z;
+          for (int j = 0; j < F::Measurement::RowsAtCompileTime; ++j) z(j) = m.p_m(f.axes()[static_cast<std::size_t>(j)]);
+          f.update(m.t_s, z);
+        },
+        kf_);
+  }
+  s_.measurements_total += queued_;
+  queued_ = 0;
+}
+
+// estimate: the filter's state in world coordinates; on planner ticks the catch prediction
+// (sec:estimator), with the optional first-stage choice of the catching height.
+void CatchingPipeline::stage_estimate() noexcept {
+  std::visit(
+      [&](const auto& f) {
+        s_.has_estimate = f.started();
+        if (!f.started()) return;
+        const auto x = f.predicted_state(s_.t_s);
+        s_.ball_est_m = cfg_.catching.unobserved_position;
+        for (int j = 0; j < static_cast<int>(f.axes().size()); ++j) s_.ball_est_m(f.axes()[static_cast<std::size_t>(j)]) = x(2 * j);
+      },
+      kf_);
+  if (s_.phase != PipelinePhase::PRC || cfg_.method.is_hold() || tick_index_ % plan_period_ticks_ != 0) return;
+  estimation::CatchPrediction p = std::visit([&](const auto& f) { return predictor_.predict(f, s_.t_s); }, kf_);
+  if (p.usable() && cfg_.catch_height_auto && !height_chosen_) {
+    height_chosen_ = true;
+    const planning::ReferenceState now = interp_.sample(s_.t_s);
+    const auto [t_o, z_o, vz_o] = std::visit(
+        [&](const auto& f) {
+          const int iz = f.index_of_axis(2);
+          return std::make_tuple(f.time(), f.x()(2 * iz) - cfg_.catching.ball_radius_m, f.x()(2 * iz + 1));
+        },
+        kf_);
+    const planning::CatchHeightResult hr =
+        height_selector_.select(now, t_o, z_o, vz_o, cfg_.kalman.gravity_mps2, cfg_.catching.catch_height_m);
+    predictor_.set_catch_height(hr.height);
+    s_.catch_height_m = hr.height;
+    p = std::visit([&](const auto& f) { return predictor_.predict(f, s_.t_s); }, kf_);
+  }
+  if (p.usable()) {
+    s_.prediction = p;
+    s_.has_prediction = true;
+  }
+}
+
+// plan (PRC): every Delta t_p from the interpolator's reference state (sec:vm_planner); the 1 kHz
+// reference is the interpolated plan.
+void CatchingPipeline::stage_plan() noexcept {
+  if (s_.phase == PipelinePhase::PRC && !cfg_.method.is_hold() && tick_index_ % plan_period_ticks_ == 0 &&
+      s_.has_prediction && s_.prediction.t_c > s_.t_s) {
+    const planning::ReferenceState now = interp_.sample(s_.t_s);
+    const planning::CatchTarget target{s_.prediction.t_c, s_.prediction.position, s_.prediction.velocity};
+    const planning::Plan* plan = nullptr;
+    if (cfg_.method.prc == PrcPlanner::velocity_matching) {
+      s_.plan_status = vm_.plan(now, target);
+      plan = &vm_.current_plan();
+      s_.last_plan_solve_s = vm_.last_solve_time_s();
+    } else if (cfg_.fp_profile == PipelineConfig::FpProfile::time_optimal) {
+      s_.plan_status = fp_.plan(now, target);
+      plan = &fp_.current_plan();
+      s_.last_plan_solve_s = 0.0;
+    } else {
+      planning::ReferenceState at;  // constant position at the predicted catching point
+      at.t = s_.t_s;
+      at.x.head<3>() = target.position;
+      interp_.reset(at);
+      s_.plan_status = planning::PlanStatus::ok;
+      s_.last_plan_solve_s = 0.0;
+      ++s_.plans;
+    }
+    if (plan != nullptr && s_.plan_status != planning::PlanStatus::frozen) {
+      interp_.load(*plan);
+      ++s_.plans;
+    }
+  }
+  ref_now_ = interp_.sample(s_.t_s);
+}
+
+// detect impact: the F/T sensor is tared while the robot is still; then ||F_ext|| > F_th starts
+// POC (alg:stiff line 1). POC also starts when the estimated trajectory ends without contact.
+void CatchingPipeline::stage_detect_impact(const RobotInput& in) noexcept {
+  if (in.t_s < cfg_.tare_duration_s) {
+    impact_.tare(in.force_world_N);
+    s_.force_ext_N.setZero();
+    return;
+  }
+  const bool fired = impact_.update(in.t_s, in.force_world_N, model_->catch_velocity().head<3>());
+  s_.force_ext_N = impact_.external_force();
+  if (s_.phase != PipelinePhase::PRC) return;
+  if (fired) {
+    start_poc(true);
+  } else if (!cfg_.method.is_hold() && s_.has_prediction && in.t_s >= s_.prediction.t_c + cfg_.poc_after_tc_s) {
+    start_poc(false);
+  }
+}
+
+void CatchingPipeline::start_poc(bool by_force) noexcept {
+  s_.phase = PipelinePhase::POC;
+  s_.poc_by_force = by_force;
+  s_.t_poc_start_s = s_.t_s;
+  // The last pre-catch reference x_d^c, xdot_d^c (continuous switch).
+  if (!cfg_.method.is_hold()) poc_.start(s_.t_s, ref_now_.x.head<3>(), ref_now_.v.head<3>());
+}
+
+// post-catch: the cubic of sec:poc_online from the switch.
+void CatchingPipeline::stage_post_catch() noexcept {
+  control::CartesianReference& r = s_.reference;
+  if (s_.phase == PipelinePhase::POC && poc_.started()) {
+    const planning::PocSample ps = poc_.sample(s_.t_s);
+    r.x_d = ps.x;
+    r.xdot_d.head<3>() = ps.v;
+  } else {
+    r.x_d = ref_now_.x.head<3>();
+    r.xdot_d.head<3>() = ref_now_.v.head<3>();
+  }
+  r.xdot_d.tail<3>().setZero();
+  r.R_d = R_start_;  // basket held horizontal (the planner's orientation axes aim at 0 too)
+}
+
+// stiffness: the method's policy (K_L, K_H, SIC, VIC = alg:stiff with eq:distance_scale).
+void CatchingPipeline::stage_stiffness() noexcept {
+  control::StiffnessInput& si = stiffness_in_;
+  si.t_s = s_.t_s;
+  const bool poc = s_.phase == PipelinePhase::POC;
+  si.phase = poc ? control::CatchPhase::post_catch : control::CatchPhase::pre_catch;
+  si.impact_detected = poc;
+  si.time_since_impact_s = poc ? s_.t_s - s_.t_poc_start_s : 0.0;
+  si.poc_progress = poc ? poc_.progress(model_->catch_position()) : 0.0;
+  const control::StiffnessGains& g = policy_->gains(si);
+  s_.reference.K_p = g.K_p;
+  s_.reference.K_v = g.K_v;
+}
+
+// control: HQP (CLIK > DIM > regularisation) and the joint impedance; HOLD: joint impedance at
+// the start configuration.
+void CatchingPipeline::stage_control(const RobotInput& in) noexcept {
+  control::CartesianReference& r = s_.reference;
+  if (s_.has_prediction && s_.prediction.velocity.norm() > 1e-6) r.u = s_.prediction.velocity;
+  r.dim_enabled = cfg_.method.dim;
+  if (!hqp_) {
+    s_.tau = hold_.compute(*model_, in.q, in.dq, q_hold_, control::Vec7::Zero());
+    s_.w_fd = std::nan("");
+    return;
+  }
+  s_.controller = hqp_->update(in.q, in.dq, r);
+  s_.tau = hqp_->torque();
+  s_.w_fd = hqp_->diagnostics().w_fd;
+}
+
+}  // namespace imacatch::catcher

@@ -1,0 +1,159 @@
+#include "trial_setup.hpp"
+
+#include <cmath>
+#include <random>
+#include <stdexcept>
+
+namespace imacatch::catcher {
+
+sim::TestbedConfig testbed_config(const Scenario& sc) {
+  sim::TestbedConfig cfg;
+  if (sc.q0_rad) cfg.q0 = *sc.q0_rad;
+  cfg.ball.mass_kg = sc.ball.mass_kg;
+  cfg.ball.radius_m = sc.ball.radius_m;
+  cfg.ball.restitution = sc.ball.restitution;
+  cfg.ball.position_m = sc.ball.release_position_m;
+  cfg.ball.velocity_mps = sc.ball.release_velocity_mps;
+  cfg.ball.release_time_s = sc.ball.release_time_s;
+  cfg.ft.noise_force_N = sc.ft_sensor.noise_force_N;
+  cfg.ft.noise_torque_Nm = sc.ft_sensor.noise_torque_Nm;
+  cfg.ft.bandwidth_hz = sc.ft_sensor.bandwidth_hz;
+  cfg.ft.seed = sc.seed;
+  cfg.safety.enabled = sc.safety_enabled;
+  if (sc.ball.release_over_basket) {
+    // Release straight over the basket: read where the catching point starts.
+    const sim::Testbed probe(cfg);
+    cfg.ball.position_m.head<2>() = probe.truth().catch_pos_m.head<2>();
+  }
+  // Randomised release, from the seed only (the same seed gives the same throw).
+  if (!sc.ball.randomize_position_m.isZero() || !sc.ball.randomize_velocity_mps.isZero()) {
+    std::mt19937_64 rng(sc.seed * 0x9e3779b97f4a7c15ull + 17);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    for (int i = 0; i < 3; ++i) cfg.ball.position_m(i) += sc.ball.randomize_position_m(i) * u(rng);
+    for (int i = 0; i < 3; ++i) cfg.ball.velocity_mps(i) += sc.ball.randomize_velocity_mps(i) * u(rng);
+  }
+  return cfg;
+}
+
+namespace {
+
+FilterKind filter_kind(const Scenario& sc) {
+  const std::string& f = sc.estimator.filter;
+  if (f == "1d") return FilterKind::z;
+  if (f == "2d") return FilterKind::zy;
+  if (f == "3d") return FilterKind::xyz;
+  const Eigen::Vector3d& v = sc.ball.release_velocity_mps;
+  const Eigen::Vector3d& r = sc.ball.randomize_velocity_mps;
+  if (v.x() == 0.0 && r.x() == 0.0 && v.y() == 0.0 && r.y() == 0.0) return FilterKind::z;
+  if (v.x() == 0.0 && r.x() == 0.0) return FilterKind::zy;
+  return FilterKind::xyz;
+}
+
+}  // namespace
+
+TrialSetup make_trial_setup(const Scenario& sc) {
+  TrialSetup s;
+  s.testbed = testbed_config(sc);
+  PipelineConfig& p = s.pipeline;
+  try {
+    p.method = parse_method(sc.method);
+  } catch (const std::invalid_argument& e) {
+    throw ScenarioError(sc.source_file + ": method: " + e.what());
+  }
+  p.dt_s = s.testbed.control_dt_s;
+  // Estimation: the paper's filters and initial guesses (sec:estimator).
+  p.filter = filter_kind(sc);
+  p.kalman.accel_noise_psd = sc.estimator.accel_noise_psd;
+  p.kalman.measurement_sigma_m = sc.estimator.measurement_sigma_m;
+  // The drop's x, y (not estimated by the 1-D filter) and the throw's plane (not estimated by the
+  // 2-D one) are the experiment's geometry: the nominal release point.
+  Eigen::Vector3d nominal = s.testbed.ball.position_m;
+  if (!sc.ball.randomize_position_m.isZero() || !sc.ball.randomize_velocity_mps.isZero()) {
+    Scenario plain = sc;
+    plain.ball.randomize_position_m.setZero();
+    plain.ball.randomize_velocity_mps.setZero();
+    nominal = testbed_config(plain).ball.position_m;
+  }
+  p.x0_position = nominal;
+  p.x0_velocity.setZero();
+  if (p.filter == FilterKind::z) {
+    p.x0_position.z() = 0.7;  // paper: x0 = [0.7, 0]
+  } else if (p.filter == FilterKind::zy) {
+    p.x0_position.z() = 0.3;  // paper: [p_z, pdot_z, p_y, pdot_y] = [0.3, 1, -1.6, 2.5]
+    p.x0_position.y() = -1.6;
+    p.x0_velocity = Eigen::Vector3d(0.0, 2.5, 1.0);
+  }
+  if (sc.estimator.initial_position_m) p.x0_position = *sc.estimator.initial_position_m;
+  if (sc.estimator.initial_velocity_mps) p.x0_velocity = *sc.estimator.initial_velocity_mps;
+  p.catching.catch_height_m = sc.catch_height_m;
+  p.catching.ball_radius_m = sc.ball.radius_m;
+  p.catching.unobserved_position = nominal;
+  p.catch_height_auto = sc.catch_height_auto;
+  // Planning.
+  p.interpolation = sc.interpolation == "euler" ? planning::InterpolationMode::euler : planning::InterpolationMode::linear;
+  p.hqp.velocity_feedforward = sc.velocity_feedforward;
+  p.fp_profile = sc.fp_profile == "time_optimal" ? PipelineConfig::FpProfile::time_optimal : PipelineConfig::FpProfile::step;
+  // Post-catch.
+  p.poc.t_poc_s = sc.poc.t_poc_s;
+  p.poc.d_lim_m = sc.poc.d_lim_m;
+  p.poc.a_max_mps2 = p.planner.limits.a_max(0);
+  p.impact.force_threshold_N = sc.poc.force_threshold_N;
+  p.impact.dt_s = p.dt_s;
+  p.poc_after_tc_s = sc.poc.after_tc_s;
+  p.tare_duration_s = std::min(0.05, 0.5 * sc.ball.release_time_s);
+  if (p.method.poc == PocStiffness::variable) {
+    const std::string path =
+        sc.poc.stiffness_model.empty() ? std::string(IMACATCH_MODEL_DIR) + "/stiffness_gmr.json" : sc.poc.stiffness_model;
+    s.vic_profile = load_vic_profile(path, sc.source_file + ": poc.stiffness_model");
+    p.vic_profile = s.vic_profile.get();
+  }
+  // Direct perception.
+  s.direct.rate_hz = sc.perception.rate_hz;
+  s.direct.noise_m = sc.perception.noise_m;
+  s.direct.calibration_offset_m = sc.perception.calibration_offset_m;
+  s.direct.start_s = sc.ball.release_time_s;
+  s.direct.seed = sc.seed;
+  return s;
+}
+
+EventSensorConfig make_event_sensor_config(const Scenario& sc, const sim::Testbed& bed) {
+  sim::CameraInfo cam;
+  try {
+    cam = bed.camera(sc.perception.camera);
+  } catch (const std::invalid_argument& e) {
+    throw ScenarioError(sc.source_file + ": perception.camera: " + e.what());
+  }
+  EventSensorConfig c;
+  // MuJoCo camera (x right, y up, looking along -z) -> pinhole (x right, y down, z forward).
+  Eigen::Matrix3d R_wc;  // world <- pinhole camera
+  R_wc.col(0) = cam.R_world_camera.col(0);
+  R_wc.col(1) = -cam.R_world_camera.col(1);
+  R_wc.col(2) = -cam.R_world_camera.col(2);
+  Eigen::Isometry3d T_wc = Eigen::Isometry3d::Identity();
+  T_wc.linear() = R_wc;
+  T_wc.translation() = cam.position;
+  c.camera.world_to_camera = T_wc.inverse();
+  c.camera.fx = c.camera.fy = cam.focal_px();
+  c.camera.width = cam.width;
+  c.camera.height = cam.height;
+  c.camera.cx = 0.5 * cam.width;
+  c.camera.cy = 0.5 * cam.height;
+  c.scene.radius_m = sc.ball.radius_m;
+  c.events.noise_rate_hz = sc.perception.event_noise_rate_hz;
+  c.events.seed = sc.seed;
+  // The ball moves in the plane of its release that the camera faces (its optical axis is the
+  // plane's normal): the drop's and the y-z throws' x = const.
+  const Eigen::Vector3d release = bed.config().ball.position_m;
+  c.plane_normal = -R_wc.col(2);
+  c.plane_point = release;
+  c.calibration_centre = Eigen::Vector3d(release.x(), sc.ball.release_over_basket ? release.y() : 0.5 * (release.y() + 0.0),
+                                         0.6);
+  c.calibration_half_extent_m = sc.ball.release_over_basket ? 0.3 : 0.8;
+  c.calibration_pairs = sc.perception.calibration_pairs;
+  c.calibration_noise_px = sc.perception.calibration_noise_px;
+  c.calibration_offset_m = sc.perception.calibration_offset_m;
+  c.seed = sc.seed;
+  return c;
+}
+
+}  // namespace imacatch::catcher

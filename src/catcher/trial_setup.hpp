@@ -1,0 +1,26 @@
+#pragma once
+// From a scenario to the configurations of the testbed, the pipeline and the sensors.
+#include "imacatch/catcher/object_sensor.hpp"
+#include "imacatch/catcher/pipeline.hpp"
+#include "imacatch/catcher/scenario.hpp"
+#include "imacatch/sim/testbed.hpp"
+
+#include <memory>
+
+namespace imacatch::catcher {
+
+struct TrialSetup {
+  sim::TestbedConfig testbed;
+  PipelineConfig pipeline;
+  DirectSensorConfig direct;
+  std::unique_ptr<control::StiffnessProfile> vic_profile;  // referenced by pipeline.vic_profile
+};
+
+// Throws ScenarioError naming the field (e.g. a stiffness model file that cannot be read).
+TrialSetup make_trial_setup(const Scenario& sc);
+EventSensorConfig make_event_sensor_config(const Scenario& sc, const sim::Testbed& bed);
+
+// The learned VIC profile of a model file (vic_profile.cpp); throws ScenarioError.
+std::unique_ptr<control::StiffnessProfile> load_vic_profile(const std::string& path, const std::string& field);
+
+}  // namespace imacatch::catcher

@@ -1,0 +1,10 @@
+// Built only when the learning block is absent: VIC cannot run without a learned model.
+#include "trial_setup.hpp"
+
+namespace imacatch::catcher {
+
+std::unique_ptr<control::StiffnessProfile> load_vic_profile(const std::string& path, const std::string& field) {
+  throw ScenarioError(field + ": " + path + ": this build has no learning block (src/learning), VIC is unavailable");
+}
+
+}  // namespace imacatch::catcher
