@@ -1,9 +1,13 @@
 # Multi-axis catching (paper sec:exp3D): the ball is thrown in the y-z plane (x = 0.45 m, in front
 # of the robot), seen by one camera normal to that plane. The paper's throws rose to 0.84-0.98 m
 # and travelled 1.02-1.12 m in y; its Kalman initial guess was [p_z, pdot_z, p_y, pdot_y] =
-# [0.3, 1, -1.6, 2.5]. Nominal release here: (0.45, -1.6, 0.3) at (0, 1.57, 3.43) m/s -> apex
-# 0.90 m, 1.07 m of travel to the 0.35 m catching height; every seed draws the release uniformly
-# within the ranges below (apex 0.83-0.98 m, travel 0.96-1.19 m).
+# [0.3, 1, -1.6, 2.5]. Nominal release here: (0.45, -1.3, 0.3) at (0, 1.57, 3.43) m/s -> apex
+# 0.90 m, 1.07 m of travel to the 0.35 m catching height, which it crosses at y = -0.23 m. The
+# paper does not give the robot's start relative to the thrower; with the basket starting at
+# y = 0, a release at y = -1.6 m puts the catch 0.6 m away, out of reach at the planner's 1 m/s in
+# the ~0.6 s the estimate leaves (nearest_feasible, no catch), so the throw is shifted by 0.3 m.
+# Every seed draws the release uniformly within the ranges below (apex 0.83-0.98 m, travel
+# 0.96-1.19 m).
 scenario: throw-2d
 method: VM-VIC
 duration_s: 1.5
@@ -17,7 +21,7 @@ ball:
   radius_m: 0.031
   restitution: 0.6
   release_over_basket: false
-  release_position_m: [0.45, -1.6, 0.3]
+  release_position_m: [0.45, -1.3, 0.3]
   release_velocity_mps: [0.0, 1.57, 3.43]
   release_time_s: 0.1
   randomize:            # uniform +- per component, from the seed
