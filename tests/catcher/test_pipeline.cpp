@@ -6,12 +6,14 @@
 #include "imacatch/catcher/trial.hpp"
 #include "imacatch/control/mujoco_robot_model.hpp"
 #include "imacatch/metrics/metrics.hpp"
+#include "imacatch/planning/plan_types.hpp"
 #include "imacatch/sim/testbed.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
+#include <string>
 
 #include "alloc_counter.hpp"
 #include "test_paths.hpp"
@@ -127,5 +129,60 @@ TEST(Pipeline, SameSeedSameTrial) {
     ASSERT_EQ(a.log.rows[k].F_N, b.log.rows[k].F_N) << k;
   }
 }
+
+}  // namespace
+
+namespace {
+
+struct Fault {
+  const char* name;
+  imacatch::catcher::Overrides set;
+};
+
+// Fault and robustness options (issue: the robot must stay within its limits in all of them):
+// the trial runs through, the reference stays in the planner's position box, the commanded
+// torques stay finite, and a throw that never reaches the workspace leaves the robot at rest.
+class PipelineFaults : public ::testing::TestWithParam<Fault> {};
+
+TEST_P(PipelineFaults, RobotStaysWithinItsLimits) {
+  const Fault& f = GetParam();
+  const catcher::TrialResult r = catcher::run_trial(drop("VM-VIC", f.set));
+  ASSERT_TRUE(r.sim_error.empty()) << r.sim_error;
+  const metrics::TrialMetrics m = metrics::compute_metrics(r.log);
+  const planning::PlannerLimits box;
+  for (const auto& row : r.log.rows) {
+    for (int i = 0; i < 3; ++i) {
+      ASSERT_GE(row.xd_m(i), box.x_min(i) - 1e-6) << f.name << " t " << row.t_s;
+      ASSERT_LE(row.xd_m(i), box.x_max(i) + 1e-6) << f.name << " t " << row.t_s;
+    }
+    for (double t : row.tau_cmd_Nm) ASSERT_TRUE(std::isfinite(t)) << f.name;
+  }
+  std::printf("[fault] %-22s caught %d lock %d (%s) F_max %s VME %s lost %d\n", f.name, m.success, m.safety_lock,
+              m.lock_reason.c_str(), m.F_max_N ? std::to_string(*m.F_max_N).c_str() : "-",
+              m.VME_mps ? std::to_string(*m.VME_mps).c_str() : "-", r.measurements_lost);
+  if (std::string(f.name) == "outside_workspace") {
+    // The ball flies past 1.3 m to the side: the prediction is outside the workspace, no plan is
+    // made, the basket does not move and nothing trips.
+    EXPECT_EQ(r.plans, 0);
+    EXPECT_FALSE(m.safety_lock) << m.lock_reason;
+    const Eigen::Vector3d x0 = r.log.rows.front().x_m;
+    for (const auto& row : r.log.rows) ASSERT_LT((row.x_m - x0).norm(), 1e-3);
+  }
+  if (std::string(f.name) == "dropout_30pc") {
+    EXPECT_GT(r.measurements_lost, 50);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Faults, PipelineFaults,
+    ::testing::Values(Fault{"latency_20ms", {{"perception.latency_s", "0.02"}}},
+                      Fault{"dropout_30pc", {{"perception.dropout", "0.3"}}},
+                      Fault{"calibration_2cm", {{"perception.calibration_offset_m", "[0.0, 0.02, 0.02]"}}},
+                      Fault{"ft_delay_5ms_noise", {{"ft_sensor.delay_s", "0.005"}, {"ft_sensor.noise_force_N", "0.2"}}},
+                      Fault{"heavy_soft_ball", {{"ball.mass_kg", "0.2"}, {"ball.restitution", "0.3"}}},
+                      Fault{"outside_workspace",
+                            {{"ball.release_over_basket", "false"}, {"ball.release_position_m", "[0.45, 1.3, 0.3]"},
+                             {"ball.release_velocity_mps", "[0.0, 1.5, 3.4]"}}}),
+    [](const ::testing::TestParamInfo<Fault>& i) { return std::string(i.param.name); });
 
 }  // namespace
