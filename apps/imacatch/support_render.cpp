@@ -1,5 +1,6 @@
 #include "support_render.hpp"
 
+#include "imacatch/catcher/trial.hpp"
 #include "imacatch/render/replay.hpp"
 #include "imacatch/render/video_encoder.hpp"
 #include "imacatch/sim/testbed.hpp"
@@ -11,24 +12,6 @@
 #include <sstream>
 
 namespace imacatch::app {
-namespace {
-
-// The testbed a replay needs: only what changes the model's geometry matters (the ball's size;
-// its mass for completeness). The joint positions and the ball's position come from the log.
-// This is a minimal replica of the trial's testbed configuration (src/catcher), kept here so
-// that rendering does not depend on the catcher's internals.
-sim::TestbedConfig replay_testbed_config(const catcher::Scenario& sc) {
-  sim::TestbedConfig cfg;
-  if (sc.q0_rad) cfg.q0 = *sc.q0_rad;
-  cfg.ball.mass_kg = sc.ball.mass_kg;
-  cfg.ball.radius_m = sc.ball.radius_m;
-  cfg.ball.restitution = sc.ball.restitution;
-  cfg.safety.enabled = sc.safety_enabled;
-  return cfg;
-}
-
-}  // namespace
-
 void add_video_options(CLI::App& sub, VideoRequest& req) {
   sub.add_option("--fps", req.fps, "video frame rate (default 50)")->check(CLI::Range(1.0, 1000.0));
   sub.add_option("--slowmo", req.slowmo, "slow motion factor K for the 50 ms around the contact (default 1 = off)")
@@ -42,7 +25,7 @@ std::string write_trial_video(const metrics::TrialLog& log, const catcher::Scena
                               const std::filesystem::path& dir, const VideoRequest& req) {
   try {
     std::filesystem::create_directories(dir);
-    const sim::Testbed bed(replay_testbed_config(scenario));
+    const sim::Testbed bed(catcher::testbed_config(scenario));  // the trial's own testbed
     render::VideoOptions opt;
     opt.fps = req.fps;
     opt.slowmo = req.slowmo;
