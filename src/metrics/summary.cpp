@@ -46,16 +46,6 @@ TrialRecord TrialRecord::from(std::int64_t k, std::uint64_t seed, const TrialMet
 }
 
 namespace {
-std::string clean(const std::string& s) {
-  std::string o = s;
-  for (char& c : o) {
-    if (c == ',') c = ';';
-    else if (c == '"') c = '\'';
-    else if (c == '\n' || c == '\r') c = ' ';
-  }
-  return o;
-}
-
 std::vector<std::string> split(const std::string& line) {
   std::vector<std::string> f;
   std::stringstream ss(line);
@@ -73,7 +63,7 @@ void write_trials_csv(const std::vector<TrialRecord>& records, std::ostream& out
   char buf[40];
   for (const auto& r : records) {
     out << r.k << ',' << r.seed << ',' << (r.success ? 1 : 0) << ',' << (r.safety_lock ? 1 : 0) << ','
-        << clean(r.lock_reason) << ',' << clean(r.error);
+        << csv_text_field(r.lock_reason) << ',' << csv_text_field(r.error);
     for (const auto& n : summary_metric_names()) {
       out << ',';
       const auto it = r.values.find(n);

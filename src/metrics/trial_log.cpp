@@ -28,8 +28,9 @@ void put3(std::ostream& out, const Eigen::Vector3d& v) {
     put(out, v[i]);
   }
 }
-// A free-text field of the CSV: no separators, quotes or line breaks.
-std::string sanitize(const std::string& s) {
+}  // namespace
+
+std::string csv_text_field(const std::string& s) {
   std::string o = s;
   for (char& c : o) {
     if (c == ',') c = ';';
@@ -38,7 +39,6 @@ std::string sanitize(const std::string& s) {
   }
   return o;
 }
-}  // namespace
 
 void write_csv(const TrialLog& log, std::ostream& out) {
   out << "t_s,phase,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,xd_m,yd_m,zd_m,ball_x_m,ball_y_m,ball_z_m,"
@@ -50,7 +50,7 @@ void write_csv(const TrialLog& log, std::ostream& out) {
   for (int j = 1; j <= 7; ++j) out << ",q" << j << "_rad";
   out << ",ball_est_x_m,ball_est_y_m,ball_est_z_m,xc_est_x_m,xc_est_y_m,xc_est_z_m,tc_est_s,Kd_z,measurement,"
          "ball_mass_kg,released,lock_reason\n";
-  const std::string reason = sanitize(log.lock_reason);
+  const std::string reason = csv_text_field(log.lock_reason);
   for (const auto& r : log.rows) {
     put(out, r.t_s);
     out << ',' << to_string(r.phase);

@@ -59,6 +59,9 @@ struct TrialLog {
   std::vector<LogRow> rows;
 };
 
+// A free-text CSV field (lock reasons, errors): separators, quotes and line breaks replaced.
+std::string csv_text_field(const std::string& s);
+
 // Writes log.csv: header, then one row per tick. NaN values are written as empty fields; numbers
 // as %.9g. After the per-row columns come three trial-level ones, so that a log alone can be
 // scored exactly like the trial that wrote it: `ball_mass_kg` (every row), `released` (1 from
