@@ -12,6 +12,10 @@ endif()
 option(IMACATCH_WERROR "Treat warnings as errors" ON)
 option(IMACATCH_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(IMACATCH_BUILD_BENCH "Build the Google Benchmark programs" ON)
+# OFF: the real-time core only (qp, perception, estimation, planning, learning, control, model,
+# metrics and the catching pipeline on the analytic Panda model), no simulator, renderer or CLI;
+# the option decides, not whether MuJoCo is installed.
+option(IMACATCH_WITH_MUJOCO "Build the MuJoCo testbed, renderer, experiments and the imacatch CLI" ON)
 
 # Warnings for the project's own targets only (third-party headers are SYSTEM).
 add_library(imacatch_warnings INTERFACE)
@@ -21,7 +25,9 @@ if(IMACATCH_WERROR)
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(mujoco REQUIRED)
+if(IMACATCH_WITH_MUJOCO)
+  find_package(mujoco REQUIRED)
+endif()
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
@@ -36,14 +42,16 @@ set(IMACATCH_SHARED_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared")
 include(cmake/ImacatchTargets.cmake)
 
 # One folder per block of the paper (DESIGN.md); each owns its CMakeLists.txt.
-set(IMACATCH_BLOCKS qp perception estimation planning learning control sim metrics render catcher)
+set(IMACATCH_BLOCKS qp perception estimation planning learning control model sim metrics render catcher)
 foreach(block IN LISTS IMACATCH_BLOCKS)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/src/${block}/CMakeLists.txt")
     add_subdirectory(src/${block})
   endif()
 endforeach()
 
-add_subdirectory(apps/imacatch)
+if(IMACATCH_WITH_MUJOCO)
+  add_subdirectory(apps/imacatch)
+endif()
 
 if(IMACATCH_BUILD_TESTS)
   enable_testing()

@@ -10,7 +10,7 @@
 
 #include "imacatch/catcher/scenario.hpp"
 #include "imacatch/catcher/trial.hpp"
-#include "imacatch/control/mujoco_robot_model.hpp"
+#include "imacatch/model/mujoco_robot_model.hpp"
 #include "imacatch/sim/pose_capacity.hpp"
 #include "imacatch/sim/testbed.hpp"
 
@@ -72,7 +72,7 @@ void print_pose(const char* title, const Vec7& q, const imacatch::sim::PoseCapac
 }
 
 // The start pose and the two poses below it (catch, POC end), by continuation from q.
-bool pose_chain(imacatch::control::MujocoRobotModel& rm, const imacatch::sim::CapacityLimits& lim, const Vec7& q, const PoseOptions& o,
+bool pose_chain(imacatch::model::MujocoRobotModel& rm, const imacatch::sim::CapacityLimits& lim, const Vec7& q, const PoseOptions& o,
                 std::vector<Vec7>& qs, std::vector<imacatch::sim::PoseCapacity>& caps) {
   qs = {q};
   rm.update(q, Vec7::Zero());
@@ -87,7 +87,7 @@ bool pose_chain(imacatch::control::MujocoRobotModel& rm, const imacatch::sim::Ca
   return true;
 }
 
-void search(imacatch::control::MujocoRobotModel& rm, const imacatch::sim::CapacityLimits& lim, const PoseOptions& o) {
+void search(imacatch::model::MujocoRobotModel& rm, const imacatch::sim::CapacityLimits& lim, const PoseOptions& o) {
   const Criterion crit;
   std::printf("search: start points (x, %.2f, %.2f), x = %.2f..%.2f step %.3f; %d random seeds each; criterion: v(0.8 box) >= %.1f m/s "
               "along -z and the throw direction, a(-z) >= %.1f m/s^2, margin >= %.2f rad, at start, catch (-%.2f m) and POC end "
@@ -168,7 +168,7 @@ void setup_pose_capacity(CLI::App& sub) {
       }
     }
     const sim::Testbed bed(cfg);
-    control::MujocoRobotModel rm(bed.model());
+    model::MujocoRobotModel rm(bed.model());
     const sim::CapacityLimits lim = sim::panda_limits();
     if (o->search) return search(rm, lim, *o);
     Vec7 q = cfg.q0;

@@ -9,12 +9,13 @@
 #include <benchmark/benchmark.h>
 
 #include "imacatch/control/hqp_controller.hpp"
-#include "imacatch/control/mujoco_robot_model.hpp"
+#include "imacatch/model/mujoco_robot_model.hpp"
 #include "imacatch/sim/testbed.hpp"
 
 namespace {
 
 using namespace imacatch::control;
+using imacatch::model::MujocoRobotModel;
 
 void BM_ControllerTick(benchmark::State& state) {
   // range(0): 0 no redundancy level, 1 DIM (maximise w_fd), 2 RMM (minimise m_u, analytic gradient).

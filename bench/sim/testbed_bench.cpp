@@ -4,7 +4,7 @@
 #include <benchmark/benchmark.h>
 
 #include "imacatch/control/joint_impedance.hpp"
-#include "imacatch/control/mujoco_robot_model.hpp"
+#include "imacatch/model/mujoco_robot_model.hpp"
 #include "imacatch/sim/testbed.hpp"
 
 namespace {
@@ -14,7 +14,7 @@ void BM_TestbedStep(benchmark::State& state) {
   cfg.ball.position_m = Eigen::Vector3d(0.45, 0.0, 0.47 + 0.031 + 0.2);
   cfg.safety.enabled = false;  // keep the arm moving through the impact (no brakes)
   imacatch::sim::Testbed tb(cfg);
-  imacatch::control::MujocoRobotModel model(tb.model());
+  imacatch::model::MujocoRobotModel model(tb.model());
   imacatch::control::JointImpedance ji(imacatch::control::JointImpedanceConfig{});
   const bool with_controller = state.range(0) != 0;
   std::int64_t steps = 0;
@@ -40,7 +40,7 @@ BENCHMARK(BM_TestbedStep)->Arg(0)->Arg(1)->ArgName("with_controller")->UseRealTi
 
 void BM_RobotModelUpdate(benchmark::State& state) {
   imacatch::sim::Testbed tb(imacatch::sim::TestbedConfig{});
-  imacatch::control::MujocoRobotModel model(tb.model());
+  imacatch::model::MujocoRobotModel model(tb.model());
   imacatch::control::Vec7 q = tb.config().q0, dq = imacatch::control::Vec7::Constant(0.3);
   for (auto _ : state) {
     model.update(q, dq);

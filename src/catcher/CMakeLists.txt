@@ -1,8 +1,10 @@
-set(CATCHER_SOURCES scenario.cpp yaml_reader.cpp method.cpp)
-set(CATCHER_DEPS Eigen3::Eigen yaml-cpp imacatch_metrics)
+# The real-time catching pipeline (no files, no YAML, no MuJoCo): always built.
+# The experiment harness (scenarios, simulated sensors, trials on the testbed): with MuJoCo only.
+set(CATCHER_SOURCES method.cpp pipeline.cpp)
+set(CATCHER_DEPS Eigen3::Eigen imacatch_control imacatch_planning imacatch_estimation)
 if(TARGET imacatch_sim)
-  list(APPEND CATCHER_SOURCES pipeline.cpp object_sensor.cpp trial_setup.cpp trial.cpp)
-  list(APPEND CATCHER_DEPS imacatch_sim imacatch_control imacatch_planning imacatch_estimation imacatch_perception)
+  list(APPEND CATCHER_SOURCES scenario.cpp yaml_reader.cpp object_sensor.cpp trial_setup.cpp trial.cpp)
+  list(APPEND CATCHER_DEPS yaml-cpp imacatch_metrics imacatch_sim imacatch_model_mujoco imacatch_perception)
   if(TARGET imacatch_learning)
     list(APPEND CATCHER_SOURCES vic_profile.cpp)
     list(APPEND CATCHER_DEPS imacatch_learning)

@@ -303,7 +303,7 @@ void CatchingPipeline::stage_control(const RobotInput& in) noexcept {
     s_.m_u = std::nan("");
     return;
   }
-  s_.controller = hqp_->update(in.q, in.dq, r);
+  s_.controller = hqp_->update_prepared(in.q, in.dq, r);  // the model was updated at (q, dq) by tick()
   s_.tau = hqp_->torque();
   s_.w_fd = hqp_->diagnostics().w_fd;
   s_.m_u = hqp_->diagnostics().m_u;

@@ -1,6 +1,6 @@
 #include "imacatch/catcher/trial.hpp"
 
-#include "imacatch/control/mujoco_robot_model.hpp"
+#include "imacatch/model/mujoco_robot_model.hpp"
 #include "imacatch/catcher/object_sensor.hpp"
 #include "trial_setup.hpp"
 
@@ -36,7 +36,7 @@ TrialResult run_trial(const Scenario& sc) {
   const auto wall0 = Clock::now();
   TrialSetup setup = make_trial_setup(sc);
   sim::Testbed bed(setup.testbed);
-  control::MujocoRobotModel model(bed.model()), scratch(bed.model());
+  model::MujocoRobotModel model(bed.model()), scratch(bed.model());
   CatchingPipeline pipeline(setup.pipeline, model, &scratch);
 
   std::unique_ptr<DirectObjectSensor> direct;

@@ -1,6 +1,5 @@
 imacatch_add_library(control
   SOURCES
-    ${CMAKE_CURRENT_SOURCE_DIR}/mujoco_robot_model.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/joint_impedance.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/orientation.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/clik_task.cpp
@@ -9,4 +8,4 @@ imacatch_add_library(control
     ${CMAKE_CURRENT_SOURCE_DIR}/stiffness_policy.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/hqp_controller.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/impact_detector.cpp
-  DEPS mujoco::mujoco Eigen3::Eigen imacatch_qp)
+  DEPS Eigen3::Eigen imacatch_qp)

@@ -76,6 +76,18 @@ void HqpController::reset(const Vec7& q, const Vec7& dq) noexcept {
 }
 
 ControllerStatus HqpController::update(const Vec7& q, const Vec7& dq, const CartesianReference& ref) noexcept {
+  if (!accept_input(q, dq, ref)) return ControllerStatus::invalid_input;
+  model_->update(q, dq);  // model
+  return solve_tick(q, dq, ref);
+}
+
+ControllerStatus HqpController::update_prepared(const Vec7& q, const Vec7& dq, const CartesianReference& ref) noexcept {
+  if (!accept_input(q, dq, ref)) return ControllerStatus::invalid_input;
+  return solve_tick(q, dq, ref);
+}
+
+// Non-finite input: no solve, q* held, the velocity references zeroed.
+bool HqpController::accept_input(const Vec7& q, const Vec7& dq, const CartesianReference& ref) noexcept {
   const bool ref_ok = ref.x_d.allFinite() && ref.R_d.allFinite() && ref.xdot_d.allFinite() &&
                       ref.K_p.allFinite() && ref.K_v.allFinite() && ref.u.allFinite();
   if (!q.allFinite() || !dq.allFinite() || !ref_ok) {
@@ -83,11 +95,13 @@ ControllerStatus HqpController::update(const Vec7& q, const Vec7& dq, const Cart
       dq_star_.setZero();
       dq_prev_.setZero();
     }
-    return ControllerStatus::invalid_input;
+    return false;
   }
   if (!started_) reset(q, dq);
+  return true;
+}
 
-  model_->update(q, dq);                    // model
+ControllerStatus HqpController::solve_tick(const Vec7& q, const Vec7& dq, const CartesianReference& ref) noexcept {
   stage_clik(ref);                          // level 1
   const bool dim_ok = stage_dim(q, ref);    // level 2 (and w_fd, m_u for the log)
   const bool plain = stage_limits();        // shared box

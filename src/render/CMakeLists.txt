@@ -1,3 +1,6 @@
+if(NOT IMACATCH_WITH_MUJOCO)
+  return()
+endif()
 # Offscreen rendering (issue 7): OSMesa OpenGL context, MuJoCo's offscreen framebuffer, replay of
 # a trial log, MP4 through ffmpeg, snapshot strips.
 find_library(IMACATCH_OSMESA_LIBRARY NAMES OSMesa REQUIRED)

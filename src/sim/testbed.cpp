@@ -207,7 +207,7 @@ Testbed::Testbed(const TestbedConfig& cfg) : cfg_(cfg) {
     d_ = mj_makeData(m_);
     if (d_ == nullptr) throw std::runtime_error("Testbed: mj_makeData failed");
     mj_setConst(m_, d_);
-    robot_ = std::make_unique<control::MujocoRobotModel>(m_, "catch_point");
+    robot_ = std::make_unique<model::MujocoRobotModel>(m_, "catch_point");
   } catch (...) {
     if (d_ != nullptr) mj_deleteData(d_);
     mj_deleteModel(m_);

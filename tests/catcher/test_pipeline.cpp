@@ -4,7 +4,7 @@
 #include "imacatch/catcher/pipeline.hpp"
 #include "imacatch/catcher/scenario.hpp"
 #include "imacatch/catcher/trial.hpp"
-#include "imacatch/control/mujoco_robot_model.hpp"
+#include "imacatch/model/mujoco_robot_model.hpp"
 #include "imacatch/metrics/metrics.hpp"
 #include "imacatch/planning/plan_types.hpp"
 #include "imacatch/sim/testbed.hpp"
@@ -77,7 +77,7 @@ TEST(Pipeline, FixedPositionHitsHarderThanVelocityMatching) {
 TEST(Pipeline, TickAllocatesNothingAndTheSwitchIsContinuous) {
   catcher::Scenario sc = drop("VM-SIC-DIM");
   sim::Testbed bed(catcher::testbed_config(sc));
-  control::MujocoRobotModel model(bed.model()), scratch(bed.model());
+  model::MujocoRobotModel model(bed.model()), scratch(bed.model());
   catcher::PipelineConfig pc;
   pc.method = catcher::parse_method(sc.method);
   pc.catching.unobserved_position = bed.config().ball.position_m;

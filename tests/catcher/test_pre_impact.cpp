@@ -13,7 +13,7 @@
 #include "imacatch/catcher/pipeline.hpp"
 #include "imacatch/catcher/scenario.hpp"
 #include "imacatch/catcher/trial.hpp"
-#include "imacatch/control/mujoco_robot_model.hpp"
+#include "imacatch/model/mujoco_robot_model.hpp"
 #include "imacatch/control/stiffness_policy.hpp"
 #include "imacatch/sim/testbed.hpp"
 
@@ -22,6 +22,7 @@
 #include <cmath>
 #include <string>
 
+#include "pre_impact_observer.hpp"
 #include "test_paths.hpp"
 
 namespace {
@@ -30,16 +31,7 @@ using namespace imacatch;
 
 constexpr double kRelease = 0.1, kZ0 = 0.67, kG = 9.81;
 
-struct Observed {
-  double t_c = NAN;                 // the last prediction's t_c
-  double t_poc = NAN;               // first POC tick
-  bool poc_by_force = false;
-  double t_hold = NAN;              // first hold tick (PreImpact::hold)
-  double zd_at_tc = NAN, zd_before_impact = NAN, max_vd_in_hold = 0.0;
-  double kp_before_impact = NAN, kp_after_impact = NAN;
-  bool replanned_in_hold = false;
-  bool level_on_before_impact = false, level_on_after_impact = true;
-};
+using Observed = test::PreImpactObserved;
 
 Observed run(const std::string& method) {
   const catcher::Scenario sc = catcher::load_scenario(
@@ -47,7 +39,7 @@ Observed run(const std::string& method) {
       {{"method", method}, {"perception.mode", "direct"}, {"ball.release_over_basket", "false"},
        {"ball.release_position_m", "[0.45, 0.9, 0.67]"}});  // the real ball falls 0.9 m to the side
   sim::Testbed bed(catcher::testbed_config(sc));
-  control::MujocoRobotModel model(bed.model()), scratch(bed.model());
+  model::MujocoRobotModel model(bed.model()), scratch(bed.model());
   control::FunctionStiffnessProfile profile([](const control::StiffnessInput&) { return control::Vec6::Constant(150.0); });
   catcher::PipelineConfig pc;
   pc.method = catcher::parse_method(method);
@@ -56,7 +48,6 @@ Observed run(const std::string& method) {
   catcher::CatchingPipeline p(pc, model, &scratch);
 
   Observed o;
-  double t_impact = NAN;
   for (int k = 0; k < 600; ++k) {
     const sim::Measurements& m = bed.measure();
     if (m.t_s >= kRelease && k % 2 == 0) {
@@ -69,35 +60,10 @@ Observed run(const std::string& method) {
     in.q = m.q;
     in.dq = m.dq;
     in.force_world_N = m.force_world_N;
-    if (std::isfinite(t_impact) && m.t_s >= t_impact) in.force_world_N.z() += 10.0;
+    if (o.impact_active(m.t_s)) in.force_world_N.z() += 10.0;
     p.tick(in);
     const catcher::PipelineState& s = p.state();
-    if (s.has_prediction) o.t_c = s.prediction.t_c;
-    if (std::isnan(o.t_poc) && s.phase == catcher::PipelinePhase::POC) {
-      o.t_poc = s.t_s;
-      o.poc_by_force = s.poc_by_force;
-    }
-    if (std::isnan(o.t_hold) && s.holding) {
-      o.t_hold = s.t_s;
-      o.zd_at_tc = s.reference.x_d.z();
-    }
-    if (std::isnan(t_impact) && s.has_prediction && s.t_s >= s.prediction.t_c) {
-      t_impact = s.t_s + 0.04;
-      if (std::isnan(o.zd_at_tc)) o.zd_at_tc = s.reference.x_d.z();
-    }
-    if (std::isfinite(t_impact) && s.t_s < t_impact) {
-      o.level_on_before_impact = s.reference.dim_enabled;
-      o.zd_before_impact = s.reference.x_d.z();
-      o.kp_before_impact = s.reference.K_p(2);
-      if (s.holding) {
-        o.max_vd_in_hold = std::max(o.max_vd_in_hold, s.reference.xdot_d.head<3>().norm());
-        o.replanned_in_hold = o.replanned_in_hold || s.replanned;
-      }
-    }
-    if (std::isfinite(t_impact) && s.t_s >= t_impact + 0.01) {
-      o.kp_after_impact = s.reference.K_p(2);
-      o.level_on_after_impact = s.reference.dim_enabled;
-    }
+    o.record(s);
     bed.step(s.tau);
   }
   return o;

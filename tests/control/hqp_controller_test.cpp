@@ -13,7 +13,7 @@
 
 #include "alloc_counter.hpp"
 #include "imacatch/control/hqp_controller.hpp"
-#include "imacatch/control/mujoco_robot_model.hpp"
+#include "imacatch/model/mujoco_robot_model.hpp"
 #include "imacatch/control/stiffness_policy.hpp"
 #include "imacatch/sim/testbed.hpp"
 #include "test_paths.hpp"
@@ -21,6 +21,7 @@
 namespace {
 
 using namespace imacatch::control;
+using imacatch::model::MujocoRobotModel;
 using imacatch::sim::StepStatus;
 using imacatch::sim::Testbed;
 using imacatch::sim::TestbedConfig;

@@ -8,15 +8,13 @@
 
 #include <Eigen/Dense>
 #include <gtest/gtest.h>
-#include <mujoco/mujoco.h>
 
 #include "imacatch/control/dim_task.hpp"
 #include "imacatch/control/hqp_controller.hpp"
 #include "imacatch/control/joint_limits.hpp"
-#include "imacatch/control/mujoco_robot_model.hpp"
 #include "imacatch/control/orientation.hpp"
 #include "imacatch/control/stiffness_policy.hpp"
-#include "test_paths.hpp"
+#include "test_robot_model.hpp"
 
 namespace {
 
@@ -140,24 +138,15 @@ TEST(JointLimits, RejectsBadConfiguration) {
 class DimTest : public ::testing::Test {
 protected:
   void SetUp() override {
-    char err[1024] = {0};
-    const std::string file = (imacatch::test::model_dir() / "panda_basket.xml").string();
-    m_ = mj_loadXML(file.c_str(), nullptr, err, sizeof(err));
-    ASSERT_NE(m_, nullptr) << err;
-    model_ = std::make_unique<MujocoRobotModel>(m_);
-    scratch_ = std::make_unique<MujocoRobotModel>(m_);
-  }
-  void TearDown() override {
-    model_.reset();
-    scratch_.reset();
-    if (m_) mj_deleteModel(m_);
+    model_ = arm_.make();
+    scratch_ = arm_.make();
   }
   double w_at(const Vec7& q, const Eigen::Vector3d& u) {
     scratch_->update(q, Vec7::Zero());
     return evaluate_dim(*scratch_, u).w_fd;
   }
-  mjModel* m_ = nullptr;
-  std::unique_ptr<MujocoRobotModel> model_, scratch_;
+  imacatch::test::TestArm arm_;
+  std::unique_ptr<RobotModel> model_, scratch_;
 };
 
 TEST_F(DimTest, IndexMatchesItsDefinitionWithTheDynamicallyConsistentInverse) {
@@ -299,12 +288,10 @@ TEST(StiffnessPolicy, MethodSuffixSelectsDim) {
 }
 
 TEST(HqpControllerConfig, RejectsBadConfiguration) {
-  char err[1024] = {0};
-  const std::string file = (imacatch::test::model_dir() / "panda_basket.xml").string();
-  mjModel* m = mj_loadXML(file.c_str(), nullptr, err, sizeof(err));
-  ASSERT_NE(m, nullptr) << err;
+  const imacatch::test::TestArm arm;
   {
-    MujocoRobotModel model(m);
+    const std::unique_ptr<RobotModel> owned = arm.make();
+    RobotModel& model = *owned;
     HqpControllerConfig c;
     c.dim = true;
     EXPECT_THROW(HqpController(c, model, nullptr), std::invalid_argument);
@@ -330,16 +317,15 @@ TEST(HqpControllerConfig, RejectsBadConfiguration) {
     EXPECT_EQ(ctrl.q_star(), held);
     EXPECT_TRUE(ctrl.torque().allFinite());
   }
-  mj_deleteModel(m);
 }
 
 }  // namespace
 
-// The analytic gradient of the inverse reflected mass 1/m_u (MujocoRobotModel) against central
+// The analytic gradient of the inverse reflected mass 1/m_u (the test arm's model) against central
 // differences of evaluate_dim, at q0 and at random configurations around it, for several u.
 TEST_F(DimTest, ReflectedMassAnalyticGradientMatchesCentralDifferences) {
-  MujocoRobotModel& model = *model_;
-  MujocoRobotModel& probe = *scratch_;
+  RobotModel& model = *model_;
+  RobotModel& probe = *scratch_;
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> dq(-0.4, 0.4);
   // The testbed's start pose (sim/testbed.hpp q0).

@@ -1,23 +1,22 @@
-// MujocoRobotModel and JointImpedance against independent truths: the modified-DH table, finite
+// The test arm's RobotModel (MuJoCo's, or the analytic Panda in a build without MuJoCo) and
+// JointImpedance against independent truths: the modified-DH table, finite
 // differences, energy identities (tests/control/panda_dh.hpp holds the reference numbers).
 #include <random>
 #include <stdexcept>
 
 #include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
-#include <mujoco/mujoco.h>
 
 #include "alloc_counter.hpp"
 #include "imacatch/control/joint_impedance.hpp"
-#include "imacatch/control/mujoco_robot_model.hpp"
 #include "panda_dh.hpp"
-#include "test_paths.hpp"
+#include "test_robot_model.hpp"
 
 namespace {
 
 using imacatch::control::Jacobian;
 using imacatch::control::Mat7;
-using imacatch::control::MujocoRobotModel;
+using imacatch::control::RobotModel;
 using imacatch::control::Vec6;
 using imacatch::control::Vec7;
 
@@ -26,19 +25,7 @@ const Vec7 kQmax = (Vec7() << 2.8973, 1.7628, 2.8973, -0.0698, 2.8973, 3.7525, 2
 
 class RobotModelTest : public ::testing::Test {
 protected:
-  void SetUp() override {
-    char err[1024] = {0};
-    const std::string file = (imacatch::test::model_dir() / "panda_basket.xml").string();
-    m_ = mj_loadXML(file.c_str(), nullptr, err, sizeof(err));
-    ASSERT_NE(m_, nullptr) << err;
-    d_ = mj_makeData(m_);
-    model_ = std::make_unique<MujocoRobotModel>(m_);
-  }
-  void TearDown() override {
-    model_.reset();
-    if (d_) mj_deleteData(d_);
-    if (m_) mj_deleteModel(m_);
-  }
+  void SetUp() override { model_ = arm_.make(); }
   Vec7 random_q() {
     Vec7 q;
     for (int i = 0; i < 7; ++i) q(i) = std::uniform_real_distribution<double>(kQmin(i) + 0.1, kQmax(i) - 0.1)(rng_);
@@ -49,9 +36,8 @@ protected:
     for (int i = 0; i < 7; ++i) v(i) = std::uniform_real_distribution<double>(-2.0, 2.0)(rng_);
     return v;
   }
-  mjModel* m_ = nullptr;
-  mjData* d_ = nullptr;
-  std::unique_ptr<MujocoRobotModel> model_;
+  imacatch::test::TestArm arm_;
+  std::unique_ptr<RobotModel> model_;
   std::mt19937 rng_{42};
 };
 
@@ -61,25 +47,9 @@ Eigen::Vector3d rot_log(const Eigen::Matrix3d& r) {
 }
 
 TEST_F(RobotModelTest, ForwardKinematicsMatchesModifiedDH) {
-  const int flange = mj_name2id(m_, mjOBJ_SITE, "flange");
-  ASSERT_GE(flange, 0);
   for (int trial = 0; trial < 50; ++trial) {
     const Vec7 q = random_q();
-    for (int i = 0; i < 7; ++i) d_->qpos[i] = q(i);
-    mj_kinematics(m_, d_);
     const auto f = imacatch::test::dh_frames(q);
-    for (int i = 1; i <= 7; ++i) {
-      const std::string name = "link" + std::to_string(i);
-      const int b = mj_name2id(m_, mjOBJ_BODY, name.c_str());
-      const Eigen::Vector3d p(d_->xpos[3 * b], d_->xpos[3 * b + 1], d_->xpos[3 * b + 2]);
-      Eigen::Matrix3d r;
-      for (int a = 0; a < 3; ++a)
-        for (int c = 0; c < 3; ++c) r(a, c) = d_->xmat[9 * b + 3 * a + c];
-      EXPECT_LT((p - f[static_cast<std::size_t>(i)].translation()).norm(), 1e-9) << name;
-      EXPECT_LT((r - f[static_cast<std::size_t>(i)].linear()).norm(), 1e-9) << name;
-    }
-    const Eigen::Vector3d pf(d_->site_xpos[3 * flange], d_->site_xpos[3 * flange + 1], d_->site_xpos[3 * flange + 2]);
-    EXPECT_LT((pf - f[8].translation()).norm(), 1e-9);
     // Catching point: the known fixed offset along the flange z axis; basket rotated 45 deg.
     model_->update(q, Vec7::Zero());
     const Eigen::Vector3d pc = f[8] * Eigen::Vector3d(0, 0, imacatch::test::kCatchOffset);
@@ -170,10 +140,6 @@ TEST_F(RobotModelTest, JdotQdotMatchesFiniteDifferenceAlongQdot) {
     const Vec6 ref = ((jp - jm) / (2 * h)) * dq;
     EXPECT_LT((model_->jdot_qdot() - ref).norm(), 1e-6 * (1.0 + ref.norm())) << model_->jdot_qdot().transpose() << " vs " << ref.transpose();
   }
-}
-
-TEST_F(RobotModelTest, RejectsModelWithoutCatchSite) {
-  EXPECT_THROW(MujocoRobotModel(m_, "no_such_site"), std::runtime_error);
 }
 
 TEST_F(RobotModelTest, UpdateAllocatesNothing) {

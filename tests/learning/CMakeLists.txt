@@ -4,6 +4,8 @@ imacatch_add_test(test_learning_demonstrations SOURCES test_demonstrations.cpp D
 imacatch_add_test(test_learning_pipeline SOURCES test_learning_pipeline.cpp DEPS imacatch_learning TIMEOUT 120)
 imacatch_add_test(test_learning_alloc SOURCES test_learning_alloc.cpp DEPS imacatch_learning
   ALLOC_COUNTER TIMEOUT 60)
-imacatch_add_test(test_learning_cli SOURCES test_learning_cli.cpp DEPS imacatch_learning nlohmann_json::nlohmann_json TIMEOUT 120)
-target_compile_definitions(test_learning_cli PRIVATE IMACATCH_CLI="$<TARGET_FILE:imacatch>")
-add_dependencies(test_learning_cli imacatch)
+if(TARGET imacatch)
+  imacatch_add_test(test_learning_cli SOURCES test_learning_cli.cpp DEPS imacatch_learning nlohmann_json::nlohmann_json TIMEOUT 120)
+  target_compile_definitions(test_learning_cli PRIVATE IMACATCH_CLI="$<TARGET_FILE:imacatch>")
+  add_dependencies(test_learning_cli imacatch)
+endif()

@@ -1,3 +1,6 @@
+if(NOT IMACATCH_WITH_MUJOCO)
+  return()
+endif()
 imacatch_add_test(test_render_projection SOURCES test_render_projection.cpp DEPS imacatch_render TIMEOUT 120)
 if(TARGET imacatch)
   imacatch_add_test(test_render_cli SOURCES test_render_cli.cpp DEPS imacatch_render imacatch_perception TIMEOUT 300)

@@ -1,3 +1,6 @@
+if(NOT IMACATCH_WITH_MUJOCO)
+  return()
+endif()
 imacatch_add_test(sim_testbed_test
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/testbed_test.cpp
   DEPS imacatch_sim imacatch_control

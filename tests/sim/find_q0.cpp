@@ -17,11 +17,11 @@
 #include <Eigen/Dense>
 #include <mujoco/mujoco.h>
 
-#include "imacatch/control/mujoco_robot_model.hpp"
+#include "imacatch/model/mujoco_robot_model.hpp"
 #include "imacatch/sim/testbed.hpp"
 #include "test_paths.hpp"
 
-using imacatch::control::MujocoRobotModel;
+using imacatch::model::MujocoRobotModel;
 using imacatch::control::Vec7;
 
 namespace {

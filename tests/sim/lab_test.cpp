@@ -8,7 +8,7 @@
 
 #include <gtest/gtest.h>
 
-#include "imacatch/control/mujoco_robot_model.hpp"
+#include "imacatch/model/mujoco_robot_model.hpp"
 #include "imacatch/sim/pose_capacity.hpp"
 #include "imacatch/sim/sensor_filter.hpp"
 #include "imacatch/sim/testbed.hpp"
@@ -196,7 +196,7 @@ double brute_force_capacity(const imacatch::control::Jacobian& J, const Eigen::V
 
 TEST(PoseCapacity, SpeedCapacityMatchesAnIndependentFormulation) {
   Testbed tb(base_config());
-  imacatch::control::MujocoRobotModel rm(tb.model());
+  imacatch::model::MujocoRobotModel rm(tb.model());
   const auto lim = imacatch::sim::panda_limits();
   std::mt19937 rng(3);
   std::vector<Vec7> poses{tb.config().q0};

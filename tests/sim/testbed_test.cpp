@@ -44,7 +44,7 @@ struct Holder {
     model.update(m.q, m.dq);
     return ji.compute(model, m.q, m.dq, q_star, Vec7::Zero());
   }
-  imacatch::control::MujocoRobotModel model;
+  imacatch::model::MujocoRobotModel model;
   imacatch::control::JointImpedance ji;
 };
 
@@ -62,7 +62,7 @@ TEST(Testbed, Q0PutsTheHorizontalBasketAtTheStartPoint) {
   }
   // Room below: the same orientation is reachable at z = 0.35 (catch) and 0.22 (0.13 lower)
   // along a continuous path (damped least squares from q0), with margins and no singularity.
-  imacatch::control::MujocoRobotModel rm(m);
+  imacatch::model::MujocoRobotModel rm(m);
   Vec7 q = q0;
   for (double z = 0.47; z >= 0.2199; z -= 0.01) {
     for (int it = 0; it < 100; ++it) {

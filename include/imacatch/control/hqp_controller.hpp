@@ -121,6 +121,9 @@ public:
   void reset(const Vec7& q, const Vec7& dq) noexcept;
 
   ControllerStatus update(const Vec7& q, const Vec7& dq, const CartesianReference& ref) noexcept;
+  // The same tick for a caller that has already updated `model` at (q, dq) this tick (the
+  // catching pipeline: one model update per tick instead of two).
+  ControllerStatus update_prepared(const Vec7& q, const Vec7& dq, const CartesianReference& ref) noexcept;
 
   const Vec7& q_star() const noexcept { return q_star_; }
   const Vec7& dq_star() const noexcept { return dq_star_; }
@@ -133,6 +136,8 @@ public:
   int levels() const noexcept { return stack_.levels(); }
 
 private:
+  bool accept_input(const Vec7& q, const Vec7& dq, const CartesianReference& ref) noexcept;
+  ControllerStatus solve_tick(const Vec7& q, const Vec7& dq, const CartesianReference& ref) noexcept;
   // The stages of one tick, in data-flow order.
   void stage_clik(const CartesianReference& ref) noexcept;
   bool stage_dim(const Vec7& q, const CartesianReference& ref) noexcept;

@@ -12,7 +12,7 @@
 #include <Eigen/Geometry>
 #include <mujoco/mujoco.h>
 
-#include "imacatch/control/mujoco_robot_model.hpp"
+#include "imacatch/model/mujoco_robot_model.hpp"
 #include "imacatch/sim/sensor_filter.hpp"
 
 namespace imacatch::sim {
@@ -249,7 +249,7 @@ public:
   // Peak |F| of the raw (noise-free, unfiltered) F/T reading over all physics substeps since reset.
   double peak_raw_force_N() const noexcept { return peak_raw_force_; }
   // The robot's own model (arm + end effector), as used for gravity and the observer.
-  const control::MujocoRobotModel& robot_model() const noexcept { return *robot_; }
+  const model::MujocoRobotModel& robot_model() const noexcept { return *robot_; }
 
 private:
   void physics_substep() noexcept;
@@ -265,7 +265,7 @@ private:
   TestbedConfig cfg_;
   mjModel* m_ = nullptr;
   mjData* d_ = nullptr;
-  std::unique_ptr<control::MujocoRobotModel> robot_;
+  std::unique_ptr<model::MujocoRobotModel> robot_;
   int substeps_ = 1;
   int ball_body_ = -1, ball_geom_ = -1, ball_qpos_ = -1, ball_dof_ = -1;
   int basket_body_ = -1, ft_site_ = -1, catch_site_ = -1;

@@ -1,38 +1,16 @@
-#include "imacatch/control/mujoco_robot_model.hpp"
+#include "imacatch/model/mujoco_robot_model.hpp"
 
 #include <stdexcept>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
+#include <cmath>
 #include <string>
 
-namespace imacatch::control {
+namespace imacatch::model {
 
 namespace {
 constexpr int kArmDofs = 7;
-
-using Mat37 = Eigen::Matrix<double, 3, 7>;
-
-// Derivative along q_i of the velocity J y of a point of a serial chain of hinges with joint axes
-// z (columns), for fixed joint velocities y. Rotating joint i moves everything downstream about
-// z_i: columns k >= i rotate (z_i x J_k), and for k < i the point itself moves by J_i:
-//   d/dq_i (J y) = z_i x sum_{k>=i} y_k J_k + (sum_{k<i} y_k z_k) x J_i.
-// `suffix` holds sum_{k>=i} y_k J_k, `prefix_axes` sum_{k<i} y_k z_k.
-Eigen::Vector3d point_velocity_derivative(const Eigen::Vector3d& z_i, const Eigen::Vector3d& suffix,
-                                          const Eigen::Vector3d& prefix_axes, const Eigen::Vector3d& J_i) {
-  return z_i.cross(suffix) + prefix_axes.cross(J_i);
-}
-
-// suffix.col(i) = sum_{k>=i} y_k J.col(k).
-Mat37 suffix_sums(const Mat37& J, const Vec7& y) {
-  Mat37 s;
-  Eigen::Vector3d acc = Eigen::Vector3d::Zero();
-  for (int i = kArmDofs - 1; i >= 0; --i) {
-    acc += y(i) * J.col(i);
-    s.col(i) = acc;
-  }
-  return s;
-}
 }  // namespace
 
 MujocoRobotModel::MujocoRobotModel(const mjModel* model, const std::string& site) : m_(model) {
@@ -119,34 +97,11 @@ void MujocoRobotModel::update(const Vec7& q, const Vec7& dq) noexcept {
   }
 }
 
-// Gradient of mu_u = u^T J_v M^-1 J_v^T u. With y = M^-1 J_v^T u (the joint velocity jump of a
-// unit impulse along u), mu_u = u^T J_v y = y^T M y, and for fixed y
-//   d mu_u / dq_i = 2 u^T d/dq_i(J_v y) - y^T (dM/dq_i) y.
-// M = armature + sum_b (m_b J_cb^T J_cb + J_wb^T I_b J_wb) over the bodies (COM Jacobian J_cb,
-// angular J_wb, world inertia I_b), so y^T M y = sum_b m_b |v_b|^2 + w_b^T I_b w_b and
-//   y^T (dM/dq_i) y = sum_b 2 m_b v_b . dv_b + 2 (I_b w_b) . dw_b - 2 z_i . (w_b x I_b w_b) [i above b]
-// (dI_b/dq_i = [z_i]x I_b - I_b [z_i]x for a body downstream of joint i); dv_b, dw_b from
-// point_velocity_derivative (for w, the point term is absent). Checked against central
-// differences in tests/control (ReflectedMass*).
-bool MujocoRobotModel::inverse_reflected_mass_gradient(const Eigen::Vector3d& u_in, Vec7& grad) const noexcept {
-  const double un = u_in.norm();
-  if (!(un > 0.0) || !std::isfinite(un)) return false;
-  const Eigen::Vector3d u = u_in / un;
-  const Eigen::LLT<Mat7> llt(mass_);
-  if (llt.info() != Eigen::Success) return false;
-  const Mat37 Jv = jacobian_.topRows<3>(), Z = jacobian_.bottomRows<3>();  // Z: joint axes
-  const Vec7 y = llt.solve(Jv.transpose() * u);
-  // prefix.col(i) = sum_{k<i} y_k z_k
-  Mat37 prefix;
-  Eigen::Vector3d acc = Eigen::Vector3d::Zero();
-  for (int i = 0; i < kArmDofs; ++i) {
-    prefix.col(i) = acc;
-    acc += y(i) * Z.col(i);
-  }
-  const Mat37 Sv = suffix_sums(Jv, y);
-  for (int i = 0; i < kArmDofs; ++i)
-    grad(i) = 2.0 * u.dot(point_velocity_derivative(Z.col(i), Sv.col(i), prefix.col(i), Jv.col(i)));
-
+// The analytic gradient of mu_u (reflected_mass_gradient.hpp) over the model's bodies: every body
+// with mass and a nonzero angular Jacobian is on the arm (the ball's free joint is not among the
+// first 7 dofs). Checked against central differences in tests/control (ReflectedMass*).
+bool MujocoRobotModel::inverse_reflected_mass_gradient(const Eigen::Vector3d& u, Vec7& grad) const noexcept {
+  if (!rmm_gradient_.begin(mass_, jacobian_, u, grad)) return false;
   const int nv = m_->nv;
   for (int b = 1; b < m_->nbody; ++b) {
     const double mass = m_->body_mass[b];
@@ -163,18 +118,84 @@ bool MujocoRobotModel::inverse_reflected_mass_gradient(const Eigen::Vector3d& u_
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c) R(r, c) = d_->ximat[9 * b + 3 * r + c];
     const Eigen::Vector3d diag(m_->body_inertia[3 * b], m_->body_inertia[3 * b + 1], m_->body_inertia[3 * b + 2]);
-    const Eigen::Matrix3d I = R * diag.asDiagonal() * R.transpose();
-    const Eigen::Vector3d v = Jc * y, w = Jw * y, Iw = I * w;
-    const Mat37 Sc = suffix_sums(Jc, y), Sw = suffix_sums(Jw, y);
-    for (int i = 0; i < kArmDofs; ++i) {
-      if (Jw.col(i).isZero(0.0)) continue;  // joint i is not above body b
-      const Eigen::Vector3d& z = Z.col(i);
-      const Eigen::Vector3d dv = point_velocity_derivative(z, Sc.col(i), prefix.col(i), Jc.col(i));
-      const Eigen::Vector3d dw = z.cross(Sw.col(i));
-      grad(i) -= 2.0 * mass * v.dot(dv) + 2.0 * Iw.dot(dw) - 2.0 * z.dot(w.cross(Iw));
-    }
+    rmm_gradient_.add_body(mass, Jc, Jw, R * diag.asDiagonal() * R.transpose(), grad);
   }
   return grad.allFinite();
 }
 
-}  // namespace imacatch::control
+namespace {
+
+Eigen::Isometry3d body_pose(const mjModel* m, int b) {
+  const Eigen::Quaterniond q(m->body_quat[4 * b], m->body_quat[4 * b + 1], m->body_quat[4 * b + 2], m->body_quat[4 * b + 3]);
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear() = q.normalized().toRotationMatrix();
+  t.translation() = Eigen::Vector3d(m->body_pos[3 * b], m->body_pos[3 * b + 1], m->body_pos[3 * b + 2]);
+  return t;
+}
+
+BodyInertia body_inertia(const mjModel* m, int b) {
+  const Eigen::Quaterniond q(m->body_iquat[4 * b], m->body_iquat[4 * b + 1], m->body_iquat[4 * b + 2], m->body_iquat[4 * b + 3]);
+  const Eigen::Matrix3d R = q.normalized().toRotationMatrix();
+  const Eigen::Vector3d d(m->body_inertia[3 * b], m->body_inertia[3 * b + 1], m->body_inertia[3 * b + 2]);
+  return {m->body_mass[b], Eigen::Vector3d(m->body_ipos[3 * b], m->body_ipos[3 * b + 1], m->body_ipos[3 * b + 2]),
+          R * d.asDiagonal() * R.transpose()};
+}
+
+// The DH row of a body offset: RotX(alpha) TransX(a) then TransZ(d) after the joint; the offset
+// must be (a, -sin(alpha) d, cos(alpha) d) with a pure rotation about x.
+DhRow dh_row(const Eigen::Isometry3d& t, int joint) {
+  const Eigen::AngleAxisd aa(t.linear());
+  const double alpha = std::abs(aa.angle()) < 1e-12 ? 0.0 : aa.angle() * aa.axis().x();
+  const Eigen::Matrix3d Rx = Eigen::AngleAxisd(alpha, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  if ((Rx - t.linear()).norm() > 1e-9)
+    throw std::runtime_error("panda_parameters_from_mujoco: link" + std::to_string(joint) +
+                             ": the body rotation is not a rotation about x");
+  // p = a e_x + d Rx e_z.
+  const Eigen::Vector3d p = t.translation();
+  const double a = p.x();
+  const double d = Rx.col(2).dot(p);
+  if ((p - a * Eigen::Vector3d::UnitX() - d * Rx.col(2)).norm() > 1e-9)
+    throw std::runtime_error("panda_parameters_from_mujoco: link" + std::to_string(joint) +
+                             ": the body offset is not a modified-DH offset");
+  return {a, d, alpha};
+}
+
+}  // namespace
+
+PandaParameters panda_parameters_from_mujoco(const mjModel* m, const std::string& site) {
+  const MujocoRobotModel check(m, site);  // validates the joints and the site
+  PandaParameters p;
+  int link7 = -1;
+  for (int i = 0; i < kArmDofs; ++i) {
+    const std::string name = "link" + std::to_string(i + 1);
+    const int b = mj_name2id(m, mjOBJ_BODY, name.c_str());
+    if (b < 0 || m->jnt_bodyid[mj_name2id(m, mjOBJ_JOINT, ("joint" + std::to_string(i + 1)).c_str())] != b)
+      throw std::runtime_error("panda_parameters_from_mujoco: joint" + std::to_string(i + 1) + " is not on body " + name);
+    p.joints[static_cast<std::size_t>(i)] = dh_row(body_pose(m, b), i + 1);
+    p.links[static_cast<std::size_t>(i)] = body_inertia(m, b);
+    p.armature_kgm2(i) = m->dof_armature[i];
+    link7 = b;
+  }
+  // Bodies welded below link 7 (no joint of their own): merged into link 7 at their pose.
+  for (int b = link7 + 1; b < m->nbody; ++b) {
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    int a = b;
+    while (a > link7 && m->body_jntnum[a] == 0) {
+      pose = body_pose(m, a) * pose;
+      a = m->body_parentid[a];
+    }
+    if (a != link7) continue;
+    p.links[6] = combine(p.links[6], body_inertia(m, b), pose);
+  }
+  const int s = mj_name2id(m, mjOBJ_SITE, site.c_str());
+  Eigen::Isometry3d sp = Eigen::Isometry3d::Identity();
+  const Eigen::Quaterniond sq(m->site_quat[4 * s], m->site_quat[4 * s + 1], m->site_quat[4 * s + 2], m->site_quat[4 * s + 3]);
+  sp.linear() = sq.normalized().toRotationMatrix();
+  sp.translation() = Eigen::Vector3d(m->site_pos[3 * s], m->site_pos[3 * s + 1], m->site_pos[3 * s + 2]);
+  for (int a = m->site_bodyid[s]; a > link7; a = m->body_parentid[a]) sp = body_pose(m, a) * sp;
+  p.catch_point_in_link7 = sp;
+  p.gravity_mps2 = Eigen::Vector3d(m->opt.gravity[0], m->opt.gravity[1], m->opt.gravity[2]);
+  return p;
+}
+
+}  // namespace imacatch::model

@@ -1,5 +1,6 @@
 #pragma once
-// RobotModel on MuJoCo 2.2.2: the controller's own mjData made from the plant's (shared,
+// RobotModel on MuJoCo 2.2.2 (the model block's adapter; the only MuJoCo dependency of the
+// real-time chain, so the rest builds with IMACATCH_WITH_MUJOCO=OFF): the controller's own mjData made from the plant's (shared,
 // read-only) mjModel. It never reads the plant's mjData.
 #include <string>
 #include <vector>
@@ -7,10 +8,17 @@
 #include <mujoco/mujoco.h>
 
 #include "imacatch/control/robot_model.hpp"
+#include "imacatch/model/panda_parameters.hpp"
+#include "imacatch/model/reflected_mass_gradient.hpp"
 
-namespace imacatch::control {
+namespace imacatch::model {
 
-class MujocoRobotModel final : public RobotModel {
+using control::Jacobian;
+using control::Mat7;
+using control::Vec6;
+using control::Vec7;
+
+class MujocoRobotModel final : public control::RobotModel {
 public:
   // The model must have hinge joints joint1..joint7 as its first 7 dofs and a site named
   // `site` (the catching point). Throws std::runtime_error naming what is missing.
@@ -43,6 +51,7 @@ private:
   std::vector<mjtNum> full_m_;  // nv x nv
   std::vector<mjtNum> jacp_, jacr_;  // 3 x nv each
   mutable std::vector<mjtNum> body_jacp_, body_jacr_;  // scratch of the reflected-mass gradient
+  mutable InverseReflectedMassGradient rmm_gradient_;
   Mat7 mass_ = Mat7::Zero();
   Vec7 bias_ = Vec7::Zero(), gravity_ = Vec7::Zero(), armature_ = Vec7::Zero();
   Jacobian jacobian_ = Jacobian::Zero();
@@ -51,4 +60,10 @@ private:
   Eigen::Matrix3d rotation_ = Eigen::Matrix3d::Identity();
 };
 
-}  // namespace imacatch::control
+// The PandaParameters of a compiled model: the DH rows and link inertials read back from the
+// bodies link1..link7 (every body rigidly attached to link 7 merged into it), the armature and
+// the catching-point site. Throws std::runtime_error if the model's chain is not the modified-DH
+// Panda's (a body offset that no DH row can express).
+PandaParameters panda_parameters_from_mujoco(const mjModel* model, const std::string& site = "catch_point");
+
+}  // namespace imacatch::model
