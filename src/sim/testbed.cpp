@@ -82,9 +82,11 @@ std::array<double, 2> restitution_solref(double restitution, double stiffness) {
   return {-stiffness, -2.0 * zeta * std::sqrt(stiffness)};
 }
 
-Testbed::Testbed(const TestbedConfig& cfg) : cfg_(cfg) {
-  install_handlers();
-  // --- validate the configuration (names the field) ---
+namespace {
+
+// The stages of construction: the configuration checked (names the field), the MJCF loaded and
+// its named parts found, the physics step and the ball/contact/basket written into the model.
+void validate_config(const TestbedConfig& cfg) {
   if (!(cfg.control_dt_s > 0.0) || !std::isfinite(cfg.control_dt_s))
     bad_config("control_dt_s", "must be > 0");
   const BallConfig& b = cfg.ball;
@@ -134,6 +136,13 @@ Testbed::Testbed(const TestbedConfig& cfg) : cfg_(cfg) {
     bad_config("safety.ee_*_vel_max", "must be > 0");
   if (!cfg.q0.allFinite()) bad_config("q0", "must be finite");
 
+}
+
+}  // namespace
+
+Testbed::Testbed(const TestbedConfig& cfg) : cfg_(cfg) {
+  install_handlers();
+  validate_config(cfg);
   // --- load the model ---
   if (!std::filesystem::exists(cfg.model_file))
     throw std::runtime_error("Testbed: model file '" + cfg.model_file + "' does not exist");
@@ -143,65 +152,9 @@ Testbed::Testbed(const TestbedConfig& cfg) : cfg_(cfg) {
     throw std::runtime_error("Testbed: cannot load MJCF '" + cfg.model_file + "': " + err);
 
   try {
-    const auto need = [&](int id, const char* kind, const char* name) {
-      if (id < 0)
-        throw std::runtime_error("Testbed: model '" + cfg.model_file + "' has no " + kind + " named '" + name + "'");
-      return id;
-    };
-    ball_body_ = need(mj_name2id(m_, mjOBJ_BODY, "ball"), "body", "ball");
-    ball_geom_ = need(mj_name2id(m_, mjOBJ_GEOM, "ball"), "geom", "ball");
-    const int bj = need(mj_name2id(m_, mjOBJ_JOINT, "ball_free"), "joint", "ball_free");
-    if (m_->jnt_type[bj] != mjJNT_FREE) throw std::runtime_error("Testbed: joint 'ball_free' must be a free joint");
-    ball_qpos_ = m_->jnt_qposadr[bj];
-    ball_dof_ = m_->jnt_dofadr[bj];
-    basket_body_ = need(mj_name2id(m_, mjOBJ_BODY, "basket"), "body", "basket");
-    ft_site_ = need(mj_name2id(m_, mjOBJ_SITE, "ft_site"), "site", "ft_site");
-    catch_site_ = need(mj_name2id(m_, mjOBJ_SITE, "catch_point"), "site", "catch_point");
-    const int fs = need(mj_name2id(m_, mjOBJ_SENSOR, "ft_force"), "sensor", "ft_force");
-    const int ts = need(mj_name2id(m_, mjOBJ_SENSOR, "ft_torque"), "sensor", "ft_torque");
-    force_adr_ = m_->sensor_adr[fs];
-    torque_adr_ = m_->sensor_adr[ts];
-    if (m_->nu != kArm) throw std::runtime_error("Testbed: model must have 7 actuators, has " + std::to_string(m_->nu));
-    for (int i = 0; i < kArm; ++i) {
-      const std::string jn = "joint" + std::to_string(i + 1);
-      const int j = need(mj_name2id(m_, mjOBJ_JOINT, jn.c_str()), "joint", jn.c_str());
-      arm_body_[static_cast<std::size_t>(i)] = m_->jnt_bodyid[j];
-      if (m_->actuator_trnid[2 * i] != j)
-        throw std::runtime_error("Testbed: actuator " + std::to_string(i) + " must drive " + jn);
-      const double lo = m_->jnt_range[2 * j], hi = m_->jnt_range[2 * j + 1];
-      if (cfg.q0(i) <= lo || cfg.q0(i) >= hi)
-        bad_config("q0", "joint " + std::to_string(i + 1) + " value " + std::to_string(cfg.q0(i)) +
-                             " outside its range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-    }
-    if (cfg.physics_dt_s < 0.0 || !std::isfinite(cfg.physics_dt_s)) bad_config("physics_dt_s", "must be >= 0");
-    if (cfg.physics_dt_s > 0.0) m_->opt.timestep = cfg.physics_dt_s;
-    const double ts_phys = m_->opt.timestep;
-    substeps_ = static_cast<int>(std::lround(cfg.control_dt_s / ts_phys));
-    if (substeps_ < 1 || std::abs(substeps_ * ts_phys - cfg.control_dt_s) > 1e-9)
-      bad_config("control_dt_s", std::to_string(cfg.control_dt_s) + " s is not a multiple of the model's physics step " +
-                                     std::to_string(ts_phys) + " s");
-    if (std::sqrt(b.contact_stiffness) * ts_phys > 1.0)
-      bad_config("ball.contact_stiffness", "sqrt(k) * physics step = " + std::to_string(std::sqrt(b.contact_stiffness) * ts_phys) +
-                                               " > 1: the contact is not resolved (use a smaller k or timestep)");
-
-    // --- ball: mass, size, solid-sphere inertia ---
-    m_->body_mass[ball_body_] = b.mass_kg;
-    for (int k = 0; k < 3; ++k) m_->body_inertia[3 * ball_body_ + k] = 0.4 * b.mass_kg * b.radius_m * b.radius_m;
-    m_->geom_size[3 * ball_geom_] = b.radius_m;
-    m_->geom_rbound[ball_geom_] = b.radius_m;
-    // --- every contact the ball can make uses the configured restitution/stiffness: the ball is
-    // the only geom that collides with others (contype/conaffinity), so giving all geoms the same
-    // solref/solimp makes the mixed pair value exactly the configured one. solimp 0.99 makes the
-    // contact follow the reference spring-damper almost exactly (d = 0.99).
-    const auto sr = restitution_solref(b.restitution, b.contact_stiffness);
-    for (int g = 0; g < m_->ngeom; ++g) {
-      m_->geom_solref[mjNREF * g + 0] = sr[0];
-      m_->geom_solref[mjNREF * g + 1] = sr[1];
-      const double si[5] = {0.99, 0.99, 0.001, 0.5, 2.0};
-      for (int k = 0; k < mjNIMP && k < 5; ++k) m_->geom_solimp[mjNIMP * g + k] = si[k];
-      m_->geom_solmix[g] = 1.0;
-      if (g == ball_geom_ || m_->geom_bodyid[g] == basket_body_) m_->geom_friction[3 * g] = b.friction;
-    }
+    find_model_parts();
+    configure_physics();
+    configure_ball_contacts();
     shape_basket();
 
     d_ = mj_makeData(m_);
@@ -219,6 +172,77 @@ Testbed::Testbed(const TestbedConfig& cfg) : cfg_(cfg) {
   rng_.seed(cfg.ft.seed);
   safety_.reason.reserve(256);
   reset();
+}
+
+void Testbed::find_model_parts() {
+  const TestbedConfig& cfg = cfg_;
+  const auto need = [&](int id, const char* kind, const char* name) {
+    if (id < 0)
+      throw std::runtime_error("Testbed: model '" + cfg.model_file + "' has no " + kind + " named '" + name + "'");
+    return id;
+  };
+  ball_body_ = need(mj_name2id(m_, mjOBJ_BODY, "ball"), "body", "ball");
+  ball_geom_ = need(mj_name2id(m_, mjOBJ_GEOM, "ball"), "geom", "ball");
+  const int bj = need(mj_name2id(m_, mjOBJ_JOINT, "ball_free"), "joint", "ball_free");
+  if (m_->jnt_type[bj] != mjJNT_FREE) throw std::runtime_error("Testbed: joint 'ball_free' must be a free joint");
+  ball_qpos_ = m_->jnt_qposadr[bj];
+  ball_dof_ = m_->jnt_dofadr[bj];
+  basket_body_ = need(mj_name2id(m_, mjOBJ_BODY, "basket"), "body", "basket");
+  ft_site_ = need(mj_name2id(m_, mjOBJ_SITE, "ft_site"), "site", "ft_site");
+  catch_site_ = need(mj_name2id(m_, mjOBJ_SITE, "catch_point"), "site", "catch_point");
+  const int fs = need(mj_name2id(m_, mjOBJ_SENSOR, "ft_force"), "sensor", "ft_force");
+  const int ts = need(mj_name2id(m_, mjOBJ_SENSOR, "ft_torque"), "sensor", "ft_torque");
+  force_adr_ = m_->sensor_adr[fs];
+  torque_adr_ = m_->sensor_adr[ts];
+  if (m_->nu != kArm) throw std::runtime_error("Testbed: model must have 7 actuators, has " + std::to_string(m_->nu));
+  for (int i = 0; i < kArm; ++i) {
+    const std::string jn = "joint" + std::to_string(i + 1);
+    const int j = need(mj_name2id(m_, mjOBJ_JOINT, jn.c_str()), "joint", jn.c_str());
+    arm_body_[static_cast<std::size_t>(i)] = m_->jnt_bodyid[j];
+    if (m_->actuator_trnid[2 * i] != j)
+      throw std::runtime_error("Testbed: actuator " + std::to_string(i) + " must drive " + jn);
+    const double lo = m_->jnt_range[2 * j], hi = m_->jnt_range[2 * j + 1];
+    if (cfg.q0(i) <= lo || cfg.q0(i) >= hi)
+      bad_config("q0", "joint " + std::to_string(i + 1) + " value " + std::to_string(cfg.q0(i)) +
+                           " outside its range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  }
+}
+
+void Testbed::configure_physics() {
+  const TestbedConfig& cfg = cfg_;
+  const BallConfig& b = cfg.ball;
+  if (cfg.physics_dt_s < 0.0 || !std::isfinite(cfg.physics_dt_s)) bad_config("physics_dt_s", "must be >= 0");
+  if (cfg.physics_dt_s > 0.0) m_->opt.timestep = cfg.physics_dt_s;
+  const double ts_phys = m_->opt.timestep;
+  substeps_ = static_cast<int>(std::lround(cfg.control_dt_s / ts_phys));
+  if (substeps_ < 1 || std::abs(substeps_ * ts_phys - cfg.control_dt_s) > 1e-9)
+    bad_config("control_dt_s", std::to_string(cfg.control_dt_s) + " s is not a multiple of the model's physics step " +
+                                   std::to_string(ts_phys) + " s");
+  if (std::sqrt(b.contact_stiffness) * ts_phys > 1.0)
+    bad_config("ball.contact_stiffness", "sqrt(k) * physics step = " + std::to_string(std::sqrt(b.contact_stiffness) * ts_phys) +
+                                             " > 1: the contact is not resolved (use a smaller k or timestep)");
+}
+
+void Testbed::configure_ball_contacts() {
+  const BallConfig& b = cfg_.ball;
+  // --- ball: mass, size, solid-sphere inertia ---
+  m_->body_mass[ball_body_] = b.mass_kg;
+  for (int k = 0; k < 3; ++k) m_->body_inertia[3 * ball_body_ + k] = 0.4 * b.mass_kg * b.radius_m * b.radius_m;
+  m_->geom_size[3 * ball_geom_] = b.radius_m;
+  m_->geom_rbound[ball_geom_] = b.radius_m;
+  // --- every contact the ball can make uses the configured restitution/stiffness: the ball is
+  // the only geom that collides with others (contype/conaffinity), so giving all geoms the same
+  // solref/solimp makes the mixed pair value exactly the configured one. solimp 0.99 makes the
+  // contact follow the reference spring-damper almost exactly (d = 0.99).
+  const auto sr = restitution_solref(b.restitution, b.contact_stiffness);
+  for (int g = 0; g < m_->ngeom; ++g) {
+    m_->geom_solref[mjNREF * g + 0] = sr[0];
+    m_->geom_solref[mjNREF * g + 1] = sr[1];
+    const double si[5] = {0.99, 0.99, 0.001, 0.5, 2.0};
+    for (int k = 0; k < mjNIMP && k < 5; ++k) m_->geom_solimp[mjNIMP * g + k] = si[k];
+    m_->geom_solmix[g] = 1.0;
+    if (g == ball_geom_ || m_->geom_bodyid[g] == basket_body_) m_->geom_friction[3 * g] = b.friction;
+  }
 }
 
 Testbed::~Testbed() {

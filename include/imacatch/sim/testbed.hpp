@@ -259,6 +259,9 @@ private:
   void check_measured_limits() noexcept;
   void lock(const char* kind, int joint, double value, double limit, const char* what) noexcept;
   bool ball_touches_basket() const noexcept;
+  void find_model_parts();
+  void configure_physics();
+  void configure_ball_contacts();
   void shape_basket();
   bool nominal_thresholds_apply() const noexcept;
 
