@@ -1,6 +1,6 @@
 # The real-time catching pipeline (no files, no YAML, no MuJoCo): always built.
 # The experiment harness (scenarios, simulated sensors, trials on the testbed): with MuJoCo only.
-set(CATCHER_SOURCES method.cpp pipeline.cpp)
+set(CATCHER_SOURCES method.cpp pre_catch.cpp pipeline.cpp)
 set(CATCHER_DEPS Eigen3::Eigen imacatch_control imacatch_planning imacatch_estimation)
 if(TARGET imacatch_sim)
   list(APPEND CATCHER_SOURCES scenario.cpp yaml_reader.cpp object_sensor.cpp trial_setup.cpp trial.cpp)

@@ -8,27 +8,6 @@ namespace imacatch::catcher {
 
 namespace {
 
-template <int N>
-estimation::BallisticKalmanFilter<N> make_filter(const estimation::KalmanConfig& kc, const std::array<int, N>& axes,
-                                                 const Eigen::Vector3d& p, const Eigen::Vector3d& v) {
-  typename estimation::BallisticKalmanFilter<N>::State x0;
-  for (int j = 0; j < N; ++j) {
-    x0(2 * j) = p(axes[j]);
-    x0(2 * j + 1) = v(axes[j]);
-  }
-  return estimation::BallisticKalmanFilter<N>(kc, axes, x0);
-}
-
-std::variant<estimation::KalmanFilter1D, estimation::KalmanFilter2D, estimation::KalmanFilter3D> make_kf(
-    const PipelineConfig& c) {
-  switch (c.filter) {
-    case FilterKind::z: return make_filter<1>(c.kalman, {2}, c.x0_position, c.x0_velocity);
-    case FilterKind::zy: return make_filter<2>(c.kalman, {2, 1}, c.x0_position, c.x0_velocity);
-    case FilterKind::xyz: break;
-  }
-  return make_filter<3>(c.kalman, {0, 1, 2}, c.x0_position, c.x0_velocity);
-}
-
 std::unique_ptr<control::StiffnessPolicy> make_policy(const PipelineConfig& c) {
   switch (c.method.poc) {
     case PocStiffness::low: return std::make_unique<control::ConstantStiffness>(control::ConstantStiffness::low());
@@ -55,12 +34,7 @@ void check(bool ok, const std::string& field, double v) {
 CatchingPipeline::CatchingPipeline(const PipelineConfig& cfg, control::RobotModel& model, control::RobotModel* dim_scratch)
     : cfg_(cfg),
       model_(&model),
-      kf_(make_kf(cfg)),
-      predictor_(cfg.catching),
-      height_selector_(cfg.catch_height, cfg.planner),
-      vm_(cfg.planner),
-      fp_(cfg.planner),
-      interp_(cfg.planner.T_max, cfg.planner.limits.a_max, cfg.interpolation),
+      pre_(cfg),
       poc_(cfg.poc),
       impact_(cfg.impact),
       policy_(make_policy(cfg)),
@@ -90,9 +64,7 @@ void CatchingPipeline::add_measurement(const ObjectMeasurement& m) noexcept {
   queue_[static_cast<std::size_t>(queued_++)] = m;
 }
 
-int CatchingPipeline::rejected_measurements() const noexcept {
-  return std::visit([](const auto& f) { return f.rejected_count(); }, kf_);
-}
+int CatchingPipeline::rejected_measurements() const noexcept { return pre_.rejected_measurements(); }
 
 const control::Vec7& CatchingPipeline::tick(const RobotInput& in) noexcept {
   s_.t_s = in.t_s;
@@ -105,7 +77,7 @@ const control::Vec7& CatchingPipeline::tick(const RobotInput& in) noexcept {
     planning::ReferenceState s0;
     s0.t = in.t_s;
     s0.x.head<3>() = x_start_;
-    interp_.reset(s0);
+    pre_.reset(s0);
     if (hqp_) hqp_->reset(in.q, in.dq);
   }
   stage_perceive();
@@ -122,17 +94,7 @@ const control::Vec7& CatchingPipeline::tick(const RobotInput& in) noexcept {
 // perceive: the object measurements that arrived since the last tick feed the Kalman filter.
 void CatchingPipeline::stage_perceive() noexcept {
   s_.measurements_this_tick = queued_;
-  for (int i = 0; i < queued_; ++i) {
-    const ObjectMeasurement& m = queue_[static_cast<std::size_t>(i)];
-    std::visit(
-        [&](auto& f) {
-          using F = std::decay_t<decltype(f)>;
-          typename F::Measurement z;
-          for (int j = 0; j < F::Measurement::RowsAtCompileTime; ++j) z(j) = m.p_m(f.axes()[static_cast<std::size_t>(j)]);
-          f.update(m.t_s, z);
-        },
-        kf_);
-  }
+  for (int i = 0; i < queued_; ++i) pre_.measure(queue_[static_cast<std::size_t>(i)]);
   s_.measurements_total += queued_;
   queued_ = 0;
 }
@@ -140,72 +102,15 @@ void CatchingPipeline::stage_perceive() noexcept {
 // estimate: the filter's state in world coordinates; on planner ticks the catch prediction
 // (sec:estimator), with the optional first-stage choice of the catching height.
 void CatchingPipeline::stage_estimate() noexcept {
-  std::visit(
-      [&](const auto& f) {
-        s_.has_estimate = f.started();
-        if (!f.started()) return;
-        const auto x = f.predicted_state(s_.t_s);
-        s_.ball_est_m = cfg_.catching.unobserved_position;
-        for (int j = 0; j < static_cast<int>(f.axes().size()); ++j) s_.ball_est_m(f.axes()[static_cast<std::size_t>(j)]) = x(2 * j);
-      },
-      kf_);
-  if (s_.phase != PipelinePhase::PRC || cfg_.method.is_hold() || tick_index_ % plan_period_ticks_ != 0) return;
-  estimation::CatchPrediction p = std::visit([&](const auto& f) { return predictor_.predict(f, s_.t_s); }, kf_);
-  if (p.usable() && cfg_.catch_height_auto && !height_chosen_) {
-    height_chosen_ = true;
-    const planning::ReferenceState now = interp_.sample(s_.t_s);
-    const auto [t_o, z_o, vz_o] = std::visit(
-        [&](const auto& f) {
-          const int iz = f.index_of_axis(2);
-          return std::make_tuple(f.time(), f.x()(2 * iz) - cfg_.catching.ball_radius_m, f.x()(2 * iz + 1));
-        },
-        kf_);
-    const planning::CatchHeightResult hr =
-        height_selector_.select(now, t_o, z_o, vz_o, cfg_.kalman.gravity_mps2, cfg_.catching.catch_height_m);
-    predictor_.set_catch_height(hr.height);
-    s_.catch_height_m = hr.height;
-    p = std::visit([&](const auto& f) { return predictor_.predict(f, s_.t_s); }, kf_);
-  }
-  if (p.usable()) {
-    s_.prediction = p;
-    s_.has_prediction = true;
-  }
+  pre_.estimate(s_.t_s, planner_tick(), s_);
 }
 
 // plan (PRC): every Delta t_p from the interpolator's reference state (sec:vm_planner); the 1 kHz
-// reference is the interpolated plan.
-void CatchingPipeline::stage_plan() noexcept {
-  s_.replanned = false;
-  if (s_.phase == PipelinePhase::PRC && !s_.holding && !cfg_.method.is_hold() && tick_index_ % plan_period_ticks_ == 0 &&
-      s_.has_prediction && s_.prediction.t_c > s_.t_s) {
-    s_.replanned = true;
-    const planning::ReferenceState now = interp_.sample(s_.t_s);
-    const planning::CatchTarget target{s_.prediction.t_c, s_.prediction.position, s_.prediction.velocity};
-    const planning::Plan* plan = nullptr;
-    if (cfg_.method.prc == PrcPlanner::velocity_matching) {
-      s_.plan_status = vm_.plan(now, target);
-      plan = &vm_.current_plan();
-      s_.last_plan_solve_s = vm_.last_solve_time_s();
-    } else if (cfg_.fp_profile == PipelineConfig::FpProfile::time_optimal) {
-      s_.plan_status = fp_.plan(now, target);
-      plan = &fp_.current_plan();
-      s_.last_plan_solve_s = 0.0;
-    } else {
-      planning::ReferenceState at;  // constant position at the predicted catching point
-      at.t = s_.t_s;
-      at.x.head<3>() = target.position;
-      interp_.reset(at);
-      s_.plan_status = planning::PlanStatus::catch_plan;
-      s_.last_plan_solve_s = 0.0;
-      ++s_.plans;
-    }
-    if (plan != nullptr && s_.plan_status != planning::PlanStatus::frozen) {
-      interp_.load(*plan);
-      plan_loaded_ = true;
-      ++s_.plans;
-    }
-  }
-  ref_now_ = interp_.sample(s_.t_s);
+// reference is the interpolated plan. Not while holding.
+void CatchingPipeline::stage_plan() noexcept { pre_.plan(s_.t_s, planner_tick() && !s_.holding, s_); }
+
+bool CatchingPipeline::planner_tick() const noexcept {
+  return s_.phase == PipelinePhase::PRC && !cfg_.method.is_hold() && tick_index_ % plan_period_ticks_ == 0;
 }
 
 // detect impact: the F/T sensor is tared while the robot is still; then ||F_ext|| > F_th starts
@@ -227,7 +132,7 @@ void CatchingPipeline::stage_detect_impact(const RobotInput& in) noexcept {
   }
   // The estimated trajectory is over at t_c, or where the last loaded plan ends if earlier (a
   // later estimate of t_c inside the frozen window does not extend it: the reference would brake).
-  const bool plan_over = plan_loaded_ && interp_.past_end(in.t_s - cfg_.poc_after_tc_s);
+  const bool plan_over = pre_.plan_over(in.t_s - cfg_.poc_after_tc_s);
   const bool trajectory_over = !cfg_.method.is_hold() && s_.has_prediction &&
                                (in.t_s >= s_.prediction.t_c + cfg_.poc_after_tc_s || plan_over);
   if (!trajectory_over) return;
@@ -240,11 +145,7 @@ void CatchingPipeline::stage_detect_impact(const RobotInput& in) noexcept {
 void CatchingPipeline::start_hold() noexcept {
   s_.holding = true;
   s_.t_hold_start_s = s_.t_s;
-  planning::ReferenceState at = ref_now_;
-  at.t = s_.t_s;
-  at.v.setZero();
-  interp_.reset(at);
-  ref_now_ = interp_.sample(s_.t_s);
+  pre_.hold(s_.t_s);
 }
 
 void CatchingPipeline::start_poc(bool by_force) noexcept {
@@ -252,7 +153,7 @@ void CatchingPipeline::start_poc(bool by_force) noexcept {
   s_.poc_by_force = by_force;
   s_.t_poc_start_s = s_.t_s;
   // The last pre-catch reference x_d^c, xdot_d^c (continuous switch).
-  if (!cfg_.method.is_hold()) poc_.start(s_.t_s, ref_now_.x.head<3>(), ref_now_.v.head<3>());
+  if (!cfg_.method.is_hold()) poc_.start(s_.t_s, pre_.reference().x.head<3>(), pre_.reference().v.head<3>());
 }
 
 // post-catch: the cubic of sec:poc_online from the switch.
@@ -266,8 +167,8 @@ void CatchingPipeline::stage_post_catch() noexcept {
     r.x_d = ps.x.cwiseMax(box.x_min.head<3>()).cwiseMin(box.x_max.head<3>());
     r.xdot_d.head<3>() = ps.v;
   } else {
-    r.x_d = ref_now_.x.head<3>();
-    r.xdot_d.head<3>() = ref_now_.v.head<3>();
+    r.x_d = pre_.reference().x.head<3>();
+    r.xdot_d.head<3>() = pre_.reference().v.head<3>();
   }
   r.xdot_d.tail<3>().setZero();
   r.R_d = R_start_;  // basket held horizontal (the planner's orientation axes aim at 0 too)

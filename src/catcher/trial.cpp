@@ -2,7 +2,7 @@
 
 #include "imacatch/model/mujoco_robot_model.hpp"
 #include "imacatch/catcher/object_sensor.hpp"
-#include "trial_setup.hpp"
+#include "imacatch/catcher/trial_setup.hpp"
 
 #include <algorithm>
 #include <chrono>

@@ -1,4 +1,4 @@
-#include "trial_setup.hpp"
+#include "imacatch/catcher/trial_setup.hpp"
 
 #include <cmath>
 #include <random>

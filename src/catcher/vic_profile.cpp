@@ -4,7 +4,7 @@
 // The CLIK gains are diagonal, so K_d takes the diagonal of the learned translational K_c; the
 // rotational entries are K_d^max (orientation held as stiffly as in PRC: the paper learns only
 // the translational stiffness).
-#include "trial_setup.hpp"
+#include "imacatch/catcher/trial_setup.hpp"
 
 #include "imacatch/learning/stiffness_model.hpp"
 

@@ -1,5 +1,5 @@
 // Built only when the learning block is absent: VIC cannot run without a learned model.
-#include "trial_setup.hpp"
+#include "imacatch/catcher/trial_setup.hpp"
 
 namespace imacatch::catcher {
 
