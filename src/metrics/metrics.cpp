@@ -78,45 +78,37 @@ double noise_sigma(const TrialLog& log, std::size_t imp) {
 }
 }  // namespace
 
-TrialMetrics compute_metrics(const TrialLog& log, const MetricParams& params) {
-  TrialMetrics m;
-  m.safety_lock = log.safety_lock;
-  m.lock_reason = log.lock_reason;
-  m.t_c_est_s = log.t_c_est_s;
-  if (log.rows.empty()) return m;
-  const double dt = log.dt_s;
+namespace {
 
-  // Joint effort from the release on: τ_max and Σ_j τ_RMS,j (NaN samples skipped).
-  {
-    std::array<double, 7> mx{}, sq{};
-    std::array<std::size_t, 7> n{};
-    for (const auto& r : log.rows) {
-      if (r.t_s < log.t_release_s - 1e-12) continue;
-      for (int j = 0; j < 7; ++j) {
-        const double t = r.tau_Nm[j];
-        if (std::isnan(t)) continue;
-        mx[j] = std::max(mx[j], std::abs(t));
-        sq[j] += t * t;
-        ++n[j];
-      }
-    }
-    if (std::all_of(n.begin(), n.end(), [](std::size_t c) { return c > 0; })) {
-      std::array<double, 7> rms{};
-      double sum = 0.0;
-      for (int j = 0; j < 7; ++j) {
-        rms[j] = std::sqrt(sq[j] / static_cast<double>(n[j]));
-        sum += rms[j];
-      }
-      m.tau_max_Nm = *std::max_element(mx.begin(), mx.end());
-      m.tau_rms_sum_Nm = sum;
-      m.tau_max_joint_Nm = mx;
-      m.tau_rms_joint_Nm = rms;
+// Joint effort from the release on: tau_max and sum_j tau_RMS,j (NaN samples skipped).
+void joint_effort(const TrialLog& log, TrialMetrics& m) {
+  std::array<double, 7> mx{}, sq{};
+  std::array<std::size_t, 7> n{};
+  for (const auto& r : log.rows) {
+    if (r.t_s < log.t_release_s - 1e-12) continue;
+    for (int j = 0; j < 7; ++j) {
+      const double t = r.tau_Nm[j];
+      if (std::isnan(t)) continue;
+      mx[j] = std::max(mx[j], std::abs(t));
+      sq[j] += t * t;
+      ++n[j];
     }
   }
+  if (!std::all_of(n.begin(), n.end(), [](std::size_t c) { return c > 0; })) return;
+  std::array<double, 7> rms{};
+  double sum = 0.0;
+  for (int j = 0; j < 7; ++j) {
+    rms[j] = std::sqrt(sq[j] / static_cast<double>(n[j]));
+    sum += rms[j];
+  }
+  m.tau_max_Nm = *std::max_element(mx.begin(), mx.end());
+  m.tau_rms_sum_Nm = sum;
+  m.tau_max_joint_Nm = mx;
+  m.tau_rms_joint_Nm = rms;
+}
 
-  const auto imp = impact_index(log, params);
-  // The pipeline's last catch estimate at or before a row (NaN-free), else the log's.
-  const std::size_t est_end = imp ? *imp : log.rows.size() - 1;
+// The pipeline's last catch estimate (t_c, x_c) at or before row est_end (NaN-free), else the log's.
+bool catch_estimate(const TrialLog& log, std::size_t est_end, TrialMetrics& m, Eigen::Vector3d& xc_est) {
   for (std::size_t i = est_end + 1; i-- > 0;) {
     if (std::isfinite(log.rows[i].tc_est_s)) {
       m.t_c_est_s = log.rows[i].tc_est_s;
@@ -124,80 +116,110 @@ TrialMetrics compute_metrics(const TrialLog& log, const MetricParams& params) {
     }
   }
   bool have_xc = log.x_c_est_m.has_value();
-  Eigen::Vector3d xc_est = have_xc ? *log.x_c_est_m : Eigen::Vector3d::Zero();
+  xc_est = have_xc ? *log.x_c_est_m : Eigen::Vector3d::Zero();
   for (std::size_t i = est_end + 1; i-- > 0;) {
     if (log.rows[i].xc_est_m.allFinite()) {
       xc_est = log.rows[i].xc_est_m;
-      have_xc = true;
+      return true;
+    }
+  }
+  return have_xc;
+}
+
+// The samples of the window W = [t_c, t_c + Delta t_poc) and what they sum to.
+struct ImpactWindow {
+  std::vector<double> fz;
+  double f_max = 0.0, loi = 0.0, bti = 0.0, w_sum = 0.0;
+  std::size_t w_n = 0;
+  bool complete = false, locked = false, force_nan = false;
+};
+
+ImpactWindow impact_window(const TrialLog& log, std::size_t imp, double f_w, const MetricParams& params) {
+  ImpactWindow w;
+  const double dt = log.dt_s;
+  const double t_end = log.rows[imp].t_s + params.t_poc_s;
+  for (std::size_t i = imp; i < log.rows.size(); ++i) {
+    const auto& r = log.rows[i];
+    if (r.t_s >= t_end - 1e-9) {
+      w.complete = true;
       break;
     }
+    const double f = r.F_N.z();
+    w.fz.push_back(f);
+    if (std::isnan(f)) {
+      w.force_nan = true;
+    } else {
+      w.f_max = std::max(w.f_max, std::abs(f));
+      w.loi += std::abs(f - f_w) * dt;
+    }
+    if (!r.in_contact) w.bti += dt;
+    if (std::isfinite(r.w_fd)) {
+      w.w_sum += r.w_fd;
+      ++w.w_n;
+    }
+    w.locked = w.locked || r.safety_locked;
   }
+  return w;
+}
 
+// DRI from the window's first two impact peaks (they stand above the resting weight F_w).
+void damping_ratio_index(const TrialLog& log, std::size_t imp, const ImpactWindow& w, double f_w,
+                         const MetricParams& params, TrialMetrics& m) {
+  const double delta = std::max({params.peak_min_N, params.peak_noise_sigmas * noise_sigma(log, imp), params.peak_rel * w.f_max});
+  std::vector<ForcePeak> peaks;
+  for (const auto& p : find_force_peaks(w.fz, delta)) {
+    if (p.value_N >= f_w + delta) peaks.push_back(p);
+  }
+  if (!peaks.empty()) {
+    m.f_peak1_N = peaks[0].value_N;
+    m.t_peak1_s = log.rows[imp + peaks[0].index].t_s;
+  }
+  if (peaks.size() >= 2 && peaks[0].value_N > 0.0 && peaks[1].value_N > 0.0) {
+    m.f_peak2_N = peaks[1].value_N;
+    m.t_peak2_s = log.rows[imp + peaks[1].index].t_s;
+    const double d = std::log(peaks[0].value_N / peaks[1].value_N);
+    m.DRI = d / std::sqrt(4.0 * M_PI * M_PI + d * d);
+  }
+}
+
+// The metrics of the contact at row imp: VME, x~, m_u, then the window's F_max, ADIM, BTI, LOI, DRI.
+void contact_metrics(const TrialLog& log, std::size_t imp, bool have_xc, const Eigen::Vector3d& xc_est,
+                     const MetricParams& params, TrialMetrics& m) {
+  const auto& c = log.rows[imp];
+  m.t_contact_s = c.t_s;
+  const auto& pre = log.rows[imp > 0 ? imp - 1 : imp];
+  if (std::isfinite(pre.m_u_kg)) m.m_u_impact_kg = pre.m_u_kg;
+  const double vme = (pre.v_mps - pre.ball_v_mps).norm();
+  if (std::isfinite(vme)) m.VME_mps = vme;
+  if (have_xc && c.x_m.allFinite()) m.x_err_m = (c.x_m - xc_est).norm();
+
+  const double f_w = log.ball_mass_kg * params.gravity_mps2;
+  const ImpactWindow w = impact_window(log, imp, f_w, params);
+  if (w.fz.size() > static_cast<std::size_t>(std::count_if(w.fz.begin(), w.fz.end(), [](double f) { return std::isnan(f); })))
+    m.F_max_N = w.f_max;
+  if (w.w_n > 0) m.ADIM = w.w_sum / static_cast<double>(w.w_n);
+  const bool valid = w.complete && !w.locked && !log.safety_lock;
+  if (valid) m.BTI_ms = w.bti * 1e3;
+  if (valid && !w.force_nan) {
+    m.LOI_Ns = w.loi;
+    damping_ratio_index(log, imp, w, f_w, params, m);
+  }
+}
+
+}  // namespace
+
+TrialMetrics compute_metrics(const TrialLog& log, const MetricParams& params) {
+  TrialMetrics m;
+  m.safety_lock = log.safety_lock;
+  m.lock_reason = log.lock_reason;
+  m.t_c_est_s = log.t_c_est_s;
+  if (log.rows.empty()) return m;
+  joint_effort(log, m);
+  const auto imp = impact_index(log, params);
+  Eigen::Vector3d xc_est;
+  const bool have_xc = catch_estimate(log, imp ? *imp : log.rows.size() - 1, m, xc_est);
   count_statuses(log, m);
-  if (imp) {
-    const auto& c = log.rows[*imp];
-    m.t_contact_s = c.t_s;
-    const auto& pre = log.rows[*imp > 0 ? *imp - 1 : *imp];
-    if (std::isfinite(pre.m_u_kg)) m.m_u_impact_kg = pre.m_u_kg;
-    const double vme = (pre.v_mps - pre.ball_v_mps).norm();
-    if (std::isfinite(vme)) m.VME_mps = vme;
-    if (have_xc && c.x_m.allFinite()) m.x_err_m = (c.x_m - xc_est).norm();
-
-    // Window W = [t_c, t_c + Δt_poc).
-    const double f_w = log.ball_mass_kg * params.gravity_mps2;
-    const double t_end = c.t_s + params.t_poc_s;
-    double f_max = 0.0, loi = 0.0, bti = 0.0, w_sum = 0.0;
-    std::size_t w_n = 0;
-    bool window_complete = false, locked_in_window = false, force_nan = false;
-    std::vector<double> fz;
-    for (std::size_t i = *imp; i < log.rows.size(); ++i) {
-      const auto& r = log.rows[i];
-      if (r.t_s >= t_end - 1e-9) {
-        window_complete = true;
-        break;
-      }
-      const double f = r.F_N.z();
-      fz.push_back(f);
-      if (std::isnan(f)) {
-        force_nan = true;
-      } else {
-        f_max = std::max(f_max, std::abs(f));
-        loi += std::abs(f - f_w) * dt;
-      }
-      if (!r.in_contact) bti += dt;
-      if (std::isfinite(r.w_fd)) {
-        w_sum += r.w_fd;
-        ++w_n;
-      }
-      locked_in_window = locked_in_window || r.safety_locked;
-    }
-    if (fz.size() > static_cast<std::size_t>(std::count_if(fz.begin(), fz.end(), [](double f) { return std::isnan(f); })))
-      m.F_max_N = f_max;
-    if (w_n > 0) m.ADIM = w_sum / static_cast<double>(w_n);
-    const bool valid = window_complete && !locked_in_window && !log.safety_lock;
-    if (valid) m.BTI_ms = bti * 1e3;
-    if (valid && !force_nan) {
-      m.LOI_Ns = loi;
-      const double delta = std::max({params.peak_min_N, params.peak_noise_sigmas * noise_sigma(log, *imp),
-                                     params.peak_rel * f_max});
-      // Impact peaks stand above the resting weight: a plateau at F_w is not one.
-      std::vector<ForcePeak> peaks;
-      for (const auto& p : find_force_peaks(fz, delta)) {
-        if (p.value_N >= f_w + delta) peaks.push_back(p);
-      }
-      if (!peaks.empty()) {
-        m.f_peak1_N = peaks[0].value_N;
-        m.t_peak1_s = log.rows[*imp + peaks[0].index].t_s;
-      }
-      if (peaks.size() >= 2 && peaks[0].value_N > 0.0 && peaks[1].value_N > 0.0) {
-        m.f_peak2_N = peaks[1].value_N;
-        m.t_peak2_s = log.rows[*imp + peaks[1].index].t_s;
-        const double d = std::log(peaks[0].value_N / peaks[1].value_N);
-        m.DRI = d / std::sqrt(4.0 * M_PI * M_PI + d * d);
-      }
-    }
-  }
-
+  if (imp) contact_metrics(log, *imp, have_xc, xc_est, params, m);
   m.success = !log.safety_lock && resting_at_end(log, params);
   return m;
 }

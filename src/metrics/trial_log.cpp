@@ -223,120 +223,170 @@ void split(std::string_view line, std::vector<std::string_view>& out) {
 
 }  // namespace
 
-TrialLog read_csv(std::istream& in, const std::string& source) {
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) throw CsvError(source + ": read failed");
-  std::string_view rest(text);
-  std::size_t line_no = 0;
-  auto next_line = [&](std::string_view& line) {
-    if (rest.empty()) return false;
-    const std::size_t nl = rest.find('\n');
-    line = rest.substr(0, nl);
-    rest = nl == std::string_view::npos ? std::string_view() : rest.substr(nl + 1);
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    ++line_no;
-    return true;
-  };
+namespace {
 
-  std::string_view line;
-  if (!next_line(line) || trim(line).empty()) throw CsvError(source + ": empty file (no header line)");
+constexpr std::size_t kIgnored = static_cast<std::size_t>(-1);
+
+// The file's lines, one at a time, with the line number for error messages.
+class LineReader {
+public:
+  explicit LineReader(std::string_view text) : rest_(text) {}
+  bool next(std::string_view& line) {
+    if (rest_.empty()) return false;
+    const std::size_t nl = rest_.find('\n');
+    line = rest_.substr(0, nl);
+    rest_ = nl == std::string_view::npos ? std::string_view() : rest_.substr(nl + 1);
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    ++line_no_;
+    return true;
+  }
+  bool only_blank_left() const { return rest_.find_first_not_of(" \t\r\n") == std::string_view::npos; }
+  std::size_t line_no() const { return line_no_; }
+
+private:
+  std::string_view rest_;
+  std::size_t line_no_ = 0;
+};
+
+// Header column -> column definition (kIgnored: unknown or repeated), and which definitions exist.
+struct CsvHeader {
+  std::vector<std::size_t> col_def;
+  std::vector<bool> present;
+};
+
+CsvHeader parse_header(std::string_view line, const std::string& source) {
   std::vector<std::string_view> fields;
   split(line, fields);
   const auto& defs = columns();
   std::unordered_map<std::string, std::size_t> def_of;
   for (std::size_t d = 0; d < defs.size(); ++d) def_of.emplace(defs[d].name, d);
-  constexpr std::size_t kIgnored = static_cast<std::size_t>(-1);
-  std::vector<std::size_t> col_def(fields.size(), kIgnored);  // header column -> definition
-  std::vector<bool> present(defs.size(), false);
+  CsvHeader h{std::vector<std::size_t>(fields.size(), kIgnored), std::vector<bool>(defs.size(), false)};
   for (std::size_t c = 0; c < fields.size(); ++c) {
     const auto it = def_of.find(std::string(trim(fields[c])));
-    if (it == def_of.end() || present[it->second]) continue;  // unknown or repeated: ignored
-    col_def[c] = it->second;
-    present[it->second] = true;
+    if (it == def_of.end() || h.present[it->second]) continue;  // unknown or repeated: ignored
+    h.col_def[c] = it->second;
+    h.present[it->second] = true;
   }
   for (std::size_t d = 0; d < defs.size(); ++d) {
-    if (defs[d].required && !present[d]) throw CsvError(source + ": missing required column '" + defs[d].name + "'");
+    if (defs[d].required && !h.present[d]) throw CsvError(source + ": missing required column '" + defs[d].name + "'");
   }
-  const std::vector<std::string> header_names = [&] {
-    std::vector<std::string> n;
-    for (auto f : fields) n.emplace_back(trim(f));
-    return n;
-  }();
+  return h;
+}
 
-  // Prototype row: optional numeric columns the file lacks are NaN, missing flags 0.
+// Prototype row: optional numeric columns the file lacks are NaN, missing flags 0.
+LogRow prototype_row(const CsvHeader& h) {
+  const auto& defs = columns();
   LogRow proto;
   proto.ball_est_m.setConstant(kNotAvailable);
   proto.xc_est_m.setConstant(kNotAvailable);
   for (std::size_t d = 0; d < defs.size(); ++d) {
-    if (present[d] || !defs[d].set) continue;
+    if (h.present[d] || !defs[d].set) continue;
     defs[d].set(proto, defs[d].kind == Kind::Num ? kNotAvailable : 0.0);
   }
+  return proto;
+}
+
+// What a data row says about the whole log besides its own values.
+struct RowFacts {
+  bool released = false;
+};
+
+struct LogFacts {
+  bool have_mass = false, have_release = false;
+};
+
+// One field of a data row into r (and the log-wide facts it carries).
+void parse_field(const ColDef& def, std::string_view field, const std::string& source, std::size_t line_no, LogRow& r,
+                 RowFacts& row, LogFacts& facts, TrialLog& log) {
+  auto bad = [&](const std::string& what) {
+    return CsvError(source + ":" + std::to_string(line_no) + ": column '" + def.name + "': " + what + " '" + std::string(field) + "'");
+  };
+  const std::string_view f = trim(field);
+  switch (def.kind) {
+    case Kind::Phase:
+      if (f == "PRC") r.phase = Phase::PRC;
+      else if (f == "POC") r.phase = Phase::POC;
+      else throw bad("expected PRC or POC, got");
+      return;
+    case Kind::Text:
+      def.text(r, f);
+      return;
+    case Kind::Reason:
+      if (!f.empty() && log.lock_reason.empty()) log.lock_reason = std::string(f);
+      return;
+    default:
+      break;
+  }
+  double v = 0.0;
+  if (!parse_number(field, v)) throw bad("malformed number");
+  switch (def.kind) {
+    case Kind::Time:
+      if (!std::isfinite(v)) throw bad("time must be a finite number, got");
+      r.t_s = v;
+      break;
+    case Kind::Num:
+      def.set(r, v);
+      break;
+    case Kind::Flag:
+      def.set(r, std::isnan(v) ? 0.0 : v);
+      break;
+    case Kind::Mass:
+      if (!facts.have_mass && std::isfinite(v)) {
+        log.ball_mass_kg = v;
+        facts.have_mass = true;
+      }
+      break;
+    case Kind::Released:
+      row.released = !std::isnan(v) && v != 0.0;
+      break;
+    default:
+      break;
+  }
+}
+
+// The control period: the median time step of the first 10^4 rows, rounded to 1 us.
+void estimate_dt(TrialLog& log) {
+  if (log.rows.size() < 2) return;
+  std::vector<double> d;
+  d.reserve(std::min<std::size_t>(log.rows.size() - 1, 10000));
+  for (std::size_t i = 1; i < log.rows.size() && d.size() < 10000; ++i) d.push_back(log.rows[i].t_s - log.rows[i - 1].t_s);
+  std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2), d.end());
+  const double med = d[d.size() / 2];
+  if (med > 0.0) log.dt_s = std::max(1e-6, std::round(med * 1e6) / 1e6);
+}
+
+}  // namespace
+
+TrialLog read_csv(std::istream& in, const std::string& source) {
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) throw CsvError(source + ": read failed");
+  LineReader lines(text);
+  std::string_view line;
+  if (!lines.next(line) || trim(line).empty()) throw CsvError(source + ": empty file (no header line)");
+  const CsvHeader header = parse_header(line, source);
+  const LogRow proto = prototype_row(header);
+  const auto& defs = columns();
+  const std::size_t ncols = header.col_def.size();
 
   TrialLog log;
-  bool have_mass = false, have_release = false;
+  LogFacts facts;
   log.t_release_s = 0.0;
-  const std::size_t ncols = header_names.size();
-  while (next_line(line)) {
-    if (trim(line).empty() && rest.find_first_not_of(" \t\r\n") == std::string_view::npos) break;  // trailing blank lines
+  std::vector<std::string_view> fields;
+  while (lines.next(line)) {
+    if (trim(line).empty() && lines.only_blank_left()) break;  // trailing blank lines
     split(line, fields);
     if (fields.size() != ncols) {
-      throw CsvError(source + ":" + std::to_string(line_no) + ": " + std::to_string(fields.size()) +
+      throw CsvError(source + ":" + std::to_string(lines.line_no()) + ": " + std::to_string(fields.size()) +
                      " fields, the header has " + std::to_string(ncols));
     }
     LogRow r = proto;
-    bool released = false;
+    RowFacts row;
     for (std::size_t c = 0; c < ncols; ++c) {
-      if (col_def[c] == kIgnored) continue;
-      const ColDef& def = defs[col_def[c]];
-      auto bad = [&](const std::string& what) {
-        return CsvError(source + ":" + std::to_string(line_no) + ": column '" + def.name + "': " + what + " '" +
-                        std::string(fields[c]) + "'");
-      };
-      if (def.kind == Kind::Phase) {
-        const std::string_view f = trim(fields[c]);
-        if (f == "PRC") r.phase = Phase::PRC;
-        else if (f == "POC") r.phase = Phase::POC;
-        else throw bad("expected PRC or POC, got");
-        continue;
-      }
-      if (def.kind == Kind::Text) {
-        def.text(r, trim(fields[c]));
-        continue;
-      }
-      if (def.kind == Kind::Reason) {
-        const std::string_view f = trim(fields[c]);
-        if (!f.empty() && log.lock_reason.empty()) log.lock_reason = std::string(f);
-        continue;
-      }
-      double v = 0.0;
-      if (!parse_number(fields[c], v)) throw bad("malformed number");
-      switch (def.kind) {
-        case Kind::Time:
-          if (!std::isfinite(v)) throw bad("time must be a finite number, got");
-          r.t_s = v;
-          break;
-        case Kind::Num:
-          def.set(r, v);
-          break;
-        case Kind::Flag:
-          def.set(r, std::isnan(v) ? 0.0 : v);
-          break;
-        case Kind::Mass:
-          if (!have_mass && std::isfinite(v)) {
-            log.ball_mass_kg = v;
-            have_mass = true;
-          }
-          break;
-        case Kind::Released:
-          released = !std::isnan(v) && v != 0.0;
-          break;
-        default:
-          break;
-      }
+      if (header.col_def[c] != kIgnored) parse_field(defs[header.col_def[c]], fields[c], source, lines.line_no(), r, row, facts, log);
     }
-    if (released && !have_release) {
+    if (row.released && !facts.have_release) {
       log.t_release_s = r.t_s;
-      have_release = true;
+      facts.have_release = true;
     }
     if (r.safety_locked && !log.safety_lock) {
       log.safety_lock = true;
@@ -344,15 +394,8 @@ TrialLog read_csv(std::istream& in, const std::string& source) {
     }
     log.rows.push_back(r);
   }
-  if (!log.rows.empty() && !have_release) log.t_release_s = log.rows.front().t_s;
-  if (log.rows.size() >= 2) {
-    std::vector<double> d;
-    d.reserve(std::min<std::size_t>(log.rows.size() - 1, 10000));
-    for (std::size_t i = 1; i < log.rows.size() && d.size() < 10000; ++i) d.push_back(log.rows[i].t_s - log.rows[i - 1].t_s);
-    std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2), d.end());
-    const double med = d[d.size() / 2];
-    if (med > 0.0) log.dt_s = std::max(1e-6, std::round(med * 1e6) / 1e6);
-  }
+  if (!log.rows.empty() && !facts.have_release) log.t_release_s = log.rows.front().t_s;
+  estimate_dt(log);
   return log;
 }
 
