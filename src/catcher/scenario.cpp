@@ -77,131 +77,143 @@ void apply_override(YAML::Node& root, const std::string& source, const std::stri
 
 Eigen::VectorXd v3(const Eigen::Vector3d& v) { return Eigen::VectorXd(v); }
 
-Scenario read(YAML::Node root, const std::string& source, const YamlReader::OverrideNames& set_names) {
-  Scenario s;
-  s.source_file = source;
-  YamlReader top(root, source, "", &set_names);
-  s.name = top.text("scenario", "unnamed");
-  s.method = top.choice("method", s.method, known_methods());
-  s.duration_s = top.number("duration_s", s.duration_s, 0.01, 60.0);
-  s.seed = static_cast<std::uint64_t>(top.integer("seed", 1, 0, kMaxSeed));
+// The scenario file's `catch:` section.
+void read_catch(YamlReader& top, Scenario& s) {
+  YamlReader c = top.child("catch");
+  if (c.has("height_m") && c.text("height_m", "") == "auto") {
+    s.catch_height_auto = true;
+  } else {
+    s.catch_height_m = c.number("height_m", s.catch_height_m, kCatchHeightRange.lo, kCatchHeightRange.hi);
+  }
+  c.finish();
+}
 
-  {
-    YamlReader c = top.child("catch");
-    if (c.has("height_m") && c.text("height_m", "") == "auto") {
-      s.catch_height_auto = true;
-    } else {
-      s.catch_height_m = c.number("height_m", s.catch_height_m, kCatchHeightRange.lo, kCatchHeightRange.hi);
-    }
-    c.finish();
+// The scenario file's `planner:` section.
+void read_planner(YamlReader& top, Scenario& s) {
+  YamlReader p = top.child("planner");
+  s.interpolation = p.choice("interpolation", s.interpolation, {"linear", "euler"});
+  s.fp_profile = p.choice("fp_profile", s.fp_profile, {"step", "time_optimal"});
+  p.finish();
+}
+
+// The scenario file's `controller:` section.
+void read_controller(YamlReader& top, Scenario& s) {
+  YamlReader c = top.child("controller");
+  s.velocity_feedforward = c.number("velocity_feedforward", s.velocity_feedforward, 0.0, 2.0);
+  c.finish();
+}
+
+// The scenario file's `perception:` section.
+void read_perception(YamlReader& top, Scenario& s) {
+  YamlReader p = top.child("perception");
+  auto& pe = s.perception;
+  pe.mode = p.choice("mode", pe.mode, {"events", "direct"});
+  pe.rate_hz = p.number("rate_hz", pe.rate_hz, kRateHzRange.lo, kRateHzRange.hi);
+  pe.noise_m = p.number("noise_m", pe.noise_m, kNoiseRange.lo, kNoiseRange.hi);
+  pe.latency_s = p.number("latency_s", pe.latency_s, 0.0, 0.5);
+  pe.dropout = p.number("dropout", pe.dropout, 0.0, 1.0);
+  pe.calibration_offset_m = p.vector("calibration_offset_m", v3(pe.calibration_offset_m), -1.0, 1.0);
+  pe.camera = p.text("camera", pe.camera);
+  pe.event_noise_rate_hz = p.number("event_noise_rate_hz", pe.event_noise_rate_hz, 0.0, 100.0);
+  pe.calibration_pairs = static_cast<int>(p.integer("calibration_pairs", pe.calibration_pairs, 5, 10000));
+  pe.calibration_noise_px = p.number("calibration_noise_px", pe.calibration_noise_px, 0.0, 20.0);
+  p.finish();
+}
+
+// The scenario file's `estimator:` section.
+void read_estimator(YamlReader& top, Scenario& s) {
+  YamlReader e = top.child("estimator");
+  auto& es = s.estimator;
+  es.filter = e.choice("filter", es.filter, {"auto", "1d", "2d", "3d"});
+  es.accel_noise_psd = e.number("accel_noise_psd", es.accel_noise_psd, 0.0, 1e3);
+  es.measurement_sigma_m = e.number("measurement_sigma_m", es.measurement_sigma_m, 1e-6, 1.0);
+  if (e.has("initial_position_m"))
+    es.initial_position_m = Eigen::Vector3d(e.vector("initial_position_m", Eigen::VectorXd::Zero(3), -10.0, 10.0));
+  if (e.has("initial_velocity_mps"))
+    es.initial_velocity_mps = Eigen::Vector3d(e.vector("initial_velocity_mps", Eigen::VectorXd::Zero(3), -30.0, 30.0));
+  e.finish();
+}
+
+// The scenario file's `robot:` section.
+void read_robot(YamlReader& top, Scenario& s) {
+  YamlReader r = top.child("robot");
+  if (r.has("q0_rad")) {
+    const Eigen::VectorXd q = r.vector("q0_rad", Eigen::VectorXd::Zero(7), -3.8, 3.8);
+    s.q0_rad = q;
   }
+  s.safety_enabled = r.boolean("safety", s.safety_enabled);
+  r.finish();
+}
+
+// The scenario file's `ball:` section.
+void read_ball(YamlReader& top, Scenario& s) {
+  YamlReader b = top.child("ball");
+  auto& ball = s.ball;
+  ball.mass_kg = b.number("mass_kg", ball.mass_kg, 1e-3, 5.0);
+  ball.radius_m = b.number("radius_m", ball.radius_m, 0.005, 0.2);
+  ball.restitution = b.number("restitution", ball.restitution, 0.05, 0.95);
+  ball.release_over_basket = b.boolean("release_over_basket", ball.release_over_basket);
+  ball.release_position_m = b.vector("release_position_m", v3(ball.release_position_m), -5.0, 5.0);
+  ball.release_velocity_mps = b.vector("release_velocity_mps", v3(ball.release_velocity_mps), -20.0, 20.0);
+  ball.release_time_s = b.number("release_time_s", ball.release_time_s, 0.0, 10.0);
   {
-    YamlReader p = top.child("planner");
-    s.interpolation = p.choice("interpolation", s.interpolation, {"linear", "euler"});
-    s.fp_profile = p.choice("fp_profile", s.fp_profile, {"step", "time_optimal"});
-    p.finish();
-  }
-  {
-    YamlReader c = top.child("controller");
-    s.velocity_feedforward = c.number("velocity_feedforward", s.velocity_feedforward, 0.0, 2.0);
-    c.finish();
-  }
-  {
-    YamlReader p = top.child("perception");
-    auto& pe = s.perception;
-    pe.mode = p.choice("mode", pe.mode, {"events", "direct"});
-    pe.rate_hz = p.number("rate_hz", pe.rate_hz, kRateHzRange.lo, kRateHzRange.hi);
-    pe.noise_m = p.number("noise_m", pe.noise_m, kNoiseRange.lo, kNoiseRange.hi);
-    pe.latency_s = p.number("latency_s", pe.latency_s, 0.0, 0.5);
-    pe.dropout = p.number("dropout", pe.dropout, 0.0, 1.0);
-    pe.calibration_offset_m = p.vector("calibration_offset_m", v3(pe.calibration_offset_m), -1.0, 1.0);
-    pe.camera = p.text("camera", pe.camera);
-    pe.event_noise_rate_hz = p.number("event_noise_rate_hz", pe.event_noise_rate_hz, 0.0, 100.0);
-    pe.calibration_pairs = static_cast<int>(p.integer("calibration_pairs", pe.calibration_pairs, 5, 10000));
-    pe.calibration_noise_px = p.number("calibration_noise_px", pe.calibration_noise_px, 0.0, 20.0);
-    p.finish();
-  }
-  {
-    YamlReader e = top.child("estimator");
-    auto& es = s.estimator;
-    es.filter = e.choice("filter", es.filter, {"auto", "1d", "2d", "3d"});
-    es.accel_noise_psd = e.number("accel_noise_psd", es.accel_noise_psd, 0.0, 1e3);
-    es.measurement_sigma_m = e.number("measurement_sigma_m", es.measurement_sigma_m, 1e-6, 1.0);
-    if (e.has("initial_position_m"))
-      es.initial_position_m = Eigen::Vector3d(e.vector("initial_position_m", Eigen::VectorXd::Zero(3), -10.0, 10.0));
-    if (e.has("initial_velocity_mps"))
-      es.initial_velocity_mps = Eigen::Vector3d(e.vector("initial_velocity_mps", Eigen::VectorXd::Zero(3), -30.0, 30.0));
-    e.finish();
-  }
-  {
-    YamlReader r = top.child("robot");
-    if (r.has("q0_rad")) {
-      const Eigen::VectorXd q = r.vector("q0_rad", Eigen::VectorXd::Zero(7), -3.8, 3.8);
-      s.q0_rad = q;
-    }
-    s.safety_enabled = r.boolean("safety", s.safety_enabled);
+    YamlReader r = b.child("randomize");
+    ball.randomize_position_m = r.vector("position_m", v3(ball.randomize_position_m), 0.0, 2.0);
+    ball.randomize_velocity_mps = r.vector("velocity_mps", v3(ball.randomize_velocity_mps), 0.0, 10.0);
     r.finish();
   }
-  {
-    YamlReader b = top.child("ball");
-    auto& ball = s.ball;
-    ball.mass_kg = b.number("mass_kg", ball.mass_kg, 1e-3, 5.0);
-    ball.radius_m = b.number("radius_m", ball.radius_m, 0.005, 0.2);
-    ball.restitution = b.number("restitution", ball.restitution, 0.05, 0.95);
-    ball.release_over_basket = b.boolean("release_over_basket", ball.release_over_basket);
-    ball.release_position_m = b.vector("release_position_m", v3(ball.release_position_m), -5.0, 5.0);
-    ball.release_velocity_mps = b.vector("release_velocity_mps", v3(ball.release_velocity_mps), -20.0, 20.0);
-    ball.release_time_s = b.number("release_time_s", ball.release_time_s, 0.0, 10.0);
-    {
-      YamlReader r = b.child("randomize");
-      ball.randomize_position_m = r.vector("position_m", v3(ball.randomize_position_m), 0.0, 2.0);
-      ball.randomize_velocity_mps = r.vector("velocity_mps", v3(ball.randomize_velocity_mps), 0.0, 10.0);
-      r.finish();
-    }
-    b.finish();
-  }
-  {
-    YamlReader f = top.child("ft_sensor");
-    auto& ft = s.ft_sensor;
-    ft.noise_force_N = f.number("noise_force_N", ft.noise_force_N, 0.0, 100.0);
-    ft.noise_torque_Nm = f.number("noise_torque_Nm", ft.noise_torque_Nm, 0.0, 10.0);
-    ft.bandwidth_hz = f.number("bandwidth_hz", ft.bandwidth_hz, 0.0, 5000.0);
-    ft.delay_s = f.number("delay_s", ft.delay_s, 0.0, 0.5);
-    f.finish();
-  }
-  {
-    YamlReader p = top.child("poc");
-    auto& poc = s.poc;
-    poc.t_poc_s = p.number("t_poc_s", poc.t_poc_s, kTPocRange.lo, kTPocRange.hi);
-    poc.d_lim_m = p.number("d_lim_m", poc.d_lim_m, 0.0, 1.0);
-    poc.force_threshold_N = p.number("force_threshold_N", poc.force_threshold_N, kForceThresholdRange.lo,
-                                     kForceThresholdRange.hi);
-    poc.stiffness_model = p.text("stiffness_model", poc.stiffness_model);
-    poc.after_tc_s = p.number("after_tc_s", poc.after_tc_s, -0.5, 1.0);
-    p.finish();
-  }
-  {
-    YamlReader t = top.child("testbed");
-    auto& tb = s.testbed;
-    tb.contact_stiffness_per_s2 = t.number("contact_stiffness_per_s2", tb.contact_stiffness_per_s2, 10.0, 1.6e7);
-    tb.ft_filter_order = static_cast<int>(t.integer("ft_filter_order", tb.ft_filter_order, 0, 2));
-    tb.ft_filter_hz = t.number("ft_filter_hz", tb.ft_filter_hz, 1.0, 2000.0);
-    tb.ft_filter_damping = t.number("ft_filter_damping", tb.ft_filter_damping, 0.05, 5.0);
-    tb.observer_gain_per_s = t.number("observer_gain_per_s", tb.observer_gain_per_s, 1.0, 900.0);
-    tb.reflex_force_N = t.number("reflex_force_N", tb.reflex_force_N, 0.1, 1000.0);
-    tb.reflex_torque_Nm = t.number("reflex_torque_Nm", tb.reflex_torque_Nm, 0.1, 1000.0);
-    tb.reflex_force_nominal_N = t.number("reflex_force_nominal_N", tb.reflex_force_nominal_N, 0.1, 1000.0);
-    tb.reflex_torque_nominal_Nm = t.number("reflex_torque_nominal_Nm", tb.reflex_torque_nominal_Nm, 0.1, 1000.0);
-    tb.reflex_threshold_rule = t.choice("reflex_threshold_rule", tb.reflex_threshold_rule, {"acceleration", "nominal", "motion"});
-    tb.reflex_motion_accel_radps2 = t.number("reflex_motion_accel_radps2", tb.reflex_motion_accel_radps2, 0.0, 1000.0);
-    tb.torque_sensor_range_Nm = t.number("torque_sensor_range_Nm", tb.torque_sensor_range_Nm, 0.0, 1000.0);
-    tb.joint_velocity_limits = t.choice("joint_velocity_limits", tb.joint_velocity_limits, {"soft", "max"});
-    tb.basket_half_size_m = t.number("basket_half_size_m", tb.basket_half_size_m, 0.04, 0.3);
-    tb.basket_rim_height_m = t.number("basket_rim_height_m", tb.basket_rim_height_m, 0.0, 0.1);
-    tb.rolling_resistance_m = t.number("rolling_resistance_m", tb.rolling_resistance_m, 0.0, 0.05);
-    t.finish();
-  }
-  top.finish();
+  b.finish();
+}
+
+// The scenario file's `ft_sensor:` section.
+void read_ft_sensor(YamlReader& top, Scenario& s) {
+  YamlReader f = top.child("ft_sensor");
+  auto& ft = s.ft_sensor;
+  ft.noise_force_N = f.number("noise_force_N", ft.noise_force_N, 0.0, 100.0);
+  ft.noise_torque_Nm = f.number("noise_torque_Nm", ft.noise_torque_Nm, 0.0, 10.0);
+  ft.bandwidth_hz = f.number("bandwidth_hz", ft.bandwidth_hz, 0.0, 5000.0);
+  ft.delay_s = f.number("delay_s", ft.delay_s, 0.0, 0.5);
+  f.finish();
+}
+
+// The scenario file's `poc:` section.
+void read_poc(YamlReader& top, Scenario& s) {
+  YamlReader p = top.child("poc");
+  auto& poc = s.poc;
+  poc.t_poc_s = p.number("t_poc_s", poc.t_poc_s, kTPocRange.lo, kTPocRange.hi);
+  poc.d_lim_m = p.number("d_lim_m", poc.d_lim_m, 0.0, 1.0);
+  poc.force_threshold_N = p.number("force_threshold_N", poc.force_threshold_N, kForceThresholdRange.lo,
+                                   kForceThresholdRange.hi);
+  poc.stiffness_model = p.text("stiffness_model", poc.stiffness_model);
+  poc.after_tc_s = p.number("after_tc_s", poc.after_tc_s, -0.5, 1.0);
+  p.finish();
+}
+
+// The scenario file's `testbed:` section.
+void read_testbed(YamlReader& top, Scenario& s) {
+  YamlReader t = top.child("testbed");
+  auto& tb = s.testbed;
+  tb.contact_stiffness_per_s2 = t.number("contact_stiffness_per_s2", tb.contact_stiffness_per_s2, 10.0, 1.6e7);
+  tb.ft_filter_order = static_cast<int>(t.integer("ft_filter_order", tb.ft_filter_order, 0, 2));
+  tb.ft_filter_hz = t.number("ft_filter_hz", tb.ft_filter_hz, 1.0, 2000.0);
+  tb.ft_filter_damping = t.number("ft_filter_damping", tb.ft_filter_damping, 0.05, 5.0);
+  tb.observer_gain_per_s = t.number("observer_gain_per_s", tb.observer_gain_per_s, 1.0, 900.0);
+  tb.reflex_force_N = t.number("reflex_force_N", tb.reflex_force_N, 0.1, 1000.0);
+  tb.reflex_torque_Nm = t.number("reflex_torque_Nm", tb.reflex_torque_Nm, 0.1, 1000.0);
+  tb.reflex_force_nominal_N = t.number("reflex_force_nominal_N", tb.reflex_force_nominal_N, 0.1, 1000.0);
+  tb.reflex_torque_nominal_Nm = t.number("reflex_torque_nominal_Nm", tb.reflex_torque_nominal_Nm, 0.1, 1000.0);
+  tb.reflex_threshold_rule = t.choice("reflex_threshold_rule", tb.reflex_threshold_rule, {"acceleration", "nominal", "motion"});
+  tb.reflex_motion_accel_radps2 = t.number("reflex_motion_accel_radps2", tb.reflex_motion_accel_radps2, 0.0, 1000.0);
+  tb.torque_sensor_range_Nm = t.number("torque_sensor_range_Nm", tb.torque_sensor_range_Nm, 0.0, 1000.0);
+  tb.joint_velocity_limits = t.choice("joint_velocity_limits", tb.joint_velocity_limits, {"soft", "max"});
+  tb.basket_half_size_m = t.number("basket_half_size_m", tb.basket_half_size_m, 0.04, 0.3);
+  tb.basket_rim_height_m = t.number("basket_rim_height_m", tb.basket_rim_height_m, 0.0, 0.1);
+  tb.rolling_resistance_m = t.number("rolling_resistance_m", tb.rolling_resistance_m, 0.0, 0.05);
+  t.finish();
+}
+
+// Constraints between keys of different sections.
+void check_cross_fields(const Scenario& s, const std::string& source) {
   if (s.testbed.basket_half_size_m <= s.ball.radius_m) {
     throw ScenarioError(source + ": testbed.basket_half_size_m: " + std::to_string(s.testbed.basket_half_size_m) +
                         " must be larger than ball.radius_m (" + std::to_string(s.ball.radius_m) + ")");
@@ -211,6 +223,29 @@ Scenario read(YAML::Node root, const std::string& source, const YamlReader::Over
     throw ScenarioError(source + ": ball.release_time_s: " + std::to_string(s.ball.release_time_s) +
                         " must be before the end of the trial (duration_s = " + std::to_string(s.duration_s) + ")");
   }
+}
+
+Scenario read(YAML::Node root, const std::string& source, const YamlReader::OverrideNames& set_names) {
+  Scenario s;
+  s.source_file = source;
+  YamlReader top(root, source, "", &set_names);
+  s.name = top.text("scenario", "unnamed");
+  s.method = top.choice("method", s.method, known_methods());
+  s.duration_s = top.number("duration_s", s.duration_s, 0.01, 60.0);
+  s.seed = static_cast<std::uint64_t>(top.integer("seed", 1, 0, kMaxSeed));
+
+  read_catch(top, s);
+  read_planner(top, s);
+  read_controller(top, s);
+  read_perception(top, s);
+  read_estimator(top, s);
+  read_robot(top, s);
+  read_ball(top, s);
+  read_ft_sensor(top, s);
+  read_poc(top, s);
+  read_testbed(top, s);
+  top.finish();
+  check_cross_fields(s, source);
   return s;
 }
 
