@@ -12,6 +12,7 @@ PACKAGES=(
   gnuplot-nox ffmpeg
   libpng-dev zlib1g-dev
   clang libclang-rt-14-dev
+  slurm-wlm munge
 )
 
 missing=()
