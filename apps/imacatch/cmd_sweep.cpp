@@ -321,8 +321,6 @@ void submit_slurm(const SweepOptions& o, const catcher::Overrides& base) {
                                 ": a shard would have no trial",
                             app::kExitUsage);
   }
-  if (!o.partition.empty()) app::check_sbatch_value("--partition", o.partition);
-  if (!o.time.empty()) app::check_sbatch_value("--time", o.time);
   json plan = sweep_manifest(o, base, 0, 0, 1);
   plan.erase("shard");
   plan["shards"] = o.shards;
@@ -397,11 +395,14 @@ void setup_sweep(CLI::App& sub) {
                      ->check(app::integer_in(1, kMaxSweepTrials))
                      ->needs(slurm);
   slurm->needs(shards);
-  sub.add_option("--partition", o->partition, "with --slurm: the partition of every job")->needs(slurm);
+  sub.add_option("--partition", o->partition, "with --slurm: the partition of every job")
+      ->check(app::sbatch_word())
+      ->needs(slurm);
   sub.add_option("--array-parallel", o->array_parallel, "with --slurm: at most K shards run at once (--array=...%K)")
       ->check(app::integer_in(1, kMaxSweepTrials))
       ->needs(slurm);
   sub.add_option("--time", o->time, "with --slurm: time limit of each job (sbatch --time, e.g. 30 or 1:00:00)")
+      ->check(app::sbatch_word())
       ->needs(slurm);
   sub.add_flag("--dry-run", o->dry_run, "with --slurm: print the scripts and sbatch commands, submit nothing")
       ->needs(slurm);

@@ -12,11 +12,16 @@ namespace imacatch::app {
 
 namespace fs = std::filesystem;
 
-void check_sbatch_value(const std::string& flag, const std::string& value) {
-  const std::string unsafe = " \t\r\n'\"`$\\;&|<>(){}*?!#%";
-  if (value.empty() || value.find_first_of(unsafe) != std::string::npos) {
-    throw CommandError(flag + ": '" + value + "' is empty or has a space, quote or shell character", kExitUsage);
-  }
+CLI::Validator sbatch_word() {
+  return CLI::Validator(
+      [](std::string& value) -> std::string {
+        const std::string unsafe = " \t\r\n'\"`$\\;&|<>(){}*?!#%";
+        if (value.empty() || value.find_first_of(unsafe) != std::string::npos) {
+          return "'" + value + "' is empty or has a space, quote or shell character";
+        }
+        return "";
+      },
+      "WORD");
 }
 
 void check_sbatch_path(const std::string& flag, const std::filesystem::path& path) {

@@ -9,6 +9,8 @@
 //   DIR/slurm/merge.sbatch     `imacatch merge --slurm DIR`: DIR/summary.json, trials.csv, sweep.json
 //   DIR/slurm/jobs.json        the job ids of the last submission
 //   DIR/slurm/logs/shard-<i>.log, merge.log
+#include <CLI/CLI.hpp>
+
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -38,9 +40,9 @@ struct SlurmJobOptions {
   unsigned cpus_per_task = 1;  // --cpus-per-task (= the shard's --jobs)
 };
 
-// Throws CommandError (kExitUsage) naming the flag when a value could break the #SBATCH line it
-// goes into (empty, whitespace, quotes, shell characters); sbatch checks the rest.
-void check_sbatch_value(const std::string& flag, const std::string& value);
+// Refuses a flag value that could break the #SBATCH line it goes into (empty, white space,
+// quotes, shell characters, '%'); sbatch checks the rest.
+CLI::Validator sbatch_word();
 // Throws CommandError (kExitUsage) when a path cannot be written into an #SBATCH line.
 void check_sbatch_path(const std::string& flag, const std::filesystem::path& path);
 

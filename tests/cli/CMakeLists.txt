@@ -9,3 +9,6 @@ add_test(NAME slurm_sweep
   COMMAND bash ${IMACATCH_SOURCE_DIR}/tests/slurm/test_slurm_sweep.sh $<TARGET_FILE:imacatch>
           ${IMACATCH_SOURCE_DIR}/configs/drop-1d.yaml)
 set_tests_properties(slurm_sweep PROPERTIES TIMEOUT 90 SKIP_RETURN_CODE 77 RESOURCE_LOCK slurm)
+imacatch_add_test(test_slurm_cli SOURCES test_slurm_cli.cpp DEPS nlohmann_json::nlohmann_json TIMEOUT 60)
+target_compile_definitions(test_slurm_cli PRIVATE IMACATCH_CLI="$<TARGET_FILE:imacatch>")
+add_dependencies(test_slurm_cli imacatch)
