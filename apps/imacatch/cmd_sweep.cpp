@@ -314,6 +314,27 @@ std::string shard_command(const SweepOptions& o, unsigned jobs) {
   return cmd;
 }
 
+// The keys of jobs.json.
+constexpr const char* kSlurmJobKeys[] = {"shards", "merge", "merge_after_failure"};
+
+// A second submission to the same folder while the first one's jobs are queued would run the
+// same shards twice and race on their outputs.
+void refuse_queued_submission(const app::SlurmLayout& layout) {
+  if (!fs::exists(layout.jobs())) return;
+  const json jobs = read_json(layout.jobs());
+  std::vector<std::string> ids;
+  for (const char* key : kSlurmJobKeys) {
+    if (jobs.value(key, json()).is_string()) ids.push_back(jobs.at(key).get<std::string>());
+  }
+  const std::string queued = app::queued_jobs(ids);
+  if (!queued.empty()) {
+    throw app::CommandError("jobs " + queued + " of the last submission to " + layout.out.string() +
+                                " are still queued or running (" + layout.jobs().string() +
+                                "); wait for them or scancel them",
+                            app::kExitUsage);
+  }
+}
+
 // Writes the plan and the scripts, and submits the shards that are not complete and the merge.
 void submit_slurm(const SweepOptions& o, const catcher::Overrides& base) {
   if (o.shards > o.trials) {
@@ -355,10 +376,12 @@ void submit_slurm(const SweepOptions& o, const catcher::Overrides& base) {
     }
     return;
   }
+  refuse_queued_submission(layout);
   fs::create_directories(layout.log_dir());  // Slurm does not create the folders of --output
   app::write_file_atomically(layout.plan(), plan.dump(2) + "\n");
   app::write_file_atomically(layout.merge_script(), merge_sh);
-  json ids = {{"shards", nullptr}, {"merge", nullptr}, {"merge_after_failure", nullptr}};
+  json ids = json::object();
+  for (const char* key : kSlurmJobKeys) ids[key] = nullptr;
   if (todo.empty()) {
     ids["merge"] = app::sbatch_submit({}, layout.merge_script());
   } else {

@@ -90,29 +90,58 @@ std::string sbatch_command(const std::vector<std::string>& args, const fs::path&
   return cmd + " " + shell_quote(script.string());
 }
 
+namespace {
+
+struct CommandOutput {
+  int code = -1;    // exit code, -1 when the command could not run or was killed
+  std::string out;  // stdout and stderr
+};
+
+CommandOutput run_capture(const std::string& cmd) {
+  CommandOutput r;
+  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf{};
+  while (std::fgets(buf.data(), buf.size(), p)) r.out += buf.data();
+  const int status = pclose(p);
+  if (WIFEXITED(status)) r.code = WEXITSTATUS(status);
+  return r;
+}
+
+}  // namespace
+
 std::string sbatch_submit(const std::vector<std::string>& args, const fs::path& script) {
   const std::string cmd = sbatch_command(args, script);
-  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-  if (!p) throw CommandError("cannot run sbatch: " + cmd, kExitNotSuccess);
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), p)) out += buf.data();
-  const int status = pclose(p);
+  const CommandOutput r = run_capture(cmd);
   // --parsable prints "jobid" or "jobid;cluster" as the last line.
   std::string last;
-  std::istringstream lines(out);
+  std::istringstream lines(r.out);
   for (std::string line; std::getline(lines, line);) {
     if (!line.empty()) last = line;
   }
   const std::string id = last.substr(0, last.find(';'));
   const bool numeric = !id.empty() && id.find_first_not_of("0123456789") == std::string::npos;
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || !numeric) {
-    const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    throw CommandError("sbatch failed (exit " + std::to_string(code) + ", is Slurm installed and SLURM_CONF set?): " +
-                           cmd + "\n" + out,
+  if (r.code != 0 || !numeric) {
+    throw CommandError("sbatch failed (exit " + std::to_string(r.code) + ", is Slurm installed and SLURM_CONF set?): " +
+                           cmd + "\n" + r.out,
                        kExitNotSuccess);
   }
   return id;
+}
+
+std::string queued_jobs(const std::vector<std::string>& ids) {
+  if (ids.empty()) return "";
+  std::string list;
+  for (const auto& id : ids) list += (list.empty() ? "" : ",") + id;
+  // squeue fails on ids it no longer knows: then none of them is queued.
+  const CommandOutput r = run_capture("squeue -h -o %i -j " + shell_quote(list));
+  if (r.code != 0) return "";
+  std::string queued;
+  std::istringstream lines(r.out);
+  for (std::string line; std::getline(lines, line);) {
+    if (!line.empty()) queued += (queued.empty() ? "" : " ") + line;
+  }
+  return queued;
 }
 
 std::string this_executable() { return fs::canonical("/proc/self/exe").string(); }

@@ -62,6 +62,10 @@ std::string merge_script(const SlurmLayout& layout, const SlurmJobOptions& optio
 // (kExitNotSuccess) with sbatch's output when it cannot be run or fails.
 std::string sbatch_submit(const std::vector<std::string>& args, const std::filesystem::path& script);
 
+// The jobs among ids (job or array ids) that are pending or running, as squeue lists them
+// ("12_[3-7] 12_1 13"); "" when none is, or squeue does not know them any more.
+std::string queued_jobs(const std::vector<std::string>& ids);
+
 // The sbatch command line sbatch_submit runs (for --dry-run and messages).
 std::string sbatch_command(const std::vector<std::string>& args, const std::filesystem::path& script);
 

@@ -5,8 +5,9 @@
 #      sweep.json equal the local sweep's byte for byte; the failure-report job is cancelled.
 #   2. resume: shard 1's output deleted, the same command resubmits shard 1 only (shard 0's
 #      timing.json, which holds wall times, is unchanged) and the outputs are equal again.
-#   3. fault: shard 2 cancelled (scancel) before it runs: the afterok merge is cancelled, the
-#      afternotok merge exits 3 naming shard 2 and its log, and writes no summary.json.
+#   3. fault: submitting to the same folder while its jobs are queued is refused; shard 2
+#      cancelled (scancel) before it runs: the afterok merge is cancelled, the afternotok merge
+#      exits 3 naming shard 2 and its log, and writes no summary.json.
 # Usage: test_slurm_sweep.sh IMACATCH SCENARIO.yaml. Exit 77 (skipped) unless run as root.
 set -euo pipefail
 
@@ -88,6 +89,8 @@ echo "ok: resumed shard 1 only"
 # before it can run, then released.
 SBATCH_HOLD=1 "$imacatch" sweep "${args[@]}" --out "$work/f" --slurm --shards 4 >/dev/null || fail "submission (held)"
 array=$(job_id "$work/f/slurm/jobs.json" shards)
+again=$("$imacatch" sweep "${args[@]}" --out "$work/f" --slurm --shards 4 2>&1) && fail "resubmitted while queued: $again"
+grep -q "are still queued or running" <<<"$again" || fail "resubmission while queued: $again"
 scancel "${array}_2"
 scontrol release "$array" "$(job_id "$work/f/slurm/jobs.json" merge)" "$(job_id "$work/f/slurm/jobs.json" merge_after_failure)"
 wait_for_jobs "$work/f/slurm/jobs.json"
