@@ -70,7 +70,7 @@ Outcome run_one(const std::string& file, const std::string& method, Overrides ov
     throw app::CommandError(e.what(), app::kExitBadInput);
   }
   const catcher::TrialResult r = catcher::run_trial(sc);
-  const metrics::TrialMetrics m = app::trial_metrics(r, sc, nullptr);
+  const metrics::TrialMetrics m = catcher::trial_metrics(r, sc, nullptr);
   Outcome o;
   o.success = m.success;
   o.locked = m.safety_lock;

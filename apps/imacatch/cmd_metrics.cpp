@@ -78,7 +78,7 @@ void setup_metrics(CLI::App& sub) {
     metrics::MetricParams params;
     params.t_poc_s = opts->t_poc_s;
     params.force_threshold_N = opts->force_threshold_N;
-    nlohmann::json out = app::metrics_to_json(metrics::compute_metrics(log, params));
+    nlohmann::json out = metrics::metrics_to_json(metrics::compute_metrics(log, params));
     out.update(trial_identity(opts->log));
     std::cout << out.dump(2) << "\n";
   });

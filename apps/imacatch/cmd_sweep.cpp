@@ -227,7 +227,7 @@ void run_local(const SweepOptions& o, const catcher::Overrides& base, unsigned s
         try {
           const catcher::Scenario sc = scenario_of(o, base, k);
           const catcher::TrialResult r = catcher::run_trial(sc);
-          records[i] = metrics::TrialRecord::from(k, seed, app::trial_metrics(r, sc), r.sim_error);
+          records[i] = metrics::TrialRecord::from(k, seed, catcher::trial_metrics(r, sc), r.sim_error);
           wall[i] = r.wall_s;
           tick_median[i] = r.controller_tick.median_us;
           tick_max[i] = r.controller_tick.max_us;

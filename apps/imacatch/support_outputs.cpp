@@ -14,10 +14,6 @@ namespace imacatch::app {
 namespace fs = std::filesystem;
 
 namespace {
-nlohmann::json opt(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); }
-nlohmann::json opt7(const std::optional<std::array<double, 7>>& v) {
-  return v ? nlohmann::json(std::vector<double>(v->begin(), v->end())) : nlohmann::json(nullptr);
-}
 // A gnuplot string literal.
 std::string gp_quote(const std::string& s) {
   std::string q = "'";
@@ -75,83 +71,11 @@ std::string run_gnuplot(const fs::path& script_path, const fs::path& png, const 
   }
 }
 
-nlohmann::json metrics_to_json(const metrics::TrialMetrics& m) {
-  nlohmann::json j;
-  j["success"] = m.success;
-  j["safety_lock"] = m.safety_lock;
-  j["lock_reason"] = m.safety_lock ? nlohmann::json(m.lock_reason) : nlohmann::json(nullptr);
-  j["LOI_Ns"] = opt(m.LOI_Ns);
-  j["DRI"] = opt(m.DRI);
-  j["BTI_ms"] = opt(m.BTI_ms);
-  j["F_max_N"] = opt(m.F_max_N);
-  j["VME_mps"] = opt(m.VME_mps);
-  j["x_err_m"] = opt(m.x_err_m);
-  j["ADIM"] = opt(m.ADIM);
-  j["tau_max_Nm"] = opt(m.tau_max_Nm);
-  j["tau_rms_sum_Nm"] = opt(m.tau_rms_sum_Nm);
-  j["t_contact_s"] = opt(m.t_contact_s);
-  j["t_c_est_s"] = opt(m.t_c_est_s);
-  j["tau_max_joint_Nm"] = opt7(m.tau_max_joint_Nm);
-  j["tau_rms_joint_Nm"] = opt7(m.tau_rms_joint_Nm);
-  j["DRI_peaks"] = {{"f1_N", opt(m.f_peak1_N)}, {"t1_s", opt(m.t_peak1_s)}, {"f2_N", opt(m.f_peak2_N)},
-                    {"t2_s", opt(m.t_peak2_s)}};
-  j["m_u_impact_kg"] = opt(m.m_u_impact_kg);
-  j["torque_saturated"] = m.torque_saturated;
-  j["box_limited"] = m.box_limited;
-  j["plan_status_counts"] = m.plan_status_counts;
-  j["controller_status_counts"] = m.controller_status_counts;
-  return j;
-}
-
-metrics::MetricParams metric_params(const catcher::Scenario& scenario) {
-  metrics::MetricParams params;
-  params.t_poc_s = scenario.poc.t_poc_s;
-  params.force_threshold_N = scenario.poc.force_threshold_N;
-  return params;
-}
-
-metrics::TrialMetrics trial_metrics(const catcher::TrialResult& result, const catcher::Scenario& scenario,
-                                    std::string* csv_out) {
-  std::ostringstream csv;
-  metrics::write_csv(result.log, csv);
-  std::string text = csv.str();
-  std::istringstream in(text);
-  const metrics::TrialLog as_written = metrics::read_csv(in, "log.csv");
-  metrics::TrialMetrics m = metrics::compute_metrics(as_written, metric_params(scenario));
-  if (!result.sim_error.empty()) m.success = false;
-  if (csv_out) *csv_out = std::move(text);
-  return m;
-}
-
-nlohmann::json timing_json(const catcher::TrialResult& result) {
-  return {{"controller_tick_us",
-           {{"median", result.controller_tick.median_us},
-            {"p99", result.controller_tick.p99_us},
-            {"max", result.controller_tick.max_us}}},
-          {"wall_s", result.wall_s}};
-}
-
 nlohmann::json write_trial_outputs(const catcher::TrialResult& result, const catcher::Scenario& scenario,
                                    const fs::path& dir) {
   fs::create_directories(dir);
   std::string csv;
-  nlohmann::json j = metrics_to_json(trial_metrics(result, scenario, &csv));
-  if (!result.sim_error.empty()) j["sim_error"] = result.sim_error;
-  j["scenario"] = scenario.name;
-  j["method"] = scenario.method;
-  j["seed"] = scenario.seed;
-  j["simulated_s"] = result.simulated_s;
-  // Each safety signal's peak over its threshold (testbed SafetyPeaks): the margin behind the
-  // lock / no-lock outcome (docs/lab-identification.md).
-  const sim::SafetyPeaks& p = result.safety_peaks;
-  j["safety_margins"] = {{"cartesian_force_ratio", p.cartesian_force_ratio},
-                         {"cartesian_force_N", p.cartesian_force_N},
-                         {"cartesian_torque_ratio", p.cartesian_torque_ratio},
-                         {"joint_torque_ratio", p.joint_torque_ratio},
-                         {"joint_torque_joint", p.joint_torque_joint},
-                         {"joint_velocity_ratio", p.joint_velocity_ratio},
-                         {"link_torque_ratio", p.link_torque_ratio}};
-  j["timing"] = timing_json(result);
+  const nlohmann::json j = catcher::trial_document(result, scenario, catcher::trial_metrics(result, scenario, &csv));
   write_file_atomically(dir / "log.csv", csv);
   write_file_atomically(dir / "metrics.json", j.dump(2) + "\n");
   return j;

@@ -8,6 +8,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "imacatch/catcher/trial_document.hpp"
+#include "imacatch/metrics/metrics_json.hpp"
+
 #include <filesystem>
 #include <map>
 #include <string>
@@ -16,20 +19,8 @@ namespace imacatch::app {
 
 // The metric keys of the contract (success ... t_c_est_s), then the details (per-joint torques,
 // DRI's peaks). `imacatch metrics LOG.csv` prints exactly this object.
-nlohmann::json metrics_to_json(const metrics::TrialMetrics& m);
-
-// Δt_poc and the impact force threshold of a scenario.
-metrics::MetricParams metric_params(const catcher::Scenario& scenario);
-
-// The metrics of a trial as computed from its log.csv text (the log rounded to %.9g, as written),
-// so that `imacatch metrics DIR/log.csv` reproduces metrics.json bit for bit. A physics failure
-// (sim_error) is never a success. csv_out, when given, receives the log.csv text.
-metrics::TrialMetrics trial_metrics(const catcher::TrialResult& result, const catcher::Scenario& scenario,
-                                    std::string* csv_out = nullptr);
-
-// {"controller_tick_us": {"median","p99","max"}, "wall_s"}: everything that varies run to run.
-nlohmann::json timing_json(const catcher::TrialResult& result);
-
+// metrics_to_json (metrics/metrics_json.hpp), trial_metrics, timing_json and the document
+// (catcher/trial_document.hpp) are the library's.
 // Writes log.csv and metrics.json into dir (created if missing); returns the metrics JSON:
 // metrics_to_json + sim_error (when the physics failed), scenario, method, seed, simulated_s and
 // "timing" (timing_json). Everything outside "timing" is deterministic for a given scenario.

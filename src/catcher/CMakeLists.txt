@@ -3,7 +3,7 @@
 set(CATCHER_SOURCES method.cpp pre_catch.cpp pipeline.cpp)
 set(CATCHER_DEPS Eigen3::Eigen imacatch_control imacatch_planning imacatch_estimation)
 if(TARGET imacatch_sim)
-  list(APPEND CATCHER_SOURCES scenario.cpp yaml_reader.cpp object_sensor.cpp trial_setup.cpp trial.cpp)
+  list(APPEND CATCHER_SOURCES scenario.cpp yaml_reader.cpp object_sensor.cpp trial_setup.cpp trial.cpp trial_document.cpp)
   list(APPEND CATCHER_DEPS yaml-cpp imacatch_metrics imacatch_sim imacatch_model_mujoco imacatch_perception)
   if(TARGET imacatch_learning)
     list(APPEND CATCHER_SOURCES vic_profile.cpp)

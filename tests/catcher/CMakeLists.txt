@@ -3,6 +3,7 @@ imacatch_add_test(test_pipeline_rigid_arm SOURCES test_pipeline_rigid_arm.cpp DE
   ALLOC_COUNTER TIMEOUT 120)
 if(TARGET imacatch_sim)
   imacatch_add_test(test_scenario SOURCES test_scenario.cpp DEPS imacatch_catcher)
+  imacatch_add_test(test_trial_document SOURCES test_trial_document.cpp DEPS imacatch_catcher TIMEOUT 120)
   imacatch_add_test(test_pipeline SOURCES test_pipeline.cpp DEPS imacatch_catcher ALLOC_COUNTER TIMEOUT 300)
   # Per-method behaviour between the end of the estimated trajectory and the detected impact.
   imacatch_add_test(test_pre_impact SOURCES test_pre_impact.cpp DEPS imacatch_catcher)
