@@ -42,7 +42,7 @@ set(IMACATCH_SHARED_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared")
 include(cmake/ImacatchTargets.cmake)
 
 # One folder per block of the paper (DESIGN.md); each owns its CMakeLists.txt.
-set(IMACATCH_BLOCKS qp perception estimation planning learning control model sim metrics render catcher)
+set(IMACATCH_BLOCKS qp perception estimation planning learning control model sim metrics render catcher experiment)
 foreach(block IN LISTS IMACATCH_BLOCKS)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/src/${block}/CMakeLists.txt")
     add_subdirectory(src/${block})

@@ -16,8 +16,8 @@
 #include "support_outputs.hpp"
 #include "support_parallel.hpp"
 
-#include "imacatch/catcher/scenario.hpp"
-#include "imacatch/catcher/trial.hpp"
+#include "imacatch/experiment/scenario.hpp"
+#include "imacatch/experiment/trial.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -43,7 +43,7 @@ struct CompareOptions {
 
 struct MethodRun {
   std::string method;
-  catcher::Scenario sc;
+  experiment::Scenario sc;
   json metrics;
   std::string error;
   double wall_s = 0.0;
@@ -249,25 +249,25 @@ void setup_compare(CLI::App& sub) {
     const std::vector<std::string> methods = app::split_list(o->methods);
     if (methods.empty()) throw app::CommandError("--methods: no method given", 2);
     std::vector<MethodRun> runs;
-    catcher::Overrides base;
+    experiment::Overrides base;
     try {
-      base = catcher::parse_overrides(o->set);
+      base = experiment::parse_overrides(o->set);
       for (const auto& m : methods) {
         if (std::any_of(runs.begin(), runs.end(), [&](const MethodRun& r) { return r.method == m; })) {
           throw app::CommandError("--methods: '" + m + "' given twice", 2);
         }
-        catcher::Overrides ov = base;
+        experiment::Overrides ov = base;
         ov.emplace_back("method", m);
         MethodRun r;
         r.method = m;
-        r.sc = catcher::load_scenario(o->scenario, ov);
-        const auto& runnable = catcher::runnable_methods();
+        r.sc = experiment::load_scenario(o->scenario, ov);
+        const auto& runnable = experiment::runnable_methods();
         if (std::find(runnable.begin(), runnable.end(), r.sc.method) == runnable.end()) {
           throw app::CommandError("method '" + m + "' cannot run yet", 2);
         }
         runs.push_back(std::move(r));
       }
-    } catch (const catcher::ScenarioError& e) {
+    } catch (const experiment::ScenarioError& e) {
       throw app::CommandError(e.what(), 2);
     }
     const fs::path dir(o->out);
@@ -277,7 +277,7 @@ void setup_compare(CLI::App& sub) {
     app::parallel_for(runs.size(), o->jobs ? o->jobs : app::default_jobs(), [&](std::size_t i) {
       MethodRun& r = runs[i];
       try {
-        const catcher::TrialResult res = catcher::run_trial(r.sc);
+        const experiment::TrialResult res = experiment::run_trial(r.sc);
         r.metrics = app::write_trial_outputs(res, r.sc, dir / r.method);
         r.wall_s = res.wall_s;
         if (!res.sim_error.empty()) r.error = "physics: " + res.sim_error;

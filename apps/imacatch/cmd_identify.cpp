@@ -22,8 +22,8 @@
 #include "command_registry.hpp"
 #include "support_outputs.hpp"
 
-#include "imacatch/catcher/scenario.hpp"
-#include "imacatch/catcher/trial.hpp"
+#include "imacatch/experiment/scenario.hpp"
+#include "imacatch/experiment/trial.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -35,7 +35,7 @@
 namespace {
 
 namespace fs = std::filesystem;
-using imacatch::catcher::Overrides;
+using imacatch::experiment::Overrides;
 
 struct PaperRow {
   const char* method;
@@ -63,14 +63,14 @@ Outcome run_one(const std::string& file, const std::string& method, Overrides ov
   using namespace imacatch;
   ov.insert(ov.begin(), {"method", method});
   if (seed > 0) ov.emplace_back("seed", std::to_string(seed));
-  catcher::Scenario sc;
+  experiment::Scenario sc;
   try {
-    sc = catcher::load_scenario(file, ov);
-  } catch (const catcher::ScenarioError& e) {
+    sc = experiment::load_scenario(file, ov);
+  } catch (const experiment::ScenarioError& e) {
     throw app::CommandError(e.what(), app::kExitBadInput);
   }
-  const catcher::TrialResult r = catcher::run_trial(sc);
-  const metrics::TrialMetrics m = catcher::trial_metrics(r, sc, nullptr);
+  const experiment::TrialResult r = experiment::run_trial(sc);
+  const metrics::TrialMetrics m = experiment::trial_metrics(r, sc, nullptr);
   Outcome o;
   o.success = m.success;
   o.locked = m.safety_lock;
@@ -217,7 +217,7 @@ void sensitivity(std::ostream& out, const IdentifyOptions& o, const Params& best
 
 void identify(const IdentifyOptions& o) {
   using namespace imacatch;
-  const Overrides user = catcher::parse_overrides(o.set);
+  const Overrides user = experiment::parse_overrides(o.set);
   std::ofstream file;
   if (!o.out.empty()) {
     fs::create_directories(o.out);

@@ -8,7 +8,7 @@
 #include "support_flags.hpp"
 #include "support_outputs.hpp"
 
-#include "imacatch/catcher/scenario.hpp"
+#include "imacatch/experiment/scenario.hpp"
 #include "imacatch/metrics/metrics.hpp"
 #include "imacatch/metrics/trial_log.hpp"
 
@@ -61,10 +61,10 @@ void setup_metrics(CLI::App& sub) {
   sub.add_option("log", opts->log, "log.csv of a trial (the run schema; a real robot's log in that schema works too)")
       ->required();
   sub.add_option("--t-poc", opts->t_poc_s, "Δt_poc in s: the window after the impact (default: the paper's 0.2)")
-      ->check(app::number_in(catcher::kTPocRange.lo, catcher::kTPocRange.hi, "the scenario key poc.t_poc_s's range"));
+      ->check(app::number_in(experiment::kTPocRange.lo, experiment::kTPocRange.hi, "the scenario key poc.t_poc_s's range"));
   sub.add_option("--force-threshold", opts->force_threshold_N,
                  "impact force threshold in N, used when the log has no contact flags (default 3)")
-      ->check(app::number_in(catcher::kForceThresholdRange.lo, catcher::kForceThresholdRange.hi,
+      ->check(app::number_in(experiment::kForceThresholdRange.lo, experiment::kForceThresholdRange.hi,
                              "the scenario key poc.force_threshold_N's range"));
   sub.callback([opts] {
     using namespace imacatch;

@@ -10,10 +10,10 @@
 #include "support_atomic.hpp"
 #include "support_flags.hpp"
 
-#include "imacatch/catcher/object_sensor.hpp"
+#include "imacatch/experiment/object_sensor.hpp"
 #include "imacatch/catcher/pre_catch.hpp"
-#include "imacatch/catcher/scenario.hpp"
-#include "imacatch/catcher/trial_setup.hpp"
+#include "imacatch/experiment/scenario.hpp"
+#include "imacatch/experiment/trial_setup.hpp"
 #include "imacatch/model/analytic_panda_model.hpp"
 #include "imacatch/planning/catch_target.hpp"
 #include "imacatch/planning/kinematic_bound.hpp"
@@ -89,22 +89,22 @@ qp::OsqpProblem stacked_problem(const planning::VelocityMatchingPlanner& vm, Eig
 }
 
 // The scenario as `run` would configure it, with the command's own choices as overrides.
-catcher::Scenario plan_scenario(const PlanOptions& o) {
+experiment::Scenario plan_scenario(const PlanOptions& o) {
   if (!o.catch_height.empty() && o.catch_height != "auto") {
     // The same range as the scenario key catch.height_m.
-    const std::string bad = app::number_in(catcher::kCatchHeightRange.lo, catcher::kCatchHeightRange.hi)(o.catch_height);
+    const std::string bad = app::number_in(experiment::kCatchHeightRange.lo, experiment::kCatchHeightRange.hi)(o.catch_height);
     if (!bad.empty()) throw app::CommandError("--catch-height: 'auto' or a height in metres: " + bad, app::kExitUsage);
   }
   try {
-    catcher::Overrides ov = catcher::parse_overrides(o.set);
+    experiment::Overrides ov = experiment::parse_overrides(o.set);
     if (o.seed >= 0) ov.emplace_back("seed", std::to_string(o.seed));
     if (!o.catch_height.empty()) ov.emplace_back("catch.height_m", o.catch_height);
     if (o.filter != "auto") ov.emplace_back("estimator.filter", o.filter);
     ov.emplace_back("planner.interpolation", o.interpolation);
     if (std::isfinite(o.rate_hz)) ov.emplace_back("perception.rate_hz", std::to_string(o.rate_hz));
     if (std::isfinite(o.noise_m)) ov.emplace_back("perception.noise_m", std::to_string(o.noise_m));
-    return catcher::load_scenario(o.scenario, ov);
-  } catch (const catcher::ScenarioError& e) {
+    return experiment::load_scenario(o.scenario, ov);
+  } catch (const experiment::ScenarioError& e) {
     throw app::CommandError(e.what(), 2);
   }
 }
@@ -180,11 +180,11 @@ json height_json(const planning::CatchHeightResult* hr) {
 }
 
 void run_plan(const PlanOptions& o) {
-  const catcher::Scenario sc = plan_scenario(o);
-  catcher::TrialSetup setup;
+  const experiment::Scenario sc = plan_scenario(o);
+  experiment::TrialSetup setup;
   try {
-    setup = catcher::make_trial_setup(sc);
-  } catch (const catcher::ScenarioError& e) {
+    setup = experiment::make_trial_setup(sc);
+  } catch (const experiment::ScenarioError& e) {
     throw app::CommandError(e.what(), 2);
   }
   catcher::PipelineConfig cfg = setup.pipeline;
@@ -213,7 +213,7 @@ void run_plan(const PlanOptions& o) {
   planning::ReferenceState start;
   start.x.head<3>() = basket;
   pre.reset(start);
-  catcher::DirectObjectSensor sensor(setup.direct);
+  experiment::DirectObjectSensor sensor(setup.direct);
   if (!o.dump_dir.empty()) std::filesystem::create_directories(o.dump_dir);
   const int period = static_cast<int>(std::lround(cfg.planner.dt_p / cfg.dt_s));
   catcher::PipelineState s;
@@ -281,9 +281,9 @@ void setup_plan(CLI::App& sub) {
   sub.add_option("--filter", o->filter, "Kalman filter: auto, 1d, 2d, 3d");
   sub.add_option("--interpolation", o->interpolation, "1 kHz reference: linear (default) or euler");
   sub.add_option("--rate-hz", o->rate_hz, "measurement rate (default: the scenario's perception.rate_hz)")
-      ->check(app::number_in(catcher::kRateHzRange.lo, catcher::kRateHzRange.hi, "the scenario key perception.rate_hz's range"));
+      ->check(app::number_in(experiment::kRateHzRange.lo, experiment::kRateHzRange.hi, "the scenario key perception.rate_hz's range"));
   sub.add_option("--noise-m", o->noise_m, "measurement noise sigma (default: the scenario's perception.noise_m)")
-      ->check(app::number_in(catcher::kNoiseRange.lo, catcher::kNoiseRange.hi, "the scenario key perception.noise_m's range"));
+      ->check(app::number_in(experiment::kNoiseRange.lo, experiment::kNoiseRange.hi, "the scenario key perception.noise_m's range"));
   sub.add_option("--basket-start", o->basket_start, "basket start x y z (default: the catching point at the scenario's robot.q0_rad)")
       ->expected(3)
       ->check(app::number_in(-2.0, 2.0, "beyond the Panda's reach (0.855 m) around its base"));

@@ -8,8 +8,8 @@
 //   among the poses that pass, the largest min(v / 1, a / 6, margin / 0.3).
 #include "command_registry.hpp"
 
-#include "imacatch/catcher/scenario.hpp"
-#include "imacatch/catcher/trial.hpp"
+#include "imacatch/experiment/scenario.hpp"
+#include "imacatch/experiment/trial.hpp"
 #include "imacatch/model/mujoco_robot_model.hpp"
 #include "imacatch/sim/pose_capacity.hpp"
 #include "imacatch/sim/testbed.hpp"
@@ -162,8 +162,8 @@ void setup_pose_capacity(CLI::App& sub) {
     sim::TestbedConfig cfg;
     if (!o->scenario.empty()) {
       try {
-        cfg = catcher::testbed_config(catcher::load_scenario(o->scenario, catcher::parse_overrides(o->set)));
-      } catch (const catcher::ScenarioError& e) {
+        cfg = experiment::testbed_config(experiment::load_scenario(o->scenario, experiment::parse_overrides(o->set)));
+      } catch (const experiment::ScenarioError& e) {
         throw app::CommandError(e.what(), app::kExitBadInput);
       }
     }

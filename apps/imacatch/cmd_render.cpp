@@ -4,7 +4,7 @@
 #include "command_registry.hpp"
 #include "support_render.hpp"
 
-#include "imacatch/catcher/scenario.hpp"
+#include "imacatch/experiment/scenario.hpp"
 #include "imacatch/metrics/trial_log.hpp"
 
 #include <filesystem>
@@ -32,11 +32,11 @@ void setup_render(CLI::App& sub) {
       throw app::CommandError(e.what(), 2);
     }
     if (log.rows.empty()) throw app::CommandError((dir / "log.csv").string() + ": no rows", 2);
-    catcher::Scenario sc;  // default testbed
+    experiment::Scenario sc;  // default testbed
     if (fs::exists(dir / "scenario.yaml")) {
       try {
-        sc = catcher::load_scenario((dir / "scenario.yaml").string());
-      } catch (const catcher::ScenarioError& e) {
+        sc = experiment::load_scenario((dir / "scenario.yaml").string());
+      } catch (const experiment::ScenarioError& e) {
         throw app::CommandError(e.what(), 2);
       }
     } else {

@@ -5,8 +5,8 @@
 #include "support_outputs.hpp"
 #include "support_render.hpp"
 
-#include "imacatch/catcher/scenario.hpp"
-#include "imacatch/catcher/trial.hpp"
+#include "imacatch/experiment/scenario.hpp"
+#include "imacatch/experiment/trial.hpp"
 
 #include <iostream>
 
@@ -33,27 +33,27 @@ void setup_run(CLI::App& sub) {
   imacatch::app::add_video_options(sub, opts->video_req);
   sub.callback([opts] {
     using namespace imacatch;
-    catcher::Overrides ov;
+    experiment::Overrides ov;
     try {
-      ov = catcher::parse_overrides(opts->set);
-    } catch (const catcher::ScenarioError& e) {
+      ov = experiment::parse_overrides(opts->set);
+    } catch (const experiment::ScenarioError& e) {
       throw app::CommandError(e.what(), app::kExitUsage);
     }
     if (!opts->method.empty()) ov.emplace_back("method", opts->method);
     if (opts->seed >= 0) ov.emplace_back("seed", std::to_string(opts->seed));
-    catcher::Scenario sc;
+    experiment::Scenario sc;
     try {
-      sc = catcher::load_scenario(opts->scenario, ov);
-    } catch (const catcher::ScenarioError& e) {
+      sc = experiment::load_scenario(opts->scenario, ov);
+    } catch (const experiment::ScenarioError& e) {
       throw app::CommandError(e.what(), 2);
     }
     const std::filesystem::path dir =
         opts->out.empty() ? std::filesystem::path("out") / app::output_name(sc.name) : std::filesystem::path(opts->out);
     std::cerr << "run: " << sc.name << " / " << sc.method << ": simulating " << sc.duration_s << " s ...\n";
-    catcher::TrialResult result;
+    experiment::TrialResult result;
     try {
-      result = catcher::run_trial(sc);
-    } catch (const catcher::ScenarioError& e) {
+      result = experiment::run_trial(sc);
+    } catch (const experiment::ScenarioError& e) {
       throw app::CommandError(e.what(), 2);
     }
     std::cerr << "run: simulated in " << result.wall_s << " s; writing " << dir.string() << "\n";

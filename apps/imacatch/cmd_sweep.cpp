@@ -30,8 +30,8 @@
 #include "support_parallel.hpp"
 #include "support_slurm.hpp"
 
-#include "imacatch/catcher/scenario.hpp"
-#include "imacatch/catcher/trial.hpp"
+#include "imacatch/experiment/scenario.hpp"
+#include "imacatch/experiment/trial.hpp"
 #include "imacatch/metrics/summary.hpp"
 
 #include <algorithm>
@@ -162,15 +162,15 @@ void parse_shard(const std::string& text, unsigned& si, unsigned& sn) {
 }
 
 // The --set overrides and --method, checked; and the seed range S .. S + N - 1.
-catcher::Overrides base_overrides(const SweepOptions& o) {
-  catcher::Overrides base;
+experiment::Overrides base_overrides(const SweepOptions& o) {
+  experiment::Overrides base;
   try {
-    base = catcher::parse_overrides(o.set);
-  } catch (const catcher::ScenarioError& e) {
+    base = experiment::parse_overrides(o.set);
+  } catch (const experiment::ScenarioError& e) {
     throw app::CommandError(e.what(), 2);
   }
   if (!o.method.empty()) base.emplace_back("method", o.method);
-  if (o.seed + (o.trials - 1) > catcher::kMaxSeed) {
+  if (o.seed + (o.trials - 1) > experiment::kMaxSeed) {
     throw app::CommandError("--seed " + std::to_string(o.seed) + " --trials " + std::to_string(o.trials) +
                                 ": the last trial's seed S + N - 1 = " + std::to_string(o.seed + o.trials - 1) +
                                 " is beyond the largest seed 1e+12 (the scenario key seed's range)",
@@ -179,23 +179,23 @@ catcher::Overrides base_overrides(const SweepOptions& o) {
   return base;
 }
 
-catcher::Scenario scenario_of(const SweepOptions& o, const catcher::Overrides& base, std::int64_t k) {
-  catcher::Overrides ov = base;
+experiment::Scenario scenario_of(const SweepOptions& o, const experiment::Overrides& base, std::int64_t k) {
+  experiment::Overrides ov = base;
   ov.emplace_back("seed", std::to_string(o.seed + k));
-  return catcher::load_scenario(o.scenario, ov);
+  return experiment::load_scenario(o.scenario, ov);
 }
 
 // sweep.json of shard si/sn, from the scenario of trial first_k (checked to load and to name a
 // method that runs).
-json sweep_manifest(const SweepOptions& o, const catcher::Overrides& base, std::int64_t first_k, unsigned si,
+json sweep_manifest(const SweepOptions& o, const experiment::Overrides& base, std::int64_t first_k, unsigned si,
                     unsigned sn) {
-  catcher::Scenario first;
+  experiment::Scenario first;
   try {
     first = scenario_of(o, base, first_k);
-  } catch (const catcher::ScenarioError& e) {
+  } catch (const experiment::ScenarioError& e) {
     throw app::CommandError(e.what(), 2);
   }
-  const auto& runnable = catcher::runnable_methods();
+  const auto& runnable = experiment::runnable_methods();
   if (std::find(runnable.begin(), runnable.end(), first.method) == runnable.end()) {
     throw app::CommandError("method '" + first.method + "' cannot run yet", 2);
   }
@@ -204,7 +204,7 @@ json sweep_manifest(const SweepOptions& o, const catcher::Overrides& base, std::
 }
 
 // Runs shard si/sn of the sweep here and writes its outputs.
-void run_local(const SweepOptions& o, const catcher::Overrides& base, unsigned si, unsigned sn) {
+void run_local(const SweepOptions& o, const experiment::Overrides& base, unsigned si, unsigned sn) {
   // The trials of this shard, k = si + i sn for i in [0, count): computed, never listed.
   const std::size_t count = shard_trial_count(o.trials, si, sn);
   auto k_of = [&](std::size_t i) { return static_cast<std::int64_t>(si + i * sn); };
@@ -225,9 +225,9 @@ void run_local(const SweepOptions& o, const catcher::Overrides& base, unsigned s
         const std::int64_t k = k_of(i);
         const auto seed = static_cast<std::uint64_t>(o.seed + k);
         try {
-          const catcher::Scenario sc = scenario_of(o, base, k);
-          const catcher::TrialResult r = catcher::run_trial(sc);
-          records[i] = metrics::TrialRecord::from(k, seed, catcher::trial_metrics(r, sc), r.sim_error);
+          const experiment::Scenario sc = scenario_of(o, base, k);
+          const experiment::TrialResult r = experiment::run_trial(sc);
+          records[i] = metrics::TrialRecord::from(k, seed, experiment::trial_metrics(r, sc), r.sim_error);
           wall[i] = r.wall_s;
           tick_median[i] = r.controller_tick.median_us;
           tick_max[i] = r.controller_tick.max_us;
@@ -336,7 +336,7 @@ void refuse_queued_submission(const app::SlurmLayout& layout) {
 }
 
 // Writes the plan and the scripts, and submits the shards that are not complete and the merge.
-void submit_slurm(const SweepOptions& o, const catcher::Overrides& base) {
+void submit_slurm(const SweepOptions& o, const experiment::Overrides& base) {
   if (o.shards > o.trials) {
     throw app::CommandError("--shards " + std::to_string(o.shards) + " > --trials " + std::to_string(o.trials) +
                                 ": a shard would have no trial",
@@ -432,7 +432,7 @@ void setup_sweep(CLI::App& sub) {
   sub.callback([o] {
     unsigned si = 0, sn = 1;
     parse_shard(o->shard, si, sn);
-    const catcher::Overrides base = base_overrides(*o);
+    const experiment::Overrides base = base_overrides(*o);
     if (o->slurm) {
       submit_slurm(*o, base);
     } else {

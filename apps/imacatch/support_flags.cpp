@@ -1,6 +1,6 @@
 #include "support_flags.hpp"
 
-#include "imacatch/catcher/scenario.hpp"
+#include "imacatch/experiment/scenario.hpp"
 
 #include <cmath>
 #include <cstdlib>
@@ -55,7 +55,7 @@ CLI::Validator seed_value() {
   return CLI::Validator(
       [](std::string& s) {
         if (!s.empty() && s[0] == '-') return "'" + brief(s) + "' is negative: a seed is an integer in [0, 1e+12]";
-        return as_digits(s, check(s, 0.0, static_cast<double>(catcher::kMaxSeed), true, "the scenario key seed's range"));
+        return as_digits(s, check(s, 0.0, static_cast<double>(experiment::kMaxSeed), true, "the scenario key seed's range"));
       },
       "SEED in [0, 1e+12]");
 }

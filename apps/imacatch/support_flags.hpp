@@ -12,7 +12,7 @@ namespace imacatch::app {
 CLI::Validator number_in(double lo, double hi, const std::string& why = "");
 // An integer in [lo, hi] (written as digits or as a whole number such as 1e3).
 CLI::Validator integer_in(double lo, double hi, const std::string& why = "");
-// A random seed: an integer in 0 .. catcher::kMaxSeed (the YAML key seed's range).
+// A random seed: an integer in 0 .. experiment::kMaxSeed (the YAML key seed's range).
 CLI::Validator seed_value();
 
 }  // namespace imacatch::app

@@ -71,11 +71,11 @@ std::string run_gnuplot(const fs::path& script_path, const fs::path& png, const 
   }
 }
 
-nlohmann::json write_trial_outputs(const catcher::TrialResult& result, const catcher::Scenario& scenario,
+nlohmann::json write_trial_outputs(const experiment::TrialResult& result, const experiment::Scenario& scenario,
                                    const fs::path& dir) {
   fs::create_directories(dir);
   std::string csv;
-  const nlohmann::json j = catcher::trial_document(result, scenario, catcher::trial_metrics(result, scenario, &csv));
+  const nlohmann::json j = experiment::trial_document(result, scenario, experiment::trial_metrics(result, scenario, &csv));
   write_file_atomically(dir / "log.csv", csv);
   write_file_atomically(dir / "metrics.json", j.dump(2) + "\n");
   return j;

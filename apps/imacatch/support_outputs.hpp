@@ -3,12 +3,12 @@
 // helpers the multi-trial commands (compare, sweep) share with run.
 #include "support_atomic.hpp"
 
-#include "imacatch/catcher/trial.hpp"
+#include "imacatch/experiment/trial.hpp"
 #include "imacatch/metrics/metrics.hpp"
 
 #include <nlohmann/json.hpp>
 
-#include "imacatch/catcher/trial_document.hpp"
+#include "imacatch/experiment/trial_document.hpp"
 #include "imacatch/metrics/metrics_json.hpp"
 
 #include <filesystem>
@@ -20,11 +20,11 @@ namespace imacatch::app {
 // The metric keys of the contract (success ... t_c_est_s), then the details (per-joint torques,
 // DRI's peaks). `imacatch metrics LOG.csv` prints exactly this object.
 // metrics_to_json (metrics/metrics_json.hpp), trial_metrics, timing_json and the document
-// (catcher/trial_document.hpp) are the library's.
+// (experiment/trial_document.hpp) are the library's.
 // Writes log.csv and metrics.json into dir (created if missing); returns the metrics JSON:
 // metrics_to_json + sim_error (when the physics failed), scenario, method, seed, simulated_s and
 // "timing" (timing_json). Everything outside "timing" is deterministic for a given scenario.
-nlohmann::json write_trial_outputs(const catcher::TrialResult& result, const catcher::Scenario& scenario,
+nlohmann::json write_trial_outputs(const experiment::TrialResult& result, const experiment::Scenario& scenario,
                                    const std::filesystem::path& dir);
 
 // Renders report.png from dir/log.csv with gnuplot, in the layout of fig:1d_comparison_plots:

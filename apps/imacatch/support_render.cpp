@@ -2,7 +2,7 @@
 #include "support_atomic.hpp"
 #include "support_flags.hpp"
 
-#include "imacatch/catcher/trial.hpp"
+#include "imacatch/experiment/trial.hpp"
 #include "imacatch/render/replay.hpp"
 #include "imacatch/render/video_encoder.hpp"
 #include "imacatch/sim/testbed.hpp"
@@ -23,11 +23,11 @@ void add_video_options(CLI::App& sub, VideoRequest& req) {
   sub.add_flag("--no-overlays", [&req](std::int64_t) { req.overlays = false; }, "no trails, arrows or text");
 }
 
-std::string write_trial_video(const metrics::TrialLog& log, const catcher::Scenario& scenario,
+std::string write_trial_video(const metrics::TrialLog& log, const experiment::Scenario& scenario,
                               const std::filesystem::path& dir, const VideoRequest& req) {
   try {
     std::filesystem::create_directories(dir);
-    const sim::Testbed bed(catcher::testbed_config(scenario));  // the trial's own testbed
+    const sim::Testbed bed(experiment::testbed_config(scenario));  // the trial's own testbed
     render::VideoOptions opt;
     opt.fps = req.fps;
     opt.slowmo = req.slowmo;
@@ -69,7 +69,7 @@ std::string write_trial_video(const metrics::TrialLog& log, const catcher::Scena
   }
 }
 
-std::string write_resolved_scenario(const std::string& scenario_file, const catcher::Overrides& overrides,
+std::string write_resolved_scenario(const std::string& scenario_file, const experiment::Overrides& overrides,
                                     const std::filesystem::path& dir) {
   try {
     YAML::Node root = YAML::LoadFile(scenario_file);

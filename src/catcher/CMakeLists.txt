@@ -1,15 +1,4 @@
-# The real-time catching pipeline (no files, no YAML, no MuJoCo): always built.
-# The experiment harness (scenarios, simulated sensors, trials on the testbed): with MuJoCo only.
-set(CATCHER_SOURCES method.cpp pre_catch.cpp pipeline.cpp)
-set(CATCHER_DEPS Eigen3::Eigen imacatch_control imacatch_planning imacatch_estimation)
-if(TARGET imacatch_sim)
-  list(APPEND CATCHER_SOURCES scenario.cpp yaml_reader.cpp object_sensor.cpp trial_setup.cpp trial.cpp trial_document.cpp)
-  list(APPEND CATCHER_DEPS yaml-cpp imacatch_metrics imacatch_sim imacatch_model_mujoco imacatch_perception)
-  if(TARGET imacatch_learning)
-    list(APPEND CATCHER_SOURCES vic_profile.cpp)
-    list(APPEND CATCHER_DEPS imacatch_learning)
-  else()
-    list(APPEND CATCHER_SOURCES vic_profile_missing.cpp)
-  endif()
-endif()
-imacatch_add_library(catcher SOURCES ${CATCHER_SOURCES} DEPS ${CATCHER_DEPS})
+# The real-time catching pipeline (no files, no YAML, no MuJoCo): every build.
+imacatch_add_library(catcher
+  SOURCES method.cpp pre_catch.cpp pipeline.cpp
+  DEPS Eigen3::Eigen imacatch_control imacatch_planning imacatch_estimation)

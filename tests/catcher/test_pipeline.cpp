@@ -2,8 +2,8 @@
 // real-time contract of the tick, continuity of the reference at the PRC -> POC switch, and
 // determinism.
 #include "imacatch/catcher/pipeline.hpp"
-#include "imacatch/catcher/scenario.hpp"
-#include "imacatch/catcher/trial.hpp"
+#include "imacatch/experiment/scenario.hpp"
+#include "imacatch/experiment/trial.hpp"
 #include "imacatch/model/mujoco_robot_model.hpp"
 #include "imacatch/metrics/metrics.hpp"
 #include "imacatch/planning/plan_types.hpp"
@@ -21,12 +21,12 @@
 namespace {
 
 using namespace imacatch;
-using catcher::Overrides;
+using experiment::Overrides;
 
-catcher::Scenario drop(const std::string& method, Overrides extra = {}) {
+experiment::Scenario drop(const std::string& method, Overrides extra = {}) {
   Overrides ov{{"method", method}, {"duration_s", "0.75"}, {"perception.mode", "direct"}};
   ov.insert(ov.end(), extra.begin(), extra.end());
-  return catcher::load_scenario((test::config_dir() / "drop-1d.yaml").string(), ov);
+  return experiment::load_scenario((test::config_dir() / "drop-1d.yaml").string(), ov);
 }
 
 // Free fall of the ball from the scenario: when it reaches the basket's starting catch plane.
@@ -34,7 +34,7 @@ double ball_speed_at(double z_release, double z_contact) { return std::sqrt(2.0 
 
 TEST(Pipeline, VmVicCatchesTheDropWithoutSafetyLock) {
   // 1.2 s: the ball bounces once (e = 0.6) and must have come to rest in the basket.
-  const catcher::TrialResult r = catcher::run_trial(drop("VM-VIC", {{"duration_s", "1.2"}}));
+  const experiment::TrialResult r = experiment::run_trial(drop("VM-VIC", {{"duration_s", "1.2"}}));
   ASSERT_TRUE(r.sim_error.empty()) << r.sim_error;
   const metrics::TrialMetrics m = metrics::compute_metrics(r.log);
   EXPECT_FALSE(m.safety_lock) << m.lock_reason;
@@ -53,8 +53,8 @@ TEST(Pipeline, VmVicCatchesTheDropWithoutSafetyLock) {
 }
 
 TEST(Pipeline, FixedPositionHitsHarderThanVelocityMatching) {
-  const catcher::TrialResult fp = catcher::run_trial(drop("FP-KH"));
-  const catcher::TrialResult vm = catcher::run_trial(drop("VM-SIC"));
+  const experiment::TrialResult fp = experiment::run_trial(drop("FP-KH"));
+  const experiment::TrialResult vm = experiment::run_trial(drop("VM-SIC"));
   const metrics::TrialMetrics mf = metrics::compute_metrics(fp.log), mv = metrics::compute_metrics(vm.log);
   ASSERT_TRUE(mf.F_max_N && mv.F_max_N && mf.VME_mps && mv.VME_mps);
   std::printf("[fp-vs-vm] FP-KH F_max %.1f N VME %.2f m/s lock %d (%s) | VM-SIC F_max %.1f N VME %.2f m/s lock %d\n",
@@ -75,8 +75,8 @@ TEST(Pipeline, FixedPositionHitsHarderThanVelocityMatching) {
 // The pipeline alone, driven by the testbed: the tick allocates nothing, and the reference is
 // continuous when POC starts.
 TEST(Pipeline, TickAllocatesNothingAndTheSwitchIsContinuous) {
-  catcher::Scenario sc = drop("VM-SIC-DIM");
-  sim::Testbed bed(catcher::testbed_config(sc));
+  experiment::Scenario sc = drop("VM-SIC-DIM");
+  sim::Testbed bed(experiment::testbed_config(sc));
   model::MujocoRobotModel model(bed.model()), scratch(bed.model());
   catcher::PipelineConfig pc;
   pc.method = catcher::parse_method(sc.method);
@@ -123,8 +123,8 @@ TEST(Pipeline, TickAllocatesNothingAndTheSwitchIsContinuous) {
 }
 
 TEST(Pipeline, SameSeedSameTrial) {
-  const catcher::Scenario sc = drop("VM-VIC", {{"ft_sensor.noise_force_N", "0.05"}, {"duration_s", "0.5"}});
-  const auto a = catcher::run_trial(sc), b = catcher::run_trial(sc);
+  const experiment::Scenario sc = drop("VM-VIC", {{"ft_sensor.noise_force_N", "0.05"}, {"duration_s", "0.5"}});
+  const auto a = experiment::run_trial(sc), b = experiment::run_trial(sc);
   ASSERT_EQ(a.log.rows.size(), b.log.rows.size());
   for (std::size_t k = 0; k < a.log.rows.size(); ++k) {
     ASSERT_EQ(a.log.rows[k].x_m, b.log.rows[k].x_m) << k;
@@ -138,7 +138,7 @@ namespace {
 
 struct Fault {
   const char* name;
-  imacatch::catcher::Overrides set;
+  imacatch::experiment::Overrides set;
 };
 
 // Fault and robustness options (issue: the robot must stay within its limits in all of them):
@@ -148,7 +148,7 @@ class PipelineFaults : public ::testing::TestWithParam<Fault> {};
 
 TEST_P(PipelineFaults, RobotStaysWithinItsLimits) {
   const Fault& f = GetParam();
-  const catcher::TrialResult r = catcher::run_trial(drop("VM-VIC", f.set));
+  const experiment::TrialResult r = experiment::run_trial(drop("VM-VIC", f.set));
   ASSERT_TRUE(r.sim_error.empty()) << r.sim_error;
   const metrics::TrialMetrics m = metrics::compute_metrics(r.log);
   const planning::PlannerLimits box;
@@ -194,9 +194,9 @@ INSTANTIATE_TEST_SUITE_P(
 // VM-K_H / VM-SIC, which wound up and locked before the anti-windup, catch the drop without a lock.
 // (VM-KH-RMM saturated 86 ticks while its -RMM level stayed on after the impact: pipeline.cpp.)
 TEST(Pipeline, NoMethodSaturatesItsTorqueAndTheStiffMethodsCatch) {
-  for (const std::string& method : catcher::known_methods()) {
+  for (const std::string& method : experiment::known_methods()) {
     if (method == "HOLD") continue;
-    const catcher::TrialResult r = catcher::run_trial(drop(method, {{"duration_s", "1.5"}}));
+    const experiment::TrialResult r = experiment::run_trial(drop(method, {{"duration_s", "1.5"}}));
     ASSERT_TRUE(r.sim_error.empty()) << method << ": " << r.sim_error;
     const metrics::TrialMetrics m = metrics::compute_metrics(r.log);
     EXPECT_EQ(m.torque_saturated, 0) << method;

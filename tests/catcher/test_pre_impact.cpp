@@ -11,8 +11,8 @@
 // the testbed's ball falls far away, so no contact happens by itself; the impact is then injected
 // as a 10 N force step on the F/T reading 40 ms after t_c.
 #include "imacatch/catcher/pipeline.hpp"
-#include "imacatch/catcher/scenario.hpp"
-#include "imacatch/catcher/trial.hpp"
+#include "imacatch/experiment/scenario.hpp"
+#include "imacatch/experiment/trial.hpp"
 #include "imacatch/model/mujoco_robot_model.hpp"
 #include "imacatch/control/stiffness_policy.hpp"
 #include "imacatch/sim/testbed.hpp"
@@ -34,11 +34,11 @@ constexpr double kRelease = 0.1, kZ0 = 0.67, kG = 9.81;
 using Observed = test::PreImpactObserved;
 
 Observed run(const std::string& method) {
-  const catcher::Scenario sc = catcher::load_scenario(
+  const experiment::Scenario sc = experiment::load_scenario(
       (test::config_dir() / "drop-1d.yaml").string(),
       {{"method", method}, {"perception.mode", "direct"}, {"ball.release_over_basket", "false"},
        {"ball.release_position_m", "[0.45, 0.9, 0.67]"}});  // the real ball falls 0.9 m to the side
-  sim::Testbed bed(catcher::testbed_config(sc));
+  sim::Testbed bed(experiment::testbed_config(sc));
   model::MujocoRobotModel model(bed.model()), scratch(bed.model());
   control::FunctionStiffnessProfile profile([](const control::StiffnessInput&) { return control::Vec6::Constant(150.0); });
   catcher::PipelineConfig pc;

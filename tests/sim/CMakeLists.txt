@@ -17,5 +17,5 @@ imacatch_add_test(sim_lab_test
 
 imacatch_add_test(sim_lab_margins_test
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/lab_margins_test.cpp
-  DEPS imacatch_catcher imacatch_sim imacatch_control
+  DEPS imacatch_experiment imacatch_sim imacatch_control
   TIMEOUT 120)

@@ -8,19 +8,19 @@
 
 #include <gtest/gtest.h>
 
-#include "imacatch/catcher/scenario.hpp"
-#include "imacatch/catcher/trial.hpp"
+#include "imacatch/experiment/scenario.hpp"
+#include "imacatch/experiment/trial.hpp"
 #include "test_paths.hpp"
 
 namespace {
 
-using imacatch::catcher::Overrides;
+using imacatch::experiment::Overrides;
 
-imacatch::catcher::TrialResult run(const std::string& method, Overrides extra = {}) {
+imacatch::experiment::TrialResult run(const std::string& method, Overrides extra = {}) {
   Overrides ov{{"method", method}, {"perception.mode", "direct"}, {"duration_s", "0.7"}};
   ov.insert(ov.end(), extra.begin(), extra.end());
-  const auto sc = imacatch::catcher::load_scenario((imacatch::test::config_dir() / "drop-1d.yaml").string(), ov);
-  return imacatch::catcher::run_trial(sc);
+  const auto sc = imacatch::experiment::load_scenario((imacatch::test::config_dir() / "drop-1d.yaml").string(), ov);
+  return imacatch::experiment::run_trial(sc);
 }
 
 void expect_clear_of_threshold(double ratio, const char* what, const std::string& method) {

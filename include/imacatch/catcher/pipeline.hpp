@@ -1,5 +1,6 @@
 #pragma once
-// The 1 kHz catching pipeline (DESIGN.md data flow, paper fig:framework): one object that wires
+// The 1 kHz catching pipeline (DESIGN.md data flow, paper fig:framework; the real-time block:
+// experiment/ drives it against the testbed): one object that wires
 // estimation, the PRC planner, the 1 kHz interpolation, impact detection, the POC planner, the
 // stiffness policy, the HQP controller and the joint impedance. It knows nothing of MuJoCo: it
 // talks to a robot through RobotModel and RobotInput (measured q, qdot, the raw F/T reading in

@@ -59,7 +59,7 @@ struct ForceSensorConfig {
   // The sensor's own anti-alias filter on the raw signal, at the physics rate (before the 1 kHz
   // sampling). ATI's F/T electronics sample the gauges at kHz rates and low-pass them with a
   // selectable filter; which one the paper's lab used is not published. Default: none (the
-  // scenario layer sets the identified one, catcher/scenario.hpp TestbedScenario).
+  // scenario layer sets the identified one, experiment/scenario.hpp TestbedScenario).
   LowPassConfig anti_alias{};
   std::uint64_t seed = 1;
 };

@@ -10,7 +10,7 @@
 #include <utility>
 #include <vector>
 
-namespace imacatch::catcher {
+namespace imacatch::experiment {
 
 // Thrown for any invalid scenario: the message names the file and the field.
 struct ScenarioError : std::runtime_error {
@@ -168,4 +168,4 @@ Scenario load_scenario(const std::string& path, const Overrides& overrides = {})
 Scenario parse_scenario(const std::string& yaml_text, const std::string& source,
                         const Overrides& overrides = {});
 
-}  // namespace imacatch::catcher
+}  // namespace imacatch::experiment

@@ -7,11 +7,11 @@
 
 #include <nlohmann/json.hpp>
 
-#include "imacatch/catcher/scenario.hpp"
-#include "imacatch/catcher/trial.hpp"
+#include "imacatch/experiment/scenario.hpp"
+#include "imacatch/experiment/trial.hpp"
 #include "imacatch/metrics/metrics.hpp"
 
-namespace imacatch::catcher {
+namespace imacatch::experiment {
 
 metrics::MetricParams metric_params(const Scenario& scenario);
 
@@ -26,4 +26,4 @@ nlohmann::json timing_json(const TrialResult& result);
 // safety_margins and timing.
 nlohmann::json trial_document(const TrialResult& result, const Scenario& scenario, const metrics::TrialMetrics& m);
 
-}  // namespace imacatch::catcher
+}  // namespace imacatch::experiment

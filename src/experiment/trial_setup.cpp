@@ -1,10 +1,12 @@
-#include "imacatch/catcher/trial_setup.hpp"
+#include "imacatch/experiment/trial_setup.hpp"
 
 #include <cmath>
 #include <random>
 #include <stdexcept>
 
-namespace imacatch::catcher {
+namespace imacatch::experiment {
+
+using namespace imacatch::catcher;  // the real-time pipeline this harness drives
 
 namespace {
 
@@ -184,4 +186,4 @@ EventSensorConfig make_event_sensor_config(const Scenario& sc, const sim::Testbe
   return c;
 }
 
-}  // namespace imacatch::catcher
+}  // namespace imacatch::experiment

@@ -1,4 +1,4 @@
-// The trial's metrics.json document built by the library (catcher/trial_document.hpp): the
+// The trial's metrics.json document built by the library (experiment/trial_document.hpp): the
 // contract's keys, the run's identity, and metrics recomputed independently from the in-memory
 // log (F_max over the window W, VME at the row before contact) within the CSV's rounding.
 #include <cmath>
@@ -7,7 +7,7 @@
 
 #include <gtest/gtest.h>
 
-#include "imacatch/catcher/trial_document.hpp"
+#include "imacatch/experiment/trial_document.hpp"
 #include "test_paths.hpp"
 
 namespace {
@@ -15,14 +15,14 @@ namespace {
 using namespace imacatch;
 
 TEST(TrialDocument, HasTheContractKeysAndIndependentlyRecomputedMetrics) {
-  const catcher::Scenario sc = catcher::load_scenario(
+  const experiment::Scenario sc = experiment::load_scenario(
       (test::config_dir() / "drop-1d.yaml").string(),
       {{"method", "VM-KH"}, {"duration_s", "0.75"}, {"perception.mode", "direct"}, {"seed", "11"}});
-  const catcher::TrialResult r = catcher::run_trial(sc);
+  const experiment::TrialResult r = experiment::run_trial(sc);
   ASSERT_TRUE(r.sim_error.empty()) << r.sim_error;
   std::string csv;
-  const metrics::TrialMetrics m = catcher::trial_metrics(r, sc, &csv);
-  const nlohmann::json j = catcher::trial_document(r, sc, m);
+  const metrics::TrialMetrics m = experiment::trial_metrics(r, sc, &csv);
+  const nlohmann::json j = experiment::trial_document(r, sc, m);
 
   for (const char* k : {"success", "safety_lock", "lock_reason", "LOI_Ns", "DRI", "BTI_ms", "F_max_N", "VME_mps", "x_err_m",
                         "ADIM", "tau_max_Nm", "tau_rms_sum_Nm", "t_contact_s", "t_c_est_s", "DRI_peaks", "m_u_impact_kg",

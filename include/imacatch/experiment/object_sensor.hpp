@@ -30,7 +30,10 @@ namespace imacatch::perception {
 class PuckPipeline;
 }
 
-namespace imacatch::catcher {
+namespace imacatch::experiment {
+
+using catcher::ObjectMeasurement;
+using catcher::CatchingPipeline;
 
 struct DirectSensorConfig {
   double rate_hz = 500.0;
@@ -110,4 +113,4 @@ private:
   int lost_ = 0;
 };
 
-}  // namespace imacatch::catcher
+}  // namespace imacatch::experiment

@@ -4,13 +4,15 @@
 // The CLIK gains are diagonal, so K_d takes the diagonal of the learned translational K_c; the
 // rotational entries are K_d^max (orientation held as stiffly as in PRC: the paper learns only
 // the translational stiffness).
-#include "imacatch/catcher/trial_setup.hpp"
+#include "imacatch/experiment/trial_setup.hpp"
 
 #include "imacatch/learning/stiffness_model.hpp"
 
 #include <cmath>
 
-namespace imacatch::catcher {
+namespace imacatch::experiment {
+
+using namespace imacatch::catcher;  // the real-time pipeline this harness drives
 
 namespace {
 
@@ -41,4 +43,4 @@ std::unique_ptr<control::StiffnessProfile> load_vic_profile(const std::string& p
   }
 }
 
-}  // namespace imacatch::catcher
+}  // namespace imacatch::experiment

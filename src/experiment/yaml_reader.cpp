@@ -1,11 +1,12 @@
 #include "yaml_reader.hpp"
 
-#include "imacatch/catcher/scenario.hpp"
+#include "imacatch/experiment/scenario.hpp"
 
 #include <cmath>
 #include <sstream>
 
-namespace imacatch::catcher {
+namespace imacatch::experiment {
+
 
 namespace {
 std::string brief(const std::string& s);
@@ -193,4 +194,4 @@ void YamlReader::finish() const {
   }
 }
 
-}  // namespace imacatch::catcher
+}  // namespace imacatch::experiment

@@ -1,5 +1,5 @@
 // Scenario files: the shipped configs load, and bad files name the bad field.
-#include "imacatch/catcher/scenario.hpp"
+#include "imacatch/experiment/scenario.hpp"
 
 #include "test_paths.hpp"
 
@@ -8,7 +8,7 @@
 #include <cmath>
 #include <string>
 
-using namespace imacatch::catcher;
+using namespace imacatch::experiment;
 
 namespace {
 // Returns the error message of parsing `text`, or "" if it parsed.

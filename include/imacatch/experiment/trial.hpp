@@ -4,14 +4,14 @@
 // measurements) -> the catching pipeline (pipeline.hpp) -> joint torques -> the testbed steps;
 // one log row per tick.
 #include "imacatch/catcher/pipeline.hpp"
-#include "imacatch/catcher/scenario.hpp"
+#include "imacatch/experiment/scenario.hpp"
 #include "imacatch/metrics/trial_log.hpp"
 #include "imacatch/sim/testbed.hpp"
 
 #include <string>
 #include <vector>
 
-namespace imacatch::catcher {
+namespace imacatch::experiment {
 
 struct TickTiming {
   double median_us = 0.0;
@@ -46,4 +46,4 @@ sim::TestbedConfig testbed_config(const Scenario& scenario);
 // Methods run_trial can execute.
 const std::vector<std::string>& runnable_methods();
 
-}  // namespace imacatch::catcher
+}  // namespace imacatch::experiment

@@ -1,8 +1,8 @@
-#include "imacatch/catcher/trial.hpp"
+#include "imacatch/experiment/trial.hpp"
 
 #include "imacatch/model/mujoco_robot_model.hpp"
-#include "imacatch/catcher/object_sensor.hpp"
-#include "imacatch/catcher/trial_setup.hpp"
+#include "imacatch/experiment/object_sensor.hpp"
+#include "imacatch/experiment/trial_setup.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -10,7 +10,9 @@
 #include <deque>
 #include <random>
 
-namespace imacatch::catcher {
+namespace imacatch::experiment {
+
+using namespace imacatch::catcher;  // the real-time pipeline this harness drives
 
 const std::vector<std::string>& runnable_methods() { return known_methods(); }
 
@@ -251,4 +253,4 @@ TrialResult run_trial(const Scenario& sc) {
   return loop.finish(wall0);
 }
 
-}  // namespace imacatch::catcher
+}  // namespace imacatch::experiment

@@ -1,10 +1,12 @@
 // Built only when the learning block is absent: VIC cannot run without a learned model.
-#include "imacatch/catcher/trial_setup.hpp"
+#include "imacatch/experiment/trial_setup.hpp"
 
-namespace imacatch::catcher {
+namespace imacatch::experiment {
+
+using namespace imacatch::catcher;  // the real-time pipeline this harness drives
 
 std::unique_ptr<control::StiffnessProfile> load_vic_profile(const std::string& path, const std::string& field) {
   throw ScenarioError(field + ": " + path + ": this build has no learning block (src/learning), VIC is unavailable");
 }
 
-}  // namespace imacatch::catcher
+}  // namespace imacatch::experiment

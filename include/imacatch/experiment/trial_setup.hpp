@@ -1,13 +1,15 @@
 #pragma once
 // From a scenario to the configurations of the testbed, the pipeline and the sensors.
-#include "imacatch/catcher/object_sensor.hpp"
+#include "imacatch/experiment/object_sensor.hpp"
 #include "imacatch/catcher/pipeline.hpp"
-#include "imacatch/catcher/scenario.hpp"
+#include "imacatch/experiment/scenario.hpp"
 #include "imacatch/sim/testbed.hpp"
 
 #include <memory>
 
-namespace imacatch::catcher {
+namespace imacatch::experiment {
+
+using catcher::PipelineConfig;
 
 struct TrialSetup {
   sim::TestbedConfig testbed;
@@ -23,4 +25,4 @@ EventSensorConfig make_event_sensor_config(const Scenario& sc, const sim::Testbe
 // The learned VIC profile of a model file (vic_profile.cpp); throws ScenarioError.
 std::unique_ptr<control::StiffnessProfile> load_vic_profile(const std::string& path, const std::string& field);
 
-}  // namespace imacatch::catcher
+}  // namespace imacatch::experiment

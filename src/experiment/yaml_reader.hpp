@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-namespace imacatch::catcher {
+namespace imacatch::experiment {
 
 class YamlReader {
 public:
@@ -48,4 +48,4 @@ private:
   YAML::Node get(const std::string& key);
 };
 
-}  // namespace imacatch::catcher
+}  // namespace imacatch::experiment

@@ -1,4 +1,4 @@
-#include "imacatch/catcher/scenario.hpp"
+#include "imacatch/experiment/scenario.hpp"
 
 #include "yaml_reader.hpp"
 
@@ -6,7 +6,8 @@
 #include <fstream>
 #include <sstream>
 
-namespace imacatch::catcher {
+namespace imacatch::experiment {
+
 
 const std::vector<std::string>& known_methods() {
   static const std::vector<std::string> methods = [] {
@@ -293,4 +294,4 @@ Scenario load_scenario(const std::string& path, const Overrides& overrides) {
   return from_root(root, path, overrides);
 }
 
-}  // namespace imacatch::catcher
+}  // namespace imacatch::experiment

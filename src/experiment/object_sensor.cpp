@@ -1,11 +1,13 @@
-#include "imacatch/catcher/object_sensor.hpp"
+#include "imacatch/experiment/object_sensor.hpp"
 
 #include "imacatch/perception/puck_pipeline.hpp"
 
 #include <cmath>
 #include <stdexcept>
 
-namespace imacatch::catcher {
+namespace imacatch::experiment {
+
+using namespace imacatch::catcher;  // the real-time pipeline this harness drives
 
 DirectObjectSensor::DirectObjectSensor(const DirectSensorConfig& c) : c_(c), next_t_(c.start_s), rng_(c.seed) {
   if (!(c.rate_hz > 0.0)) throw std::invalid_argument("DirectSensorConfig.rate_hz must be > 0");
@@ -112,4 +114,4 @@ void MeasurementChannel::deliver(double t, CatchingPipeline& p) noexcept {
   }
 }
 
-}  // namespace imacatch::catcher
+}  // namespace imacatch::experiment

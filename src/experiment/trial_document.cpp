@@ -1,11 +1,13 @@
-#include "imacatch/catcher/trial_document.hpp"
+#include "imacatch/experiment/trial_document.hpp"
 
 #include <sstream>
 
 #include "imacatch/metrics/metrics_json.hpp"
 #include "imacatch/metrics/trial_log.hpp"
 
-namespace imacatch::catcher {
+namespace imacatch::experiment {
+
+using namespace imacatch::catcher;  // the real-time pipeline this harness drives
 
 metrics::MetricParams metric_params(const Scenario& scenario) {
   metrics::MetricParams params;
@@ -55,4 +57,4 @@ nlohmann::json trial_document(const TrialResult& result, const Scenario& scenari
   return j;
 }
 
-}  // namespace imacatch::catcher
+}  // namespace imacatch::experiment

@@ -1,0 +1,5 @@
+if(NOT TARGET imacatch_experiment)
+  return()
+endif()
+imacatch_add_test(test_scenario SOURCES test_scenario.cpp DEPS imacatch_experiment)
+imacatch_add_test(test_trial_document SOURCES test_trial_document.cpp DEPS imacatch_experiment TIMEOUT 120)
