@@ -12,6 +12,10 @@
 #include <limits>
 #include <vector>
 
+namespace imacatch::app {
+void add_events_simulate(CLI::App& events);  // cmd_events_simulate.cpp
+}
+
 namespace {
 
 using namespace imacatch::perception;
@@ -136,8 +140,9 @@ void setup(CLI::App& sub) {
       throw imacatch::app::CommandError(e.what(), imacatch::app::kExitBadInput);
     }
   });
+  imacatch::app::add_events_simulate(sub);
 }
 
-const imacatch::app::CommandRegistrar reg{"events", "Event-camera files: info, convert", &setup};
+const imacatch::app::CommandRegistrar reg{"events", "Event-camera files: info, convert, simulate", &setup};
 
 }  // namespace

@@ -12,6 +12,7 @@
 #include "imacatch/perception/event_reader.hpp"
 #include "imacatch/perception/png_image.hpp"
 #include "imacatch/perception/puck_pipeline.hpp"
+#include "imacatch/perception/synthetic_recording.hpp"
 #include "imacatch/render/video_encoder.hpp"
 
 #include <nlohmann/json.hpp>
@@ -30,7 +31,7 @@ using namespace imacatch::perception;
 namespace fs = std::filesystem;
 
 struct TrackOptions {
-  std::string file, out;
+  std::string file, out, truth;
   double radius_px = 0.0;
   int roi_px = 10;
   std::int64_t period_us = 250;
@@ -128,7 +129,43 @@ void check_radius(const TrackOptions& o, int W, int H) {
   }
 }
 
+// Time of the file's first event (0 when empty): track.csv's t_s counts from it.
+std::int64_t first_event_time(const std::string& file) {
+  std::vector<Event> first(16);  // the readers' smallest buffer
+  return open_event_file(file)->read(first) ? first[0].t : 0;
+}
+
+// --truth: the track (positions on the recording's clock) scored against the truth CSV.
+nlohmann::json score_against_truth(const std::vector<TrackOutput>& outs, const std::vector<TruthSample>& truth) {
+  std::vector<TrackPoint> track;
+  for (const auto& t : outs)
+    if (t.estimate.valid()) track.push_back({static_cast<double>(t.estimate.t_us) * 1e-6, t.estimate.u, t.estimate.v});
+  const TrackScoreSettings set;
+  const TrackScore sc = score_track(track, truth, set);
+  nlohmann::json j;
+  j["t_enter_s"] = sc.t_enter_s >= 0.0 ? nlohmann::json(sc.t_enter_s) : nlohmann::json(nullptr);
+  j["acquisition_ms"] = sc.acquisition_s >= 0.0 ? nlohmann::json(sc.acquisition_s * 1e3) : nlohmann::json(nullptr);
+  j["samples"] = sc.samples;
+  j["within_px"] = set.within_px;
+  j["within_fraction"] = sc.within_fraction;
+  j["occluded_samples"] = sc.occluded_samples;
+  j["occluded_tracked_fraction"] = sc.occluded_tracked_fraction;
+  j["criteria"] = {{"acquisition_ms_max", set.acquire_limit_s * 1e3},
+                   {"within_fraction_min", set.min_fraction},
+                   {"occluded_tracked_fraction_max", set.max_occluded_fraction}};
+  j["success"] = sc.success;
+  return j;
+}
+
+void write_track_outputs(const TrackOptions& o, const Eros& eros, std::uint64_t events,
+                         const std::vector<TrackOutput>& outs, const nlohmann::json& score);
+
 void run_track(const TrackOptions& o) {
+  if (o.out.empty() && o.truth.empty())
+    throw imacatch::app::CommandError("track: give --out DIR or --truth TRUTH.csv (or both)", imacatch::app::kExitUsage);
+  if (o.out.empty() && o.video) throw imacatch::app::CommandError("track: --video needs --out DIR", imacatch::app::kExitUsage);
+  std::vector<TruthSample> truth;
+  if (!o.truth.empty()) truth = read_truth_csv(o.truth);  // bad truth: exit 2 before the tracking
   auto reader = open_event_file(o.file);
   int W = reader->info().width, H = reader->info().height;
   check_radius(o, W, H);
@@ -157,14 +194,27 @@ void run_track(const TrackOptions& o) {
   outs.reserve(1 << 16);
   PuckPipeline tracker(W, H, {}, ps, pipe, [&](const TrackOutput& t) { outs.push_back(t); });
   std::vector<Event> buf(1 << 16);
-  std::int64_t t_first = 0;
   std::uint64_t events = 0;
   while (std::size_t n = reader->read(buf)) {
-    if (events == 0) t_first = buf[0].t;
     events += n;
     tracker.push(std::span<const Event>(buf.data(), n));
   }
   tracker.finish();
+  nlohmann::json score;
+  if (!o.truth.empty()) score = score_against_truth(outs, truth);
+  if (!o.out.empty()) write_track_outputs(o, tracker.eros(), events, outs, score);
+  if (!o.truth.empty()) {
+    std::cout << score.dump(2) << "\n";
+    if (!score["success"].get<bool>())
+      throw imacatch::app::CommandError("track: the track does not meet the criteria against " + o.truth,
+                                        imacatch::app::kExitNotSuccess);
+  }
+}
+
+void write_track_outputs(const TrackOptions& o, const Eros& eros, std::uint64_t events,
+                         const std::vector<TrackOutput>& outs, const nlohmann::json& score) {
+  const int W = eros.width(), H = eros.height();
+  const std::int64_t t_first = first_event_time(o.file);
   const fs::path csv = fs::path(o.out) / "track.csv";
   std::ostringstream f;
   f << "t_s,u_px,v_px\n";
@@ -180,7 +230,7 @@ void run_track(const TrackOptions& o) {
     radius = t.estimate.radius_px;
   }
   imacatch::app::write_file_atomically(csv, f.str());
-  RgbImage img = eros_image(tracker.eros());
+  RgbImage img = eros_image(eros);
   const TrackOutput* prev = nullptr;
   for (const auto& t : outs) {
     if (!t.estimate.valid()) {
@@ -210,6 +260,7 @@ void run_track(const TrackOptions& o) {
   j["period_us"] = o.period_us;
   j["threads"] = o.single_thread ? 1 : 2;
   j["median_latency_us"] = lat.empty() ? 0.0 : lat[lat.size() / 2];
+  if (!score.is_null()) j["truth"] = score;
   imacatch::app::write_file_atomically(fs::path(o.out) / "track_info.json", j.dump(2) + "\n");
   std::cerr << "tracked " << events << " events: " << rows << " rows -> " << csv.string() << "\n";
   if (o.video) {
@@ -226,7 +277,11 @@ void run_track(const TrackOptions& o) {
 void setup(CLI::App& sub) {
   auto* o = new TrackOptions;  // lives for the process (CLI11 binds by reference)
   sub.add_option("FILE", o->file, "event recording (EVT 2.0/3.0 RAW, DAT, YARP data.log, text)")->required();
-  sub.add_option("--out", o->out, "output directory")->required();
+  sub.add_option("--out", o->out, "output directory (optional with --truth)");
+  sub.add_option("--truth", o->truth,
+                 "truth CSV (t_s,u_px,v_px[,visible], t_s = event time / 1e6): prints acquisition time and the "
+                 "fraction within 10 px; exit 3 unless acquired within 50 ms, >= 95 % within 10 px and loss "
+                 "reported during occlusions");
   sub.add_option("--radius-px", o->radius_px, "ball radius in pixels (default 0: picked at detection)")
       ->check(imacatch::app::number_in(0.0, kMaxRadiusPx,
                                        "the ring template is (2 r + 5)^2 px, matched every tick; 0 = auto"));

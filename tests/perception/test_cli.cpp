@@ -142,3 +142,36 @@ TEST(PerceptionCli, TrackSimulatedThrow) {
   EXPECT_EQ(std::string(sig + 1, 3), "PNG");
   fs::remove_all(d);
 }
+
+TEST(PerceptionCli, EventsSimulateAndTrackAgainstTruth) {
+  REQUIRE_CLI();
+  const fs::path d = temp_dir("simulate");
+  const std::string raw = (d / "sim.raw").string(), truth = (d / "truth.csv").string();
+  auto r = run("events simulate --out '" + raw + "' --truth '" + truth +
+               "' --width 320 --height 240 --radius-px 8 --duration-s 0.2 --crossing-s 0.3 --background-hz 0.5");
+  ASSERT_EQ(r.code, 0) << r.out;
+  ASSERT_TRUE(fs::exists(raw));
+  r = run("events info '" + raw + "'");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("\"width\": 320"), std::string::npos) << r.out;
+  r = run("track '" + raw + "' --truth '" + truth + "'");
+  const bool success = r.out.find("\"success\": true") != std::string::npos;
+  EXPECT_NE(r.out.find("\"within_fraction\""), std::string::npos) << r.out;
+  EXPECT_EQ(r.code, success ? 0 : 3) << r.out;  // the exit code follows the verdict
+  // Errors: bad truth file (2, names the line), neither --out nor --truth (1), bad simulate flags (1).
+  {
+    std::ofstream f(d / "bad.csv");
+    f << "t_s,u_px,v_px\n0.1,1,2\n0.2,1\n";
+  }
+  r = run("track '" + raw + "' --truth '" + (d / "bad.csv").string() + "'");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("line 3"), std::string::npos) << r.out;
+  EXPECT_EQ(run("track '" + raw + "'").code, 1);
+  r = run("events simulate --out '" + (d / "x.raw").string() + "' --truth '" + (d / "x.csv").string() +
+          "' --radius-px 200 --width 320 --height 240");
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("radius_px"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(d / "x.raw"));
+  EXPECT_FALSE(fs::exists(d / "x.csv"));
+  fs::remove_all(d);
+}
