@@ -108,12 +108,25 @@ double PuckTracker::tau_for_window(const SurfaceView& view, const PixelRect& r, 
   return std::clamp(static_cast<double>(ages_[k]), static_cast<double>(s_.tau_min_us), static_cast<double>(s_.tau_max_us));
 }
 
+// Contrast adaptation (fix 5): on a dense, fast edge every event decays its k x k patch, so all
+// but the newest pixels of the ring are near 0 in EROS (0.84^20 after 20 neighbouring events)
+// and the template scores fall below the confidence thresholds; on sparse streams the same decay
+// is what erases the old trail. The EROS values are raised to gamma, from 0 (a binary "fired
+// within the window" surface) when the recency window tau is at most contrast_tau_binary_us
+// (dense) to 1 (EROS as is) from contrast_tau_eros_us (sparse), linear in between.
+float PuckTracker::contrast_gamma(double tau) const noexcept {
+  if (!s_.contrast_adaptation) return 1.0f;
+  const double lo = static_cast<double>(s_.contrast_tau_binary_us), hi = static_cast<double>(s_.contrast_tau_eros_us);
+  return static_cast<float>(std::clamp((tau - lo) / std::max(1.0, hi - lo), 0.0, 1.0));
+}
+
 PuckTracker::FillStats PuckTracker::fill_weighted(const SurfaceView& view, const PixelRect& r, double tau, float* out,
                                                   std::ptrdiff_t stride, int ox, int oy) const noexcept {
   const PixelRect q = intersect(r, view.rect);
   const double span = s_.recency_span * tau;
   const float inv = static_cast<float>(1.0 / span);
   const std::int64_t now = view.t_now;
+  const float gamma = contrast_gamma(tau);
   double sw = 0.0, swa = 0.0, sww = 0.0;
   for (int y = q.y0; y < q.y0 + q.h; ++y) {
     const float* e = view.eros + (y - view.rect.y0) * view.stride + (q.x0 - view.rect.x0);
@@ -129,7 +142,8 @@ PuckTracker::FillStats PuckTracker::fill_weighted(const SurfaceView& view, const
     } else {
       for (int x = 0; x < q.w; ++x) {
         const float age = static_cast<float>(now - t[x]);
-        const float w = e[x] * std::max(0.0f, 1.0f - age * inv);
+        const float ev = gamma >= 1.0f || e[x] <= 0.0f ? e[x] : (gamma <= 0.0f ? 1.0f : std::pow(e[x], gamma));
+        const float w = ev * std::max(0.0f, 1.0f - age * inv);
         o[x] = w;
         rw += w;
         rwa += w * age;
@@ -181,10 +195,8 @@ PuckEstimate PuckTracker::track(const SurfaceView& view) noexcept {
   const int ext = tmpl_.extent();
   // Radius adaptation (a ball approaching the camera, or a detection at the wrong size).
   const bool radius_check = s_.radius_update_us > 0 && s_.radius_px <= 0.0 && now - t_radius_ >= s_.radius_update_us;
-  const double r_big = std::min(r_ * s_.radius_step, s_.radius_max_px);
-  const int ext_big = radius_check ? static_cast<int>(std::ceil(r_big + 1.5 * ring_width(r_big))) + 1 : 0;
   const int cx = static_cast<int>(std::lround(pu)), cy = static_cast<int>(std::lround(pv));
-  const int half = s + std::min(std::max(ext, ext_big), work_margin_) + 1;
+  const int half = s + std::min(ext, work_margin_) + 1;
   const int ox = cx - half, oy = cy - half;
   const int side = 2 * half + 1;
   for (int y = 0; y < side; ++y) std::fill_n(work_.data() + y * work_stride_, side, 0.0f);
@@ -208,7 +220,7 @@ PuckEstimate PuckTracker::track(const SurfaceView& view) noexcept {
   }
   // Row prefix sums of the window when the run form of the template is cheaper.
   const std::ptrdiff_t ps = work_stride_ + 1;
-  if (tmpl_.use_runs() || radius_check) {
+  if (tmpl_.use_runs()) {
     for (int y = 0; y < side; ++y) {
       const float* w = work_.data() + y * work_stride_;
       float* p = prefix_.data() + y * ps;
@@ -259,24 +271,11 @@ PuckEstimate PuckTracker::track(const SurfaceView& view) noexcept {
   const double du = parabola(weighted_at(bx - 1, by), best, weighted_at(bx + 1, by));
   const double dv = parabola(weighted_at(bx, by - 1), best, weighted_at(bx, by + 1));
   const double sig = best_raw / std::sqrt(fill.variance * tmpl_.norm2());
+  bool radius_changed = false;
+  double ru_c = 0.0, rv_c = 0.0;
   if (radius_check && fresh && best_raw > 0.0f) {
     t_radius_ = now;
-    double best_r = r_, best_n = best_raw / std::sqrt(tmpl_.norm2());
-    for (const double rc : {r_ / s_.radius_step, r_big}) {
-      if (rc < 0.8 * s_.radius_min_px || rc > s_.radius_max_px || rc == r_) continue;
-      tmpl_.build(rc, ring_width(rc), work_stride_, work_stride_ + 1);
-      if (tmpl_.extent() > half - 3) continue;
-      float m = -1.0f;
-      for (int y = std::max(0, by - 2); y <= std::min(H_ - 1, by + 2); ++y)
-        for (int x = std::max(0, bx - 2); x <= std::min(W_ - 1, bx + 2); ++x)
-          if (std::abs(x - cx) <= half - tmpl_.extent() - 1 && std::abs(y - cy) <= half - tmpl_.extent() - 1)
-            m = std::max(m, raw_at(x, y));
-      const double nrm = m / std::sqrt(tmpl_.norm2());
-      // Partial arcs of a sparse ring favour small templates: shrinking needs more evidence.
-      if (nrm > (rc < r_ ? 1.3 : 1.1) * best_n) best_n = nrm, best_r = rc;
-    }
-    r_ = best_r;
-    tmpl_.build(r_, ring_width(r_), work_stride_, work_stride_ + 1);
+    radius_changed = choose_radius(view, cx, cy, s, tau, ru_c, rv_c);
   }
   confidence_ = best_raw;
   if (confidence_ >= s_.lost_confidence && sig >= s_.lost_sigma && best > 0.0f) {
@@ -294,6 +293,7 @@ PuckEstimate PuckTracker::track(const SurfaceView& view) noexcept {
         if (sp > vmax) vu_ *= vmax / sp, vv_ *= vmax / sp;
       }
       t_good_ = now;
+      if (radius_changed) u_ = ru_c, v_ = rv_c;  // the new template's centre, not the old one's arc
     } else {
       u_ = pu;
       v_ = pv;
@@ -324,13 +324,106 @@ PuckEstimate PuckTracker::track(const SurfaceView& view) noexcept {
   return e;
 }
 
+// Radius re-choice around the prediction (cx, cy): candidates r / step and r * step^k
+// (k = 1..4 on dense windows, where a template far too small sits on an arc after a detection of
+// a ball entering the view; k = 1 on sparse ones, whose partial arcs would mislead it), each at its best position (unweighted score / sqrt(sum w^2)) within the search
+// half-width s widened by the radius change: a template of the wrong size sits on an arc of the
+// ring, off the ball's centre by up to the radius difference. The window is weighted with the
+// recency tau of the largest candidate's perimeter, so that a larger ring is lit all round.
+// Growing needs 10 % more, shrinking 30 % (partial arcs of a sparse ring favour small templates).
+// Returns true and the new template's centre when the radius changed (r_ and tmpl_ updated).
+bool PuckTracker::choose_radius(const SurfaceView& view, int cx, int cy, int s, double track_tau, double& u,
+                                double& v) noexcept {
+  const int growth = contrast_gamma(track_tau) < 1.0f ? 4 : 1;  // sparse windows: one step (partial arcs mislead)
+  const double r_top = std::min(r_ * std::pow(s_.radius_step, growth), s_.radius_max_px);
+  const int ext_top = std::min(static_cast<int>(std::ceil(r_top + 1.5 * ring_width(r_top))) + 1, work_margin_);
+  const int reach = std::min(max_search_, s + static_cast<int>(std::ceil(r_top - r_)) + 2);
+  const int half = reach + ext_top + 1, side = 2 * half + 1;
+  const int ox = cx - half, oy = cy - half;
+  const std::int64_t now = view.t_now;
+  const double tau = s_.recency ? tau_for_window(view, around(cx, cy, reach + static_cast<int>(std::ceil(r_top)) + 1),
+                                                 2.0 * std::numbers::pi * r_top, now)
+                                : 1.0;
+  for (int y = 0; y < side; ++y) std::fill_n(work_.data() + y * work_stride_, side, 0.0f);
+  fill_weighted(view, around(cx, cy, half), tau, work_.data(), work_stride_, ox, oy);
+  const std::ptrdiff_t ps = work_stride_ + 1;
+  for (int y = 0; y < side; ++y) {
+    const float* w = work_.data() + y * work_stride_;
+    float* p = prefix_.data() + y * ps;
+    float acc = 0.0f;
+    p[0] = 0.0f;
+    for (int x = 0; x < side; ++x) p[x + 1] = acc += w[x];
+  }
+  auto raw_at = [&](int x, int y) -> float {
+    return tmpl_.use_runs() ? tmpl_.score_runs(prefix_.data() + (y - oy) * ps + (x - ox))
+                            : tmpl_.score(work_.data() + (y - oy) * work_stride_ + (x - ox));
+  };
+  struct Best {
+    double n = -1.0;
+    int x = 0, y = 0;
+  };
+  auto best_at = [&](double rc) -> Best {
+    tmpl_.build(rc, ring_width(rc), work_stride_, work_stride_ + 1);
+    const int lim = std::min(half - tmpl_.extent() - 1, s + static_cast<int>(std::ceil(std::abs(rc - r_))) + 2);
+    Best b{-1.0, cx, cy};
+    if (lim < 0) return b;
+    const int x0 = std::max(0, cx - lim), x1 = std::min(W_ - 1, cx + lim);
+    const int y0 = std::max(0, cy - lim), y1 = std::min(H_ - 1, cy + lim);
+    float m = -1.0f;
+    for (int y = y0; y <= y1; y += 2)
+      for (int x = x0; x <= x1; x += 2)
+        if (const float q = raw_at(x, y); q > m) m = q, b.x = x, b.y = y;
+    const int qx = b.x, qy = b.y;
+    for (int y = std::max(y0, qy - 1); y <= std::min(y1, qy + 1); ++y)
+      for (int x = std::max(x0, qx - 1); x <= std::min(x1, qx + 1); ++x)
+        if (const float q = raw_at(x, y); q > m) m = q, b.x = x, b.y = y;
+    b.n = m / std::sqrt(tmpl_.norm2());
+    return b;
+  };
+  double best_r = r_;
+  Best best = best_at(r_);
+  double rc = r_ / s_.radius_step;
+  for (int k = 0; k <= growth; ++k, rc = k == 1 ? r_ * s_.radius_step : rc * s_.radius_step) {
+    if (rc < 0.8 * s_.radius_min_px || rc > s_.radius_max_px + 1e-9) continue;
+    const Best b = best_at(rc);
+    if (b.n > (rc < r_ ? 1.3 : 1.1) * best.n) best = b, best_r = rc;
+  }
+  const bool changed = best_r != r_;
+  r_ = best_r;
+  u = best.x;
+  v = best.y;
+  tmpl_.build(r_, ring_width(r_), work_stride_, work_stride_ + 1);
+  return changed;
+}
+
 bool PuckTracker::detect(const SurfaceView& view) noexcept {
   const std::int64_t now = view.t_now;
-  const double tau = view.t_recent_global > kNever
-                         ? std::clamp(static_cast<double>(now - view.t_recent_global),
-                                      static_cast<double>(std::max(s_.tau_min_us, s_.detect_tau_min_us)),
-                                      static_cast<double>(std::max(s_.tau_max_us, s_.detect_tau_min_us)))
-                         : static_cast<double>(s_.tau_max_us);
+  // Two recency windows: the adaptive one (the n-th most recent event, at least
+  // detect_tau_min_us, so that background activity cannot shorten it: sparse streams), and a
+  // short one (detect_fast_tau_us: a fast ball's ring is smeared over speed x tau).
+  const double tau_adaptive = view.t_recent_global > kNever
+                                  ? std::clamp(static_cast<double>(now - view.t_recent_global),
+                                               static_cast<double>(std::max(s_.tau_min_us, s_.detect_tau_min_us)),
+                                               static_cast<double>(std::max(s_.tau_max_us, s_.detect_tau_min_us)))
+                                  : static_cast<double>(s_.tau_max_us);
+  Detection best = detect_at(view, tau_adaptive);
+  if (s_.detect_fast_tau_us > 0) {
+    const Detection fast = detect_at(view, static_cast<double>(s_.detect_fast_tau_us));
+    if (fast.sigma > best.sigma) best = fast;
+  }
+  last_detect_sigma_ = best.sigma;
+  if (best.score >= s_.detect_confidence && best.sigma >= s_.detect_sigma) {
+    start(best.u, best.v, best.r, now);
+    confidence_ = best.score;
+    return true;
+  }
+  tmpl_.build(r_, ring_width(r_), work_stride_, work_stride_ + 1);
+  status_ = PuckStatus::searching;
+  confidence_ = std::max(0.0, best.score);
+  return false;
+}
+
+PuckTracker::Detection PuckTracker::detect_at(const SurfaceView& view, double tau) noexcept {
   std::fill(full_.begin(), full_.end(), 0.0f);
   const PixelRect region = intersect(view.rect, {0, 0, W_, H_});
   const FillStats fill =
@@ -385,7 +478,7 @@ bool PuckTracker::detect(const SurfaceView& view) noexcept {
       }
     }
   }
-  double best_score = -1.0, best_sig = -1.0, best_r = 0.0, best_u = 0.0, best_v = 0.0;
+  Detection best;
   for (int l = 0; l < 3; ++l) {
     const Candidate& c = level_best[l];
     if (c.score <= 0.0) continue;
@@ -404,25 +497,15 @@ bool PuckTracker::detect(const SurfaceView& view) noexcept {
       return (x < 0 || y < 0 || x >= W_ || y >= H_) ? 0.0f : tmpl_.score(f0 + y * full_stride_ + x);
     };
     const double sig = fbest / std::sqrt(fill.variance * tmpl_.norm2());
-    if (sig > best_sig) {
-      best_sig = sig;
-      best_score = fbest;
-      best_r = c.r;
-      best_u = fx + parabola(at(fx - 1, fy), fbest, at(fx + 1, fy));
-      best_v = fy + parabola(at(fx, fy - 1), fbest, at(fx, fy + 1));
+    if (sig > best.sigma) {
+      best.sigma = sig;
+      best.score = fbest;
+      best.r = c.r;
+      best.u = fx + parabola(at(fx - 1, fy), fbest, at(fx + 1, fy));
+      best.v = fy + parabola(at(fx, fy - 1), fbest, at(fx, fy + 1));
     }
   }
-  last_detect_sigma_ = best_sig;
-  if (best_score >= s_.detect_confidence && best_sig >= s_.detect_sigma) {
-    start(best_u, best_v, best_r, now);
-    confidence_ = best_score;
-    return true;
-  }
-  tmpl_.build(r_, ring_width(r_), work_stride_, work_stride_ + 1);
-  status_ = PuckStatus::searching;
-  confidence_ = std::max(0.0, best_score);
-  last_detect_sigma_ = best_sig;
-  return false;
+  return best;
 }
 
 }  // namespace imacatch::perception

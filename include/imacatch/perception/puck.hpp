@@ -48,11 +48,14 @@ namespace imacatch::perception {
 struct PuckSettings {
   double radius_px = 0.0;        // ball's projected radius; 0 = choose at detection from the bank
   double radius_min_px = 3.0;    // detection bank
-  double radius_max_px = 40.0;
+  double radius_max_px = 50.0;
   double ring_width_px = 0.0;    // 0 = max(2, r / 4)
   int roi_px = 10;               // search half-width around the prediction (paper: ~10 px)
   double sigma_px = 10.0;        // Gaussian weighting of the likelihood around the prediction
   bool recency = true;           // fix 1 (false = the original PUCK on raw EROS)
+  bool contrast_adaptation = true;  // fix 5: EROS^gamma, gamma 0 (binary) on dense windows .. 1 on sparse
+  std::int64_t contrast_tau_binary_us = 1000;
+  std::int64_t contrast_tau_eros_us = 5000;
   double recency_span = 2.0;     // weight reaches 0 at span * tau
   double recency_events = 0.0;   // n for tau; 0 = 2 pi r
   std::int64_t tau_min_us = 100;
@@ -73,6 +76,7 @@ struct PuckSettings {
   double detect_sigma = 7.0;       // significance over the frame's clutter (many candidates)
   int detect_events = 1024;      // tau for detection = age of the n-th most recent event overall,
   std::int64_t detect_tau_min_us = 10000;  // but at least this (background noise must not shorten it)
+  std::int64_t detect_fast_tau_us = 1500;  // a second, short window for fast balls (0 = off)
   std::int64_t detect_period_us = 2000;  // pipelines detect at most this often while searching
 };
 
@@ -113,9 +117,16 @@ private:
     double mean_age = 0.0;  // µs, weighted by value
     double variance = 0.0;  // of the filled values over the rect (>= 1e-6)
   };
+  float contrast_gamma(double tau) const noexcept;
   FillStats fill_weighted(const SurfaceView& view, const PixelRect& r, double tau, float* out, std::ptrdiff_t stride,
                           int ox, int oy) const noexcept;
   PuckEstimate track(const SurfaceView& view) noexcept;
+  bool choose_radius(const SurfaceView& view, int cx, int cy, int s, double track_tau, double& u, double& v) noexcept;
+  struct Detection {
+    double score = -1.0, sigma = -1.0, r = 0.0, u = 0.0, v = 0.0;
+  };
+  // The most significant ring over the view's rect with recency window tau (µs).
+  Detection detect_at(const SurfaceView& view, double tau) noexcept;
 
   PuckSettings s_;
   int W_, H_;
@@ -129,6 +140,7 @@ private:
   std::ptrdiff_t work_stride_ = 0;
   int work_margin_ = 0, max_search_ = 0;
   std::vector<std::int64_t> ages_;
+
   std::vector<float> full_;                    // recency-weighted full frame, padded
   struct Level {  // mean-pooled copy (factor f), padded by pool_margin_, with its integral image
     int f = 1, w = 0, h = 0;
