@@ -219,20 +219,8 @@ PuckEstimate PuckTracker::track(const SurfaceView& view) noexcept {
     }
   }
   // Row prefix sums of the window when the run form of the template is cheaper.
-  const std::ptrdiff_t ps = work_stride_ + 1;
-  if (tmpl_.use_runs()) {
-    for (int y = 0; y < side; ++y) {
-      const float* w = work_.data() + y * work_stride_;
-      float* p = prefix_.data() + y * ps;
-      float acc = 0.0f;
-      p[0] = 0.0f;
-      for (int x = 0; x < side; ++x) p[x + 1] = acc += w[x];
-    }
-  }
-  auto raw_at = [&](int x, int y) -> float {
-    return tmpl_.use_runs() ? tmpl_.score_runs(prefix_.data() + (y - oy) * ps + (x - ox))
-                            : tmpl_.score(work_.data() + (y - oy) * work_stride_ + (x - ox));
-  };
+  if (tmpl_.use_runs()) build_prefix(side);
+  auto raw_at = [&](int x, int y) noexcept { return window_score(x - ox, y - oy); };
   // Likelihood over the candidates, Gaussian-weighted around the prediction (separable).
   const double inv2s2 = 1.0 / (2.0 * s_.sigma_px * s_.sigma_px);
   float gx[2 * 200 * 3 + 1], gy[2 * 200 * 3 + 1];
@@ -324,6 +312,24 @@ PuckEstimate PuckTracker::track(const SurfaceView& view) noexcept {
   return e;
 }
 
+// Row prefix sums of the first `side` rows and columns of work_ (for the run form of templates).
+void PuckTracker::build_prefix(int side) noexcept {
+  const std::ptrdiff_t ps = work_stride_ + 1;
+  for (int y = 0; y < side; ++y) {
+    const float* w = work_.data() + y * work_stride_;
+    float* p = prefix_.data() + y * ps;
+    float acc = 0.0f;
+    p[0] = 0.0f;
+    for (int x = 0; x < side; ++x) p[x + 1] = acc += w[x];
+  }
+}
+
+// Template score centred at window pixel (wx, wy) of work_, in the form the template prefers.
+float PuckTracker::window_score(int wx, int wy) const noexcept {
+  return tmpl_.use_runs() ? tmpl_.score_runs(prefix_.data() + wy * (work_stride_ + 1) + wx)
+                          : tmpl_.score(work_.data() + wy * work_stride_ + wx);
+}
+
 // Radius re-choice around the prediction (cx, cy): candidates r / step and r * step^k
 // (k = 1..4 on dense windows, where a template far too small sits on an arc after a detection of
 // a ball entering the view; k = 1 on sparse ones, whose partial arcs would mislead it), each at its best position (unweighted score / sqrt(sum w^2)) within the search
@@ -346,18 +352,8 @@ bool PuckTracker::choose_radius(const SurfaceView& view, int cx, int cy, int s, 
                                 : 1.0;
   for (int y = 0; y < side; ++y) std::fill_n(work_.data() + y * work_stride_, side, 0.0f);
   fill_weighted(view, around(cx, cy, half), tau, work_.data(), work_stride_, ox, oy);
-  const std::ptrdiff_t ps = work_stride_ + 1;
-  for (int y = 0; y < side; ++y) {
-    const float* w = work_.data() + y * work_stride_;
-    float* p = prefix_.data() + y * ps;
-    float acc = 0.0f;
-    p[0] = 0.0f;
-    for (int x = 0; x < side; ++x) p[x + 1] = acc += w[x];
-  }
-  auto raw_at = [&](int x, int y) -> float {
-    return tmpl_.use_runs() ? tmpl_.score_runs(prefix_.data() + (y - oy) * ps + (x - ox))
-                            : tmpl_.score(work_.data() + (y - oy) * work_stride_ + (x - ox));
-  };
+  build_prefix(side);  // every candidate radius, whichever form it uses
+  auto raw_at = [&](int x, int y) noexcept { return window_score(x - ox, y - oy); };
   struct Best {
     double n = -1.0;
     int x = 0, y = 0;

@@ -121,6 +121,8 @@ private:
   FillStats fill_weighted(const SurfaceView& view, const PixelRect& r, double tau, float* out, std::ptrdiff_t stride,
                           int ox, int oy) const noexcept;
   PuckEstimate track(const SurfaceView& view) noexcept;
+  void build_prefix(int side) noexcept;
+  float window_score(int wx, int wy) const noexcept;
   bool choose_radius(const SurfaceView& view, int cx, int cy, int s, double track_tau, double& u, double& v) noexcept;
   struct Detection {
     double score = -1.0, sigma = -1.0, r = 0.0, u = 0.0, v = 0.0;
