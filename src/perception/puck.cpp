@@ -205,19 +205,6 @@ PuckEstimate PuckTracker::track(const SurfaceView& view) noexcept {
   const double tau = s_.recency ? tau_for_window(view, roi, n, now) : 1.0;
   const FillStats fill = fill_weighted(view, around(cx, cy, half), tau, work_.data(), work_stride_, ox, oy);
   const double mean_age = fill.mean_age;
-  // New events in the ROI since the previous tick?
-  bool fresh = false;
-  {
-    const PixelRect q = intersect(roi, view.rect);
-    for (int y = q.y0; y < q.y0 + q.h && !fresh; ++y) {
-      const std::int64_t* t = view.times + (y - view.rect.y0) * view.tstride + (q.x0 - view.rect.x0);
-      for (int x = 0; x < q.w; ++x)
-        if (t[x] > t_prev_) {
-          fresh = true;
-          break;
-        }
-    }
-  }
   // Row prefix sums of the window when the run form of the template is cheaper.
   if (tmpl_.use_runs()) build_prefix(side);
   auto raw_at = [&](int x, int y) noexcept { return window_score(x - ox, y - oy); };
@@ -259,6 +246,9 @@ PuckEstimate PuckTracker::track(const SurfaceView& view) noexcept {
   const double du = parabola(weighted_at(bx - 1, by), best, weighted_at(bx + 1, by));
   const double dv = parabola(weighted_at(bx, by - 1), best, weighted_at(bx, by + 1));
   const double sig = best_raw / std::sqrt(fill.variance * tmpl_.norm2());
+  // New events on the ring at the estimate since the previous tick? (Anywhere in the ROI is not
+  // enough: background activity would keep the footprint of a vanished ball alive.)
+  const bool fresh = newest_on_ring(view, bx, by, r_, ring_width(r_)) > t_prev_;
   bool radius_changed = false;
   double ru_c = 0.0, rv_c = 0.0;
   if (radius_check && fresh && best_raw > 0.0f) {
@@ -282,11 +272,15 @@ PuckEstimate PuckTracker::track(const SurfaceView& view) noexcept {
       }
       t_good_ = now;
       if (radius_changed) u_ = ru_c, v_ = rv_c;  // the new template's centre, not the old one's arc
+      status_ = PuckStatus::tracking;
     } else {
+      // A confident but stale ring: no new event in the ROI. After lost_after_us the ball has
+      // stopped making events (occluded, caught, at rest): report the loss rather than the
+      // footprint it left in the surface.
       u_ = pu;
       v_ = pv;
+      status_ = now - t_good_ > s_.lost_after_us ? PuckStatus::searching : PuckStatus::tracking;
     }
-    status_ = PuckStatus::tracking;
   } else {
     u_ = pu;
     v_ = pv;
@@ -419,6 +413,22 @@ bool PuckTracker::detect(const SurfaceView& view) noexcept {
   return false;
 }
 
+// Time of the newest event on the annulus |d - r| <= w / 2 + 1 around (x, y) (kNever if none).
+std::int64_t PuckTracker::newest_on_ring(const SurfaceView& view, int x, int y, double r, double w) const noexcept {
+  const double lo = std::max(0.0, r - 0.5 * w - 1.0), hi = r + 0.5 * w + 1.0;
+  const PixelRect q = intersect(around(x, y, static_cast<int>(std::ceil(hi))), view.rect);
+  std::int64_t newest = kNever;
+  for (int yy = q.y0; yy < q.y0 + q.h; ++yy) {
+    const std::int64_t* t = view.times + (yy - view.rect.y0) * view.tstride + (q.x0 - view.rect.x0);
+    const double dy = yy - y;
+    for (int xx = 0; xx < q.w; ++xx) {
+      const double dx = q.x0 + xx - x, d2 = dx * dx + dy * dy;
+      if (t[xx] > newest && d2 >= lo * lo && d2 <= hi * hi) newest = t[xx];
+    }
+  }
+  return newest;
+}
+
 PuckTracker::Detection PuckTracker::detect_at(const SurfaceView& view, double tau) noexcept {
   std::fill(full_.begin(), full_.end(), 0.0f);
   const PixelRect region = intersect(view.rect, {0, 0, W_, H_});
@@ -493,7 +503,7 @@ PuckTracker::Detection PuckTracker::detect_at(const SurfaceView& view, double ta
       return (x < 0 || y < 0 || x >= W_ || y >= H_) ? 0.0f : tmpl_.score(f0 + y * full_stride_ + x);
     };
     const double sig = fbest / std::sqrt(fill.variance * tmpl_.norm2());
-    if (sig > best.sigma) {
+    if (sig > best.sigma && newest_on_ring(view, fx, fy, c.r, ring_width(c.r)) >= view.t_now - s_.detect_fresh_us) {
       best.sigma = sig;
       best.score = fbest;
       best.r = c.r;

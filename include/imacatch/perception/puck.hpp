@@ -77,6 +77,7 @@ struct PuckSettings {
   int detect_events = 1024;      // tau for detection = age of the n-th most recent event overall,
   std::int64_t detect_tau_min_us = 10000;  // but at least this (background noise must not shorten it)
   std::int64_t detect_fast_tau_us = 1500;  // a second, short window for fast balls (0 = off)
+  std::int64_t detect_fresh_us = 5000;     // a detection needs an event on its ring this recent
   std::int64_t detect_period_us = 2000;  // pipelines detect at most this often while searching
 };
 
@@ -122,6 +123,7 @@ private:
                           int ox, int oy) const noexcept;
   PuckEstimate track(const SurfaceView& view) noexcept;
   void build_prefix(int side) noexcept;
+  std::int64_t newest_on_ring(const SurfaceView& view, int x, int y, double r, double w) const noexcept;
   float window_score(int wx, int wy) const noexcept;
   bool choose_radius(const SurfaceView& view, int cx, int cy, int s, double track_tau, double& u, double& v) noexcept;
   struct Detection {
