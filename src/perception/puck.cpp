@@ -270,7 +270,7 @@ PuckEstimate PuckTracker::track(const SurfaceView& view) noexcept {
         const double sp = std::hypot(vu_, vv_), vmax = s_.max_speed_px_s * 1e-6;  // px/µs
         if (sp > vmax) vu_ *= vmax / sp, vv_ *= vmax / sp;
       }
-      t_good_ = now;
+      if (ring_alive(view, bx, by, r_, ring_width(r_), now - s_.lost_after_us / 2)) t_good_ = now;
       if (radius_changed) u_ = ru_c, v_ = rv_c;  // the new template's centre, not the old one's arc
       status_ = PuckStatus::tracking;
     } else {
@@ -427,6 +427,28 @@ std::int64_t PuckTracker::newest_on_ring(const SurfaceView& view, int x, int y, 
     }
   }
   return newest;
+}
+
+// Is the ring at (x, y) still making events, rather than background activity falling on an old
+// footprint? Counts the events since `since` on the annulus |d - r| <= w / 2 + 1 and in the rest
+// of the box (the ring's inside and a band of width w outside it): alive when the ring has at
+// least 3 and more than 3 times the density of the rest (a local signal-to-background test; the
+// box's background activity is the same per pixel).
+bool PuckTracker::ring_alive(const SurfaceView& view, int x, int y, double r, double w, std::int64_t since) const noexcept {
+  const double lo = std::max(0.0, r - 0.5 * w - 1.0), hi = r + 0.5 * w + 1.0;
+  const PixelRect q = intersect(around(x, y, static_cast<int>(std::ceil(hi + w))), view.rect);
+  double ring = 0, ring_px = 0, rest = 0, rest_px = 0;
+  for (int yy = q.y0; yy < q.y0 + q.h; ++yy) {
+    const std::int64_t* t = view.times + (yy - view.rect.y0) * view.tstride + (q.x0 - view.rect.x0);
+    const double dy = yy - y;
+    for (int xx = 0; xx < q.w; ++xx) {
+      const double dx = q.x0 + xx - x, d2 = dx * dx + dy * dy;
+      const bool on = d2 >= lo * lo && d2 <= hi * hi;
+      (on ? ring_px : rest_px) += 1.0;
+      if (t[xx] > since) (on ? ring : rest) += 1.0;
+    }
+  }
+  return ring >= 3.0 && ring * rest_px > 3.0 * (rest + 1.0) * ring_px;
 }
 
 PuckTracker::Detection PuckTracker::detect_at(const SurfaceView& view, double tau) noexcept {

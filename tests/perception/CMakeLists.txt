@@ -2,6 +2,7 @@ imacatch_add_test(test_perception_formats SOURCES test_formats.cpp test_format_f
   DEPS imacatch_perception TIMEOUT 60)
 imacatch_add_test(test_perception_tracking SOURCES test_tracking.cpp DEPS imacatch_perception TIMEOUT 120)
 imacatch_add_test(test_perception_synthetic SOURCES test_synthetic.cpp DEPS imacatch_perception TIMEOUT 60)
+imacatch_add_test(test_perception_scene_tracking SOURCES test_scene_tracking.cpp DEPS imacatch_perception TIMEOUT 120)
 imacatch_add_test(test_perception_calibration SOURCES test_calibration.cpp DEPS imacatch_perception TIMEOUT 60)
 imacatch_add_test(test_perception_camera_model SOURCES test_camera_model.cpp DEPS imacatch_perception TIMEOUT 60)
 imacatch_add_test(test_perception_puck SOURCES test_ring_template.cpp DEPS imacatch_perception TIMEOUT 60)

@@ -123,6 +123,7 @@ private:
                           int ox, int oy) const noexcept;
   PuckEstimate track(const SurfaceView& view) noexcept;
   void build_prefix(int side) noexcept;
+  bool ring_alive(const SurfaceView& view, int x, int y, double r, double w, std::int64_t since) const noexcept;
   std::int64_t newest_on_ring(const SurfaceView& view, int x, int y, double r, double w) const noexcept;
   float window_score(int wx, int wy) const noexcept;
   bool choose_radius(const SurfaceView& view, int cx, int cy, int s, double track_tau, double& u, double& v) noexcept;
