@@ -4,6 +4,8 @@
 #include "imacatch/perception/event_reader.hpp"
 #include "imacatch/perception/puck.hpp"
 #include "imacatch/perception/puck_pipeline.hpp"
+#include "imacatch/perception/event_writer.hpp"
+#include "imacatch/perception/synthetic_recording.hpp"
 
 #include <benchmark/benchmark.h>
 
@@ -148,6 +150,52 @@ void BM_FilePipeline(benchmark::State& state) {
   state.counters["tracks/s"] = benchmark::Counter(static_cast<double>(ticks), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_FilePipeline)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// A generated dense recording (events simulate: 1280 x 720, ball r = 20 px, 1 Hz/pixel background,
+// 300 hot pixels, 0.3 s) written once to EVT 2.0 in the temp folder.
+const std::filesystem::path& generated_hd() {
+  static const std::filesystem::path path = [] {
+    const auto p = std::filesystem::temp_directory_path() / "imacatch_bench_generated_hd.raw";
+    ip::SyntheticRecordingSpec s;
+    s.width = 1280;
+    s.height = 720;
+    s.duration_s = 0.3;
+    s.camera.noise_rate_hz = 1.0;
+    s.camera.hot_pixels = 300;
+    auto w = ip::make_event_writer(p, s.width, s.height);
+    ip::simulate_recording(s, [&](std::span<const ip::Event> ev) { w->write(ev); });
+    w->finish();
+    return p;
+  }();
+  return path;
+}
+
+// Reader + EROS + PUCK on one thread over the generated HD recording (the goal: >= 40 Mev/s).
+void BM_GeneratedPipelineOneCore(benchmark::State& state) {
+  const auto& file = generated_hd();
+  std::vector<ip::Event> buf(1 << 16);
+  std::size_t total = 0, ticks = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    ip::PipelineSettings ps;
+    ps.threaded = false;
+    auto pipe = std::make_unique<ip::PuckPipeline>(1280, 720, ip::ErosSettings{}, ip::PuckSettings{}, ps,
+                                                   [&](const ip::TrackOutput&) { ++ticks; });
+    auto r = ip::open_event_file(file);
+    state.ResumeTiming();
+    while (std::size_t n = r->read(buf)) {
+      pipe->push(std::span<const ip::Event>(buf.data(), n));
+      total += n;
+    }
+    pipe->finish();
+    state.PauseTiming();
+    pipe.reset();
+    state.ResumeTiming();
+  }
+  state.counters["events/s"] = benchmark::Counter(static_cast<double>(total), benchmark::Counter::kIsRate);
+  state.counters["tracks/s"] = benchmark::Counter(static_cast<double>(ticks), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_GeneratedPipelineOneCore)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // One 1 ms step of the event-camera model (640 x 480, ball falling at ~2.5 m/s, 0.1 Hz noise).
 void BM_EventCameraStep(benchmark::State& state) {
