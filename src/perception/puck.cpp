@@ -396,11 +396,11 @@ bool PuckTracker::detect(const SurfaceView& view) noexcept {
                                                static_cast<double>(std::max(s_.tau_min_us, s_.detect_tau_min_us)),
                                                static_cast<double>(std::max(s_.tau_max_us, s_.detect_tau_min_us)))
                                   : static_cast<double>(s_.tau_max_us);
-  Detection best = detect_at(view, tau_adaptive);
-  if (s_.detect_fast_tau_us > 0) {
-    const Detection fast = detect_at(view, static_cast<double>(s_.detect_fast_tau_us));
-    if (fast.sigma > best.sigma) best = fast;
-  }
+  // Dense streams (detect_events events within detect_tau_min_us) use the short window alone,
+  // sparse ones the adaptive window alone: one full-frame pass per detection.
+  const bool dense = view.t_recent_global > kNever && now - view.t_recent_global < s_.detect_tau_min_us;
+  const Detection best = detect_at(view, s_.detect_fast_tau_us > 0 && dense ? static_cast<double>(s_.detect_fast_tau_us)
+                                                                             : tau_adaptive);
   last_detect_sigma_ = best.sigma;
   if (best.score >= s_.detect_confidence && best.sigma >= s_.detect_sigma) {
     start(best.u, best.v, best.r, now);
