@@ -388,9 +388,9 @@ bool PuckTracker::choose_radius(const SurfaceView& view, int cx, int cy, int s, 
 
 bool PuckTracker::detect(const SurfaceView& view) noexcept {
   const std::int64_t now = view.t_now;
-  // Two recency windows: the adaptive one (the n-th most recent event, at least
-  // detect_tau_min_us, so that background activity cannot shorten it: sparse streams), and a
-  // short one (detect_fast_tau_us: a fast ball's ring is smeared over speed x tau).
+  // The recency window: adaptive on sparse streams (the n-th most recent event, at least
+  // detect_tau_min_us, so that background activity cannot shorten it), short on dense ones
+  // (detect_fast_tau_us: a fast ball's ring is smeared over speed x tau).
   const double tau_adaptive = view.t_recent_global > kNever
                                   ? std::clamp(static_cast<double>(now - view.t_recent_global),
                                                static_cast<double>(std::max(s_.tau_min_us, s_.detect_tau_min_us)),

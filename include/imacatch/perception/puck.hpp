@@ -27,11 +27,24 @@
 //     of radii (radius_min..radius_max, x1.25), skipping candidates whose neighbourhood is empty
 //     (integral image); candidates are compared by score / sqrt(sum w^2) (so small templates do
 //     not win on noise), the best of each pooling level is refined at full resolution, and the
-//     most significant refined one wins if it passes detect_confidence and detect_sigma. This also picks the template size, so an unknown ball needs
-//     no parameter (PuckSettings::radius_px overrides it).
-// While tracking, every radius_update_us the radius is re-chosen among r / 1.2, r, r * 1.2 by
-// score / sqrt(sum w^2) around the estimate (unless radius_px fixes it; radius_update_us = 0
-// keeps it); shrinking needs 30 % more, growing 10 % (partial arcs favour small templates).
+//     most significant refined one wins if it passes detect_confidence and detect_sigma and has an
+//     event on its ring within detect_fresh_us. This also picks the template size, so an unknown
+//     ball needs no parameter (PuckSettings::radius_px overrides it). Recency window: on sparse
+//     streams the age of the detect_events-th most recent event (>= detect_tau_min_us, so that
+//     background activity cannot shorten it); on dense streams (that many events within
+//     detect_tau_min_us) detect_fast_tau_us, because a fast ball's ring smears over speed x tau.
+//  5. Contrast adaptation: on a dense, fast edge every event decays its k x k EROS patch, so all
+//     but the newest ring pixels are near 0 and the scores fall under the thresholds; the EROS
+//     values are raised to gamma = 0 (binary) for recency windows <= contrast_tau_binary_us, 1
+//     (EROS as is, which erases the old trail of sparse streams) from contrast_tau_eros_us.
+//  6. Loss at occlusion: a tick is a fresh measurement only with new events on the ring at the
+//     estimate, and the loss timer restarts only while the ring out-fires its surround (3x the
+//     density over the last lost_after_us / 2): background activity on the footprint of a
+//     vanished (occluded, caught) ball or on a distractor's edge cannot hold the track.
+// While tracking, every radius_update_us the radius is re-chosen among r / 1.2, r and r * 1.2^k
+// (k <= 4 on dense windows, 1 on sparse ones) by score / sqrt(sum w^2) at each candidate's best
+// position in the search window (unless radius_px fixes it; radius_update_us = 0 keeps it);
+// shrinking needs 30 % more, growing 10 % (partial arcs favour small templates).
 // Candidates are scored on a stride-2 grid, then at stride 1 around the best; large templates
 // are summed over row runs of a prefix-sum image (RingTemplate::score_runs).
 // Setting recency = false, motion_prediction = false, lost_confidence = 0 gives the original PUCK.
