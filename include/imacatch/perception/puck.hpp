@@ -27,11 +27,24 @@
 //     of radii (radius_min..radius_max, x1.25), skipping candidates whose neighbourhood is empty
 //     (integral image); candidates are compared by score / sqrt(sum w^2) (so small templates do
 //     not win on noise), the best of each pooling level is refined at full resolution, and the
-//     most significant refined one wins if it passes detect_confidence and detect_sigma. This also picks the template size, so an unknown ball needs
-//     no parameter (PuckSettings::radius_px overrides it).
-// While tracking, every radius_update_us the radius is re-chosen among r / 1.2, r, r * 1.2 by
-// score / sqrt(sum w^2) around the estimate (unless radius_px fixes it; radius_update_us = 0
-// keeps it); shrinking needs 30 % more, growing 10 % (partial arcs favour small templates).
+//     most significant refined one wins if it passes detect_confidence and detect_sigma and has an
+//     event on its ring within detect_fresh_us. This also picks the template size, so an unknown
+//     ball needs no parameter (PuckSettings::radius_px overrides it). Recency window: on sparse
+//     streams the age of the detect_events-th most recent event (>= detect_tau_min_us, so that
+//     background activity cannot shorten it); on dense streams (that many events within
+//     detect_tau_min_us) detect_fast_tau_us, because a fast ball's ring smears over speed x tau.
+//  5. Contrast adaptation: on a dense, fast edge every event decays its k x k EROS patch, so all
+//     but the newest ring pixels are near 0 and the scores fall under the thresholds; the EROS
+//     values are raised to gamma = 0 (binary) for recency windows <= contrast_tau_binary_us, 1
+//     (EROS as is, which erases the old trail of sparse streams) from contrast_tau_eros_us.
+//  6. Loss at occlusion: a tick is a fresh measurement only with new events on the ring at the
+//     estimate, and the loss timer restarts only while the ring out-fires its surround (3x the
+//     density over the last lost_after_us / 2): background activity on the footprint of a
+//     vanished (occluded, caught) ball or on a distractor's edge cannot hold the track.
+// While tracking, every radius_update_us the radius is re-chosen among r / 1.2, r and r * 1.2^k
+// (k <= 4 on dense windows, 1 on sparse ones) by score / sqrt(sum w^2) at each candidate's best
+// position in the search window (unless radius_px fixes it; radius_update_us = 0 keeps it);
+// shrinking needs 30 % more, growing 10 % (partial arcs favour small templates).
 // Candidates are scored on a stride-2 grid, then at stride 1 around the best; large templates
 // are summed over row runs of a prefix-sum image (RingTemplate::score_runs).
 // Setting recency = false, motion_prediction = false, lost_confidence = 0 gives the original PUCK.
@@ -48,11 +61,14 @@ namespace imacatch::perception {
 struct PuckSettings {
   double radius_px = 0.0;        // ball's projected radius; 0 = choose at detection from the bank
   double radius_min_px = 3.0;    // detection bank
-  double radius_max_px = 40.0;
+  double radius_max_px = 50.0;
   double ring_width_px = 0.0;    // 0 = max(2, r / 4)
   int roi_px = 10;               // search half-width around the prediction (paper: ~10 px)
   double sigma_px = 10.0;        // Gaussian weighting of the likelihood around the prediction
   bool recency = true;           // fix 1 (false = the original PUCK on raw EROS)
+  bool contrast_adaptation = true;  // fix 5: EROS^gamma, gamma 0 (binary) on dense windows .. 1 on sparse
+  std::int64_t contrast_tau_binary_us = 1000;
+  std::int64_t contrast_tau_eros_us = 5000;
   double recency_span = 2.0;     // weight reaches 0 at span * tau
   double recency_events = 0.0;   // n for tau; 0 = 2 pi r
   std::int64_t tau_min_us = 100;
@@ -73,6 +89,8 @@ struct PuckSettings {
   double detect_sigma = 7.0;       // significance over the frame's clutter (many candidates)
   int detect_events = 1024;      // tau for detection = age of the n-th most recent event overall,
   std::int64_t detect_tau_min_us = 10000;  // but at least this (background noise must not shorten it)
+  std::int64_t detect_fast_tau_us = 1500;  // a second, short window for fast balls (0 = off)
+  std::int64_t detect_fresh_us = 5000;     // a detection needs an event on its ring this recent
   std::int64_t detect_period_us = 2000;  // pipelines detect at most this often while searching
 };
 
@@ -113,9 +131,20 @@ private:
     double mean_age = 0.0;  // µs, weighted by value
     double variance = 0.0;  // of the filled values over the rect (>= 1e-6)
   };
+  float contrast_gamma(double tau) const noexcept;
   FillStats fill_weighted(const SurfaceView& view, const PixelRect& r, double tau, float* out, std::ptrdiff_t stride,
                           int ox, int oy) const noexcept;
   PuckEstimate track(const SurfaceView& view) noexcept;
+  void build_prefix(int side) noexcept;
+  bool ring_alive(const SurfaceView& view, int x, int y, double r, double w, std::int64_t since) const noexcept;
+  std::int64_t newest_on_ring(const SurfaceView& view, int x, int y, double r, double w) const noexcept;
+  float window_score(int wx, int wy) const noexcept;
+  bool choose_radius(const SurfaceView& view, int cx, int cy, int s, double track_tau, double& u, double& v) noexcept;
+  struct Detection {
+    double score = -1.0, sigma = -1.0, r = 0.0, u = 0.0, v = 0.0;
+  };
+  // The most significant ring over the view's rect with recency window tau (µs).
+  Detection detect_at(const SurfaceView& view, double tau) noexcept;
 
   PuckSettings s_;
   int W_, H_;
@@ -129,6 +158,7 @@ private:
   std::ptrdiff_t work_stride_ = 0;
   int work_margin_ = 0, max_search_ = 0;
   std::vector<std::int64_t> ages_;
+
   std::vector<float> full_;                    // recency-weighted full frame, padded
   struct Level {  // mean-pooled copy (factor f), padded by pool_margin_, with its integral image
     int f = 1, w = 0, h = 0;
