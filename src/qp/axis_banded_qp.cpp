@@ -162,32 +162,30 @@ unsigned AxisBandedQp::signature(int b) const noexcept {
   return (on(kBox, b + 1) ? 1u : 0u) | (on(kVel, b) ? 2u : 0u) | (on(kAcc, b - 1) ? 4u : 0u);
 }
 
-// Rebuilds the KKT rows of blocks from_block.. and factorises them; the rows of earlier blocks
-// and their factor are unchanged (LDL' is computed row by row in order).
-bool AxisBandedQp::refactor(int from_block) noexcept {
+// Appends working-set row (type, i) at KKT row N (a no-op for rows outside the working set).
+void AxisBandedQp::push_row(int type, int i, int& N) noexcept {
+  double lo = 0.0, up = 0.0;
+  if (!bounds(type, lo, up)) return;
+  const int j = T_ - 1 - i + (type == kBox ? 1 : 0);
+  if (ws_[static_cast<std::size_t>(type)][static_cast<std::size_t>(j)] == 0) return;
+  const auto r = static_cast<std::size_t>(N);
+  row_type_[r] = type;
+  row_j_[r] = j;
+  // Profile start: the column of its variable nearest the catch.
+  const Row row = make_row(type, i);
+  int f = N;
+  for (int t = 0; t < row.count; ++t) {
+    f = std::min(f, blk_pos_[static_cast<std::size_t>(nf_ - 1 - row.var[t])]);
+  }
+  first_[r] = f;
+  tmp_row_[r] = row;
+  ++N;
+}
+
+// The KKT rows of blocks from_block..: each free variable, then the working-set rows it closes.
+void AxisBandedQp::order_rows(int from_block) noexcept {
   const int nf = nf_;
-  from_block = std::clamp(from_block, 0, nf);
-  if (from_block >= nf) return true;
   int N = blk_pos_[static_cast<std::size_t>(from_block)];
-  const int r_start = N;
-  auto push_row = [&](int type, int i) {
-    double lo = 0.0, up = 0.0;
-    if (!bounds(type, lo, up)) return;
-    const int j = T_ - 1 - i + (type == kBox ? 1 : 0);
-    if (ws_[static_cast<std::size_t>(type)][static_cast<std::size_t>(j)] == 0) return;
-    const auto r = static_cast<std::size_t>(N);
-    row_type_[r] = type;
-    row_j_[r] = j;
-    // Profile start: the column of its variable nearest the catch.
-    const Row row = make_row(type, i);
-    int f = N;
-    for (int t = 0; t < row.count; ++t) {
-      f = std::min(f, blk_pos_[static_cast<std::size_t>(nf - 1 - row.var[t])]);
-    }
-    first_[r] = f;
-    tmp_row_[r] = row;
-    ++N;
-  };
   for (int b = from_block; b < nf; ++b) {
     const int k = nf - 1 - b;  // free variable y_{k+1}
     blk_pos_[static_cast<std::size_t>(b)] = N;
@@ -196,20 +194,28 @@ bool AxisBandedQp::refactor(int from_block) noexcept {
     row_j_[r] = b;
     first_[r] = blk_pos_[static_cast<std::size_t>(std::max(b - 2, 0))];
     ++N;
-    push_row(kBox, k + 1);
-    push_row(kVel, k + 1);
-    if (k + 2 <= T_ - 1) push_row(kAcc, k + 2);
+    push_row(kBox, k + 1, N);
+    push_row(kVel, k + 1, N);
+    if (k + 2 <= T_ - 1) push_row(kAcc, k + 2, N);
     if (k == 0) {
-      push_row(kVel, 0);
-      push_row(kAcc, 0);
-      if (T_ - 1 >= 1) push_row(kAcc, 1);
+      push_row(kVel, 0, N);
+      push_row(kAcc, 0, N);
+      if (T_ - 1 >= 1) push_row(kAcc, 1, N);
     }
     sig_[static_cast<std::size_t>(b)] = signature(b);
   }
   blk_pos_[static_cast<std::size_t>(nf)] = N;
   N_ = N;
   fact_nf_ = nf;
-  // Entries of the KKT matrix [H C'; C 0] (lower triangle, profile storage).
+  blk_pos_[static_cast<std::size_t>(nf)] = N;
+  N_ = N;
+  fact_nf_ = nf;
+}
+
+// The entries of the KKT matrix [H C'; C 0] of rows r_start.. (lower triangle, profile storage);
+// false if a row is wider than the storage allows.
+bool AxisBandedQp::fill_kkt(int r_start) noexcept {
+  const int nf = nf_, N = N_;
   int total = off_[static_cast<std::size_t>(r_start)];
   for (int r = r_start; r < N; ++r) {
     const auto ru = static_cast<std::size_t>(r);
@@ -236,10 +242,16 @@ bool AxisBandedQp::refactor(int from_block) noexcept {
     total += r - f + 1;
   }
   off_[static_cast<std::size_t>(N)] = total;
-  // LDL' without pivoting (Crout, row-wise over the profile): every leading block is the KKT
-  // matrix of a subset of rows over the variables they touch, nonsingular while the working set
-  // is independent. A multiplier row whose pivot collapses is dependent on the rows before it:
-  // in the warm start it leaves the working set (its column is dropped), later it is an error.
+  return true;
+}
+
+// LDL' without pivoting (Crout, row-wise over the profile): every leading block is the KKT
+// matrix of a subset of rows over the variables they touch, nonsingular while the working set
+// is independent. A multiplier row whose pivot collapses is dependent on the rows before it:
+// in the warm start it leaves the working set (its column is dropped), later it is an error.
+bool AxisBandedQp::factor_rows(int r_start) noexcept {
+  const int nf = nf_, N = N_;
+  const int total = off_[static_cast<std::size_t>(N)];
   std::copy(K_.data() + off_[static_cast<std::size_t>(r_start)], K_.data() + total,
             L_.data() + off_[static_cast<std::size_t>(r_start)]);
   for (int r = r_start; r < N; ++r) {
@@ -292,6 +304,17 @@ bool AxisBandedQp::refactor(int from_block) noexcept {
     Dinv_[r] = 1.0 / d;
   }
   return true;
+}
+
+// Rebuilds the KKT rows of blocks from_block.. and factorises them; the rows of earlier blocks
+// and their factor are unchanged (LDL' is computed row by row in order).
+bool AxisBandedQp::refactor(int from_block) noexcept {
+  from_block = std::clamp(from_block, 0, nf_);
+  if (from_block >= nf_) return true;
+  const int r_start = blk_pos_[static_cast<std::size_t>(from_block)];
+  order_rows(from_block);
+  if (!fill_kkt(r_start)) return false;
+  return factor_rows(r_start);
 }
 
 void AxisBandedQp::kkt_solve(Eigen::VectorXd& xv, int start) const noexcept {

@@ -93,6 +93,11 @@ private:
   int natural(int type, int j) const noexcept;   // time-to-go -> natural row index
   unsigned signature(int block) const noexcept;  // working-set rows of a block
   bool refactor(int from_block) noexcept;
+  // refactor's steps.
+  void push_row(int type, int i, int& N) noexcept;
+  void order_rows(int from_block) noexcept;
+  bool fill_kkt(int r_start) noexcept;
+  bool factor_rows(int r_start) noexcept;
   void kkt_solve(Eigen::VectorXd& x, int start = 0) const noexcept;
   bool solve_eqp(bool from_current = false, bool refine = true) noexcept;
   void refine_step() noexcept;
