@@ -472,22 +472,15 @@ bool AxisBandedQp::most_violated(int& type_out, int& i_out, int& side_out) noexc
   return found;
 }
 
-Status AxisBandedQp::solve(const AxisPlannerProblem& p) noexcept {
-  const auto t0 = std::chrono::steady_clock::now();
-  info_ = Info{};
-  auto done = [&](Status s) {
-    info_.status = s;
-    info_.solve_time_s =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    return s;
-  };
+// Validates p and sets the problem's scalars (T, the free variables, the active rows' bounds).
+Status AxisBandedQp::load_problem(const AxisPlannerProblem& p) noexcept {
   const double vals[] = {p.dt, p.x0, p.v_prev, p.x_target, p.v_target, p.rho};
   for (double v : vals) {
-    if (!std::isfinite(v)) return done(Status::invalid_input);
+    if (!std::isfinite(v)) return Status::invalid_input;
   }
   if (std::isnan(p.x_min) || std::isnan(p.x_max) || std::isnan(p.v_max) || std::isnan(p.a_max) ||
       p.T < 1 || p.T > T_max_ || p.dt <= 0.0 || p.rho <= 0.0) {
-    return done(Status::invalid_input);
+    return Status::invalid_input;
   }
   T_ = p.T;
   nf_ = p.T - 1;
@@ -503,9 +496,14 @@ Status AxisBandedQp::solve(const AxisPlannerProblem& p) noexcept {
   if (T_ < 2 || (has_vel_ && !(vmax_ > 0.0)) || (has_acc_ && !(dv_ > 0.0)) ||
       (has_box_ && !(box_lo_ < box_up_)) || (has_box_ && !(box_lo_ <= Y_ && Y_ <= box_up_))) {
     T_ = 0;
-    return done(Status::not_solved);
+    return Status::not_solved;
   }
-  // Cost: rho/2 sum_i (acceleration row i)^2 + 1/2 (last velocity row - v_o)^2.
+  return Status::optimal;
+}
+
+// The cost in the free variables (three bands of H, g); returns trace(H).
+// Cost: rho/2 sum_i (acceleration row i)^2 + 1/2 (last velocity row - v_o)^2.
+double AxisBandedQp::build_cost(const AxisPlannerProblem& p) noexcept {
   const int nf = nf_;
   h0_.head(nf).setZero();
   h1_.head(nf).setZero();
@@ -537,24 +535,15 @@ Status AxisBandedQp::solve(const AxisPlannerProblem& p) noexcept {
   }
   double htrace = 0.0;
   for (int k = 0; k < nf; ++k) htrace += h0_[k];
-  const double dtol =
-      settings_.dual_tol * std::max({1.0, std::abs(p.v_target), std::abs(p.v_prev)});
-  for (std::size_t t = 0; t < 3; ++t) {  // the warm start to restore if this solve fails
-    std::copy(ws_[t].begin(), ws_[t].begin() + T_ + 1, ws_saved_[t].begin());
-  }
-  int iters = 0;
-  auto fail = [&](Status s) {
-    for (std::size_t t = 0; t < 3; ++t) {
-      std::copy(ws_saved_[t].begin(), ws_saved_[t].begin() + T_ + 1, ws_[t].begin());
-    }
-    info_.iterations = iters;
-    T_ = 0;
-    return done(s);
-  };
-  // 1. Warm start: the equality QP of the previous working set (dependent rows skipped; the
-  // factor of the blocks whose rows did not change is reused), then drop the rows whose
-  // multiplier has the wrong sign until none has: the minimiser on the remaining set is dual
-  // feasible, a valid start of the dual method.
+  return htrace;
+}
+
+// 1. Warm start: the equality QP of the previous working set (dependent rows skipped; the
+// factor of the blocks whose rows did not change is reused), then drop the rows whose
+// multiplier has the wrong sign until none has: the minimiser on the remaining set is dual
+// feasible, a valid start of the dual method.
+Status AxisBandedQp::warm_start(const AxisPlannerProblem& p, double dtol, int& iters) noexcept {
+  const int nf = nf_;
   allow_drop_ = true;
   int from = p.rho == fact_rho_ ? std::min(nf - 1, fact_nf_ - 1) : 0;
   from = std::max(from, 0);
@@ -565,7 +554,7 @@ Status AxisBandedQp::solve(const AxisPlannerProblem& p) noexcept {
     }
   }
   fact_rho_ = p.rho;
-  if (!refactor(from) || !solve_eqp(false, false)) return fail(Status::iteration_limit);
+  if (!refactor(from) || !solve_eqp(false, false)) return Status::iteration_limit;
   for (;;) {
     int first_drop = nf;
     for (int r = 0; r < N_; ++r) {
@@ -579,128 +568,147 @@ Status AxisBandedQp::solve(const AxisPlannerProblem& p) noexcept {
       }
     }
     if (first_drop == nf) break;
-    if (++iters > settings_.max_iter) return fail(Status::iteration_limit);
-    if (!refactor(first_drop) || !solve_eqp(false, false)) return fail(Status::iteration_limit);
+    if (++iters > settings_.max_iter) return Status::iteration_limit;
+    if (!refactor(first_drop) || !solve_eqp(false, false)) return Status::iteration_limit;
   }
   allow_drop_ = false;
-  // 2. Goldfarb-Idnani iterations on the banded KKT system: add the most violated row with the
-  // dual step, dropping blocking rows; each change refactorises from its block on.
-  // The warm start's solution is refined once no row is violated (and scanned again); after
-  // Goldfarb-Idnani steps the polish below refines instead.
-  bool changed = false, refined = false;
+  return Status::optimal;
+}
+
+// 2. Goldfarb-Idnani iterations on the banded KKT system: add the most violated row with the
+// dual step, dropping blocking rows; each change refactorises from its block on.
+// The warm start's solution is refined once no row is violated (and scanned again); after
+// Goldfarb-Idnani steps the polish below refines instead.
+Status AxisBandedQp::dual_iterations(double dtol, double htrace, int& iters, bool& changed) noexcept {
+  bool refined = false;
+  changed = false;
   for (;;) {
     int pt = -1, pi = 0, pside = 0;
     if (!most_violated(pt, pi, pside)) {
       if (changed || refined) break;
-      if (!solve_eqp(true)) return fail(Status::iteration_limit);
+      if (!solve_eqp(true)) return Status::iteration_limit;
       refined = true;
       for (int r = 0; r < N_; ++r) {
         const auto ru = static_cast<std::size_t>(r);
         const int type = row_type_[ru];
         if (type >= 0 && !dead_[ru] &&
             u_[static_cast<std::size_t>(type)][static_cast<std::size_t>(row_j_[ru])] < -dtol) {
-          return fail(Status::iteration_limit);  // round-off flipped a sign: leave it to DenseQp
+          return Status::iteration_limit;  // round-off flipped a sign: leave it to DenseQp
         }
       }
       continue;
     }
     changed = true;
-    const Row np = make_row(pt, pi);
-    double lo = 0.0, up = 0.0;
-    bounds(pt, lo, up);
-    const double b = pside > 0 ? lo - np.c0 : -(up - np.c0);  // n'y >= b with n = side * c
-    double nn = 0.0;
-    for (int t = 0; t < np.count; ++t) nn += np.coef[t] * np.coef[t];
-    auto slack = [&] {
-      double v = 0.0;
-      for (int t = 0; t < np.count; ++t) v += pside * np.coef[t] * y_[np.var[t]];
-      return v - b;
-    };
-    auto pos_of_var = [&](int k) { return blk_pos_[static_cast<std::size_t>(nf - 1 - k)]; };
-    double sl = slack();
-    double u_plus = 0.0;
-    int dirty = nf;
-    for (;;) {
-      if (dirty < nf && !refactor(dirty)) return fail(Status::iteration_limit);
-      dirty = nf;
-      // Direction: [H C'; C 0] [z; w] = [n_p; 0]; the multipliers change by side_i w_i.
-      const int N = N_;
-      z_.head(N).setZero();
-      int start = N;
-      for (int t = 0; t < np.count; ++t) {
-        z_[pos_of_var(np.var[t])] = pside * np.coef[t];
-        start = std::min(start, pos_of_var(np.var[t]));
-      }
-      kkt_solve(z_, start);
-      double zz = 0.0;
-      for (int t = 0; t < np.count; ++t) zz += pside * np.coef[t] * z_[pos_of_var(np.var[t])];
-      double rmax = 0.0;
-      for (int r = 0; r < N; ++r) {
-        const auto ru = static_cast<std::size_t>(r);
-        if (row_type_[ru] >= 0 && !dead_[ru]) rmax = std::max(rmax, std::abs(z_[r]));
-      }
-      double t1 = kInf;
-      int l = -1;
-      for (int r = 0; r < N; ++r) {
-        const auto ru = static_cast<std::size_t>(r);
-        const int type = row_type_[ru];
-        if (type < 0 || dead_[ru]) continue;
-        const auto j = static_cast<std::size_t>(row_j_[ru]);
-        const double rr = ws_[static_cast<std::size_t>(type)][j] * z_[r];
-        if (rr > 1e-14 * rmax) {
-          const double ratio = u_[static_cast<std::size_t>(type)][j] / rr;
-          if (ratio < t1) {
-            t1 = ratio;
-            l = r;
-          }
-        }
-      }
-      const double t2 = zz > 1e-12 * nn / htrace ? -sl / zz : kInf;
-      if (l < 0 && !std::isfinite(t2)) return fail(Status::infeasible);
-      if (++iters > settings_.max_iter) return fail(Status::iteration_limit);
-      const double t = std::min(t1, t2);
-      for (int r = 0; r < N; ++r) {
-        const auto ru = static_cast<std::size_t>(r);
-        const int type = row_type_[ru];
-        if (type < 0) {
-          if (std::isfinite(t2)) y_[nf - 1 - row_j_[ru]] += t * z_[r];
-        } else if (!dead_[ru]) {
-          const auto j = static_cast<std::size_t>(row_j_[ru]);
-          u_[static_cast<std::size_t>(type)][j] -= t * ws_[static_cast<std::size_t>(type)][j] * z_[r];
-        }
-      }
-      u_plus += t;
-      if (std::isfinite(t2) && t2 <= t1) {  // full step: p joins the working set
-        const auto j = static_cast<std::size_t>(pt == kBox ? T_ - pi : T_ - 1 - pi);
-        ws_[static_cast<std::size_t>(pt)][j] = static_cast<std::int8_t>(pside);
-        u_[static_cast<std::size_t>(pt)][j] = u_plus;
-        if (!refactor(block_of(pt, pi))) return fail(Status::iteration_limit);
-        break;
-      }
-      // Partial (or pure dual) step: the blocking row l leaves.
-      const auto lu = static_cast<std::size_t>(l);
-      const int lt = row_type_[lu];
-      ws_[static_cast<std::size_t>(lt)][static_cast<std::size_t>(row_j_[lu])] = 0;
-      dirty = block_of(lt, natural(lt, row_j_[lu]));
-      sl = slack();
-    }
+    const Status s = add_row(pt, pi, pside, htrace, iters);
+    if (s != Status::optimal) return s;
   }
-  // 3. Polish on the final working set and certify the KKT conditions.
-  if (changed) {
-    if (!solve_eqp(true)) return fail(Status::iteration_limit);
-    int pt = -1, pi = 0, pside = 0;
-    if (most_violated(pt, pi, pside)) return fail(Status::iteration_limit);
-    for (int r = 0; r < N_; ++r) {
+  return Status::optimal;
+}
+
+// One Goldfarb-Idnani step sequence: row (pt, pi) on side pside enters the working set, with the
+// dual step and every blocking row that leaves on the way.
+Status AxisBandedQp::add_row(int pt, int pi, int pside, double htrace, int& iters) noexcept {
+  const int nf = nf_;
+  const Row np = make_row(pt, pi);
+  double lo = 0.0, up = 0.0;
+  bounds(pt, lo, up);
+  const double b = pside > 0 ? lo - np.c0 : -(up - np.c0);  // n'y >= b with n = side * c
+  double nn = 0.0;
+  for (int t = 0; t < np.count; ++t) nn += np.coef[t] * np.coef[t];
+  auto slack = [&] {
+    double v = 0.0;
+    for (int t = 0; t < np.count; ++t) v += pside * np.coef[t] * y_[np.var[t]];
+    return v - b;
+  };
+  auto pos_of_var = [&](int k) { return blk_pos_[static_cast<std::size_t>(nf - 1 - k)]; };
+  double sl = slack();
+  double u_plus = 0.0;
+  int dirty = nf;
+  for (;;) {
+    if (dirty < nf && !refactor(dirty)) return Status::iteration_limit;
+    dirty = nf;
+    // Direction: [H C'; C 0] [z; w] = [n_p; 0]; the multipliers change by side_i w_i.
+    const int N = N_;
+    z_.head(N).setZero();
+    int start = N;
+    for (int t = 0; t < np.count; ++t) {
+      z_[pos_of_var(np.var[t])] = pside * np.coef[t];
+      start = std::min(start, pos_of_var(np.var[t]));
+    }
+    kkt_solve(z_, start);
+    double zz = 0.0;
+    for (int t = 0; t < np.count; ++t) zz += pside * np.coef[t] * z_[pos_of_var(np.var[t])];
+    double rmax = 0.0;
+    for (int r = 0; r < N; ++r) {
+      const auto ru = static_cast<std::size_t>(r);
+      if (row_type_[ru] >= 0 && !dead_[ru]) rmax = std::max(rmax, std::abs(z_[r]));
+    }
+    double t1 = kInf;
+    int l = -1;
+    for (int r = 0; r < N; ++r) {
       const auto ru = static_cast<std::size_t>(r);
       const int type = row_type_[ru];
       if (type < 0 || dead_[ru]) continue;
-      if (u_[static_cast<std::size_t>(type)][static_cast<std::size_t>(row_j_[ru])] < -dtol) {
-        return fail(Status::iteration_limit);
+      const auto j = static_cast<std::size_t>(row_j_[ru]);
+      const double rr = ws_[static_cast<std::size_t>(type)][j] * z_[r];
+      if (rr > 1e-14 * rmax) {
+        const double ratio = u_[static_cast<std::size_t>(type)][j] / rr;
+        if (ratio < t1) {
+          t1 = ratio;
+          l = r;
+        }
       }
     }
+    const double t2 = zz > 1e-12 * nn / htrace ? -sl / zz : kInf;
+    if (l < 0 && !std::isfinite(t2)) return Status::infeasible;
+    if (++iters > settings_.max_iter) return Status::iteration_limit;
+    const double t = std::min(t1, t2);
+    for (int r = 0; r < N; ++r) {
+      const auto ru = static_cast<std::size_t>(r);
+      const int type = row_type_[ru];
+      if (type < 0) {
+        if (std::isfinite(t2)) y_[nf - 1 - row_j_[ru]] += t * z_[r];
+      } else if (!dead_[ru]) {
+        const auto j = static_cast<std::size_t>(row_j_[ru]);
+        u_[static_cast<std::size_t>(type)][j] -= t * ws_[static_cast<std::size_t>(type)][j] * z_[r];
+      }
+    }
+    u_plus += t;
+    if (std::isfinite(t2) && t2 <= t1) {  // full step: p joins the working set
+      const auto j = static_cast<std::size_t>(pt == kBox ? T_ - pi : T_ - 1 - pi);
+      ws_[static_cast<std::size_t>(pt)][j] = static_cast<std::int8_t>(pside);
+      u_[static_cast<std::size_t>(pt)][j] = u_plus;
+      if (!refactor(block_of(pt, pi))) return Status::iteration_limit;
+      break;
+    }
+    // Partial (or pure dual) step: the blocking row l leaves.
+    const auto lu = static_cast<std::size_t>(l);
+    const int lt = row_type_[lu];
+    ws_[static_cast<std::size_t>(lt)][static_cast<std::size_t>(row_j_[lu])] = 0;
+    dirty = block_of(lt, natural(lt, row_j_[lu]));
+    sl = slack();
   }
-  info_.iterations = iters + 1;
-  // Velocities and the planner cost.
+  return Status::optimal;
+}
+
+// 3. Polish on the final working set and certify the KKT conditions.
+Status AxisBandedQp::polish(double dtol) noexcept {
+  if (!solve_eqp(true)) return Status::iteration_limit;
+  int pt = -1, pi = 0, pside = 0;
+  if (most_violated(pt, pi, pside)) return Status::iteration_limit;
+  for (int r = 0; r < N_; ++r) {
+    const auto ru = static_cast<std::size_t>(r);
+    const int type = row_type_[ru];
+    if (type < 0 || dead_[ru]) continue;
+    if (u_[static_cast<std::size_t>(type)][static_cast<std::size_t>(row_j_[ru])] < -dtol) {
+      return Status::iteration_limit;
+    }
+  }
+  return Status::optimal;
+}
+
+// The velocities of the solution and the planner's cost.
+double AxisBandedQp::store_solution(const AxisPlannerProblem& p) noexcept {
   double prev_y = 0.0, prev_v = p.v_prev, cost = 0.0;
   for (int i = 0; i < T_; ++i) {
     const double yi = i + 1 < T_ ? y_[i] : Y_;
@@ -710,7 +718,39 @@ Status AxisBandedQp::solve(const AxisPlannerProblem& p) noexcept {
     prev_v = v_[i];
   }
   cost += 0.5 * (prev_v - p.v_target) * (prev_v - p.v_target);
-  info_.objective = cost;
+  return cost;
+}
+
+Status AxisBandedQp::solve(const AxisPlannerProblem& p) noexcept {
+  const auto t0 = std::chrono::steady_clock::now();
+  info_ = Info{};
+  auto done = [&](Status s) {
+    info_.status = s;
+    info_.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return s;
+  };
+  Status s = load_problem(p);
+  if (s != Status::optimal) return done(s);
+  const double htrace = build_cost(p);
+  const double dtol = settings_.dual_tol * std::max({1.0, std::abs(p.v_target), std::abs(p.v_prev)});
+  for (std::size_t t = 0; t < 3; ++t) {  // the warm start to restore if this solve fails
+    std::copy(ws_[t].begin(), ws_[t].begin() + T_ + 1, ws_saved_[t].begin());
+  }
+  int iters = 0;
+  bool changed = false;
+  s = warm_start(p, dtol, iters);
+  if (s == Status::optimal) s = dual_iterations(dtol, htrace, iters, changed);
+  if (s == Status::optimal && changed) s = polish(dtol);
+  if (s != Status::optimal) {
+    for (std::size_t t = 0; t < 3; ++t) {
+      std::copy(ws_saved_[t].begin(), ws_saved_[t].begin() + T_ + 1, ws_[t].begin());
+    }
+    info_.iterations = iters;
+    T_ = 0;
+    return done(s);
+  }
+  info_.iterations = iters + 1;
+  info_.objective = store_solution(p);
   return done(Status::optimal);
 }
 

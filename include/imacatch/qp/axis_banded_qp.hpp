@@ -93,6 +93,14 @@ private:
   int natural(int type, int j) const noexcept;   // time-to-go -> natural row index
   unsigned signature(int block) const noexcept;  // working-set rows of a block
   bool refactor(int from_block) noexcept;
+  // solve's steps.
+  Status load_problem(const AxisPlannerProblem& p) noexcept;
+  double build_cost(const AxisPlannerProblem& p) noexcept;
+  Status warm_start(const AxisPlannerProblem& p, double dtol, int& iters) noexcept;
+  Status dual_iterations(double dtol, double htrace, int& iters, bool& changed) noexcept;
+  Status add_row(int pt, int pi, int pside, double htrace, int& iters) noexcept;
+  Status polish(double dtol) noexcept;
+  double store_solution(const AxisPlannerProblem& p) noexcept;
   // refactor's steps.
   void push_row(int type, int i, int& N) noexcept;
   void order_rows(int from_block) noexcept;
