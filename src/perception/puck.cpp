@@ -180,6 +180,63 @@ PuckEstimate PuckTracker::step(const SurfaceView& view) noexcept {
   return track(view);
 }
 
+// The tracker's state after a tick: the measurement update at a confident, fresh peak; the
+// prediction while the ring is stale or weak; the loss after lost_after_us.
+void PuckTracker::update_state(const SurfaceView& view, const TrackPeak& pk, double pu, double pv) noexcept {
+  const std::int64_t now = view.t_now;
+  if (confidence_ >= s_.lost_confidence && pk.sig >= s_.lost_sigma && pk.weighted > 0.0f) {
+    if (pk.fresh || !s_.motion_prediction) {
+      const double zu = pk.x + pk.du, zv = pk.y + pk.dv;
+      const double a = s_.motion_prediction ? s_.alpha : 1.0;
+      const double ru = zu - pu, rv = zv - pv;
+      u_ = pu + a * ru;
+      v_ = pv + a * rv;
+      if (s_.motion_prediction) {
+        // vel += residual / tau_v: the velocity averages over ~tau_v whatever the tick rate.
+        vu_ += ru / static_cast<double>(s_.velocity_tau_us);
+        vv_ += rv / static_cast<double>(s_.velocity_tau_us);
+        const double sp = std::hypot(vu_, vv_), vmax = s_.max_speed_px_s * 1e-6;  // px/µs
+        if (sp > vmax) vu_ *= vmax / sp, vv_ *= vmax / sp;
+      }
+      if (ring_alive(view, pk.x, pk.y, r_, ring_width(r_), now - s_.lost_after_us / 2)) t_good_ = now;
+      if (pk.radius_changed) u_ = pk.ru, v_ = pk.rv;  // the new template's centre, not the old one's arc
+      status_ = PuckStatus::tracking;
+    } else {
+      // A confident but stale ring: no new event in the ROI. After lost_after_us the ball has
+      // stopped making events (occluded, caught, at rest): report the loss rather than the
+      // footprint it left in the surface.
+      u_ = pu;
+      v_ = pv;
+      status_ = now - t_good_ > s_.lost_after_us ? PuckStatus::searching : PuckStatus::tracking;
+    }
+  } else {
+    u_ = pu;
+    v_ = pv;
+    vu_ *= s_.coast_velocity_decay;
+    vv_ *= s_.coast_velocity_decay;
+    status_ = PuckStatus::coasting;
+    if (now - t_good_ > s_.lost_after_us) status_ = PuckStatus::searching;
+  }
+}
+
+// The estimate reported for the tick (lag-compensated output while tracking).
+PuckEstimate PuckTracker::estimate(std::int64_t now, double mean_age) const noexcept {
+  PuckEstimate e;
+  e.t_us = now;
+  e.u = u_;
+  e.v = v_;
+  if (s_.motion_prediction && s_.lag_compensation && status_ == PuckStatus::tracking) {
+    // Output only (feeding it back would make the filter unstable): advance by the mean age.
+    const double a = std::min(mean_age, static_cast<double>(s_.lag_compensation_max_us));
+    e.u = std::clamp(u_ + vu_ * a, 0.0, W_ - 1.0);
+    e.v = std::clamp(v_ + vv_ * a, 0.0, H_ - 1.0);
+  }
+  e.confidence = confidence_;
+  e.radius_px = r_;
+  e.status = status_;
+  return e;
+}
+
 PuckEstimate PuckTracker::track(const SurfaceView& view) noexcept {
   const std::int64_t now = view.t_now;
   const double dt = static_cast<double>(std::max<std::int64_t>(0, now - t_prev_));
@@ -256,54 +313,20 @@ PuckEstimate PuckTracker::track(const SurfaceView& view) noexcept {
     radius_changed = choose_radius(view, cx, cy, s, tau, ru_c, rv_c);
   }
   confidence_ = best_raw;
-  if (confidence_ >= s_.lost_confidence && sig >= s_.lost_sigma && best > 0.0f) {
-    if (fresh || !s_.motion_prediction) {
-      const double zu = bx + du, zv = by + dv;
-      const double a = s_.motion_prediction ? s_.alpha : 1.0;
-      const double ru = zu - pu, rv = zv - pv;
-      u_ = pu + a * ru;
-      v_ = pv + a * rv;
-      if (s_.motion_prediction) {
-        // vel += residual / tau_v: the velocity averages over ~tau_v whatever the tick rate.
-        vu_ += ru / static_cast<double>(s_.velocity_tau_us);
-        vv_ += rv / static_cast<double>(s_.velocity_tau_us);
-        const double sp = std::hypot(vu_, vv_), vmax = s_.max_speed_px_s * 1e-6;  // px/µs
-        if (sp > vmax) vu_ *= vmax / sp, vv_ *= vmax / sp;
-      }
-      if (ring_alive(view, bx, by, r_, ring_width(r_), now - s_.lost_after_us / 2)) t_good_ = now;
-      if (radius_changed) u_ = ru_c, v_ = rv_c;  // the new template's centre, not the old one's arc
-      status_ = PuckStatus::tracking;
-    } else {
-      // A confident but stale ring: no new event in the ROI. After lost_after_us the ball has
-      // stopped making events (occluded, caught, at rest): report the loss rather than the
-      // footprint it left in the surface.
-      u_ = pu;
-      v_ = pv;
-      status_ = now - t_good_ > s_.lost_after_us ? PuckStatus::searching : PuckStatus::tracking;
-    }
-  } else {
-    u_ = pu;
-    v_ = pv;
-    vu_ *= s_.coast_velocity_decay;
-    vv_ *= s_.coast_velocity_decay;
-    status_ = PuckStatus::coasting;
-    if (now - t_good_ > s_.lost_after_us) status_ = PuckStatus::searching;
-  }
+  TrackPeak pk;
+  pk.x = bx;
+  pk.y = by;
+  pk.du = du;
+  pk.dv = dv;
+  pk.weighted = best;
+  pk.sig = sig;
+  pk.fresh = fresh;
+  pk.radius_changed = radius_changed;
+  pk.ru = ru_c;
+  pk.rv = rv_c;
+  update_state(view, pk, pu, pv);
   t_prev_ = now;
-  PuckEstimate e;
-  e.t_us = now;
-  e.u = u_;
-  e.v = v_;
-  if (s_.motion_prediction && s_.lag_compensation && status_ == PuckStatus::tracking) {
-    // Output only (feeding it back would make the filter unstable): advance by the mean age.
-    const double a = std::min(mean_age, static_cast<double>(s_.lag_compensation_max_us));
-    e.u = std::clamp(u_ + vu_ * a, 0.0, W_ - 1.0);
-    e.v = std::clamp(v_ + vv_ * a, 0.0, H_ - 1.0);
-  }
-  e.confidence = confidence_;
-  e.radius_px = r_;
-  e.status = status_;
-  return e;
+  return estimate(now, mean_age);
 }
 
 // Row prefix sums of the first `side` rows and columns of work_ (for the run form of templates).

@@ -135,6 +135,18 @@ private:
   FillStats fill_weighted(const SurfaceView& view, const PixelRect& r, double tau, float* out, std::ptrdiff_t stride,
                           int ox, int oy) const noexcept;
   PuckEstimate track(const SurfaceView& view) noexcept;
+  // The best candidate of a tick: pixel, sub-pixel offsets, weighted score, significance, whether
+  // its ring has new events, and the centre of a re-chosen radius's template.
+  struct TrackPeak {
+    int x = 0, y = 0;
+    double du = 0.0, dv = 0.0;
+    float weighted = 0.0f;
+    double sig = 0.0;
+    bool fresh = false, radius_changed = false;
+    double ru = 0.0, rv = 0.0;
+  };
+  void update_state(const SurfaceView& view, const TrackPeak& pk, double pu, double pv) noexcept;
+  PuckEstimate estimate(std::int64_t now, double mean_age) const noexcept;
   void build_prefix(int side) noexcept;
   bool ring_alive(const SurfaceView& view, int x, int y, double r, double w, std::int64_t since) const noexcept;
   std::int64_t newest_on_ring(const SurfaceView& view, int x, int y, double r, double w) const noexcept;
