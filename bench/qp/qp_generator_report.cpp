@@ -71,18 +71,13 @@ int main(int argc, char** argv) {
         s.max_refine = std::max(s.max_refine, info.refinements);
         s.max_iters_per_n = std::max(s.max_iters_per_n, info.iterations / (10.0 * n));
         s.worst_ms = std::max(s.worst_ms, 1e3 * info.solve_time_s);
-        // ill_conditioned problems may honestly end ill_conditioned (x not resolved) or at the
-        // iteration cap (at least 10 n active-set changes, issue 21).
-        const bool honest = c == HardClass::ill_conditioned &&
-                            (st == Status::ill_conditioned ||
-                             (st == Status::iteration_limit && info.iterations >= 10 * n));
-        if (st != expected(c) && !honest) {
+        if (st != expected(c)) {
           ++wrong;
-          std::printf("  %s n=%d m=%d #%d: %s after %d iterations, %d refinements (residuals "
-                      "primal %.1e dual %.1e, proximal weight %.0e)\n",
+          std::printf("  %s n=%d m=%d #%d: %s after %d iterations, %d refinements, %d polish "
+                      "attempts (residuals primal %.1e dual %.1e, proximal weight %.0e)\n",
                       to_string(c), n, p.m(), k, std::string(to_string(st)).c_str(),
-                      info.iterations, info.refinements, info.primal_residual, info.dual_residual,
-                      info.prox_weight);
+                      info.iterations, info.refinements, info.polish_attempts,
+                      info.primal_residual, info.dual_residual, info.prox_weight);
         }
         if (st == Status::optimal && expected(c) == Status::optimal) {
           const double err = std::abs(info.objective - p.f_star) / std::max(1.0, std::abs(p.f_star));
@@ -102,7 +97,6 @@ int main(int argc, char** argv) {
                 statuses.c_str(), s.worst_obj, s.worst_kkt, s.max_iters, s.max_refine,
                 s.max_iters_per_n, s.worst_ms);
   }
-  std::printf("problems with a wrong status or objective: %d (ill_conditioned class: ill_conditioned,\n"
-              "or iteration_limit after >= 10 n active-set changes, count as honest)\n", wrong);
+  std::printf("problems with a wrong status or objective: %d\n", wrong);
   return wrong == 0 ? 0 : 1;
 }

@@ -2,6 +2,7 @@
 #include "imacatch/qp/dense_qp.hpp"
 
 #include <Eigen/Cholesky>
+#include <Eigen/Householder>
 
 #include <algorithm>
 #include <chrono>
@@ -70,6 +71,16 @@ void DenseQp::resize(int n, int m) {
   J0_.setZero(n, n);
   J_.setZero(n, n);
   R_.setZero(n, n);
+  QR_.resize(n, n);  // polish workspace: written before read, left untouched until needed
+  Z_.resize(n, n);
+  HZ_.resize(n, n);
+  tau_.setZero(n);
+  work_.setZero(n);
+  pw_.setZero(n);
+  xp_.setZero(n);
+  perm_.assign(static_cast<std::size_t>(n), 0);
+  ps_k_.assign(static_cast<std::size_t>(n + 1), 0);
+  ps_side_.assign(static_cast<std::size_t>(n + 1), 0);
   x_.setZero(n);
   xc_.setZero(n);
   g_eff_.setZero(n);
@@ -669,6 +680,265 @@ void DenseQp::refine_working_set(const QpView& p) noexcept {
   }
 }
 
+// ---- Polish: the exact solve on the working set -------------------------------------------
+// With a working set W (normals N = [n_j], right-hand sides b) the equality-constrained QP
+//   min 1/2 x'Hx + g'x  s.t.  Nᵀ x = b
+// is solved with the original H by the null-space method: N = Q [R; 0] (Householder, computed
+// from the data, independent of the Givens-updated J), x = x0 + Q1 R^{-T} (b - Nᵀ x0) + Z w with
+// Z = Q2 and the reduced Hessian Zᵀ H Z w = -Zᵀ (H x1 + g) factorised by pivoted Cholesky
+// (directions of curvature at the round-off level keep w = 0). Multipliers: R u = Q1ᵀ (H x + g).
+// Starting from the solver's working set, up to polish_steps primal active-set corrections are
+// made (the most violated constraint joins W, else the most negative inequality multiplier
+// leaves it). The point is accepted only as a KKT point: every constraint holds (feas_tol), the
+// inequality multipliers are non-negative and |H x + g - N u|_inf is below polish_tol relative
+// to its terms.
+
+// Householder QR of N_W (n x q, the polish set) in QR_: R in the upper triangle, reflectors
+// below, tau in tau_. Returns false if a column is dependent on the previous ones.
+bool DenseQp::householder_qr(const QpView& p) noexcept {
+  const int n = n_;
+  const int q = ps_q_;
+  auto QR = QR_.topLeftCorner(n, q);
+  for (int j = 0; j < q; ++j) {
+    const int k = ps_k_[static_cast<std::size_t>(j)];
+    const double side = ps_side_[static_cast<std::size_t>(j)];
+    if (k < n) {
+      QR.col(j).setZero();
+      QR(k, j) = side;
+    } else {
+      QR.col(j) = side * p.A.row(k - n).transpose();
+    }
+  }
+  for (int j = 0; j < q; ++j) {
+    double beta = 0.0;
+    QR.col(j).tail(n - j).makeHouseholderInPlace(tau_[j], beta);
+    QR(j, j) = beta;
+    if (!(std::abs(beta) > 1e-12 * norm_[ps_k_[static_cast<std::size_t>(j)]])) return false;
+    if (j + 1 < q) {
+      QR.bottomRightCorner(n - j, q - j - 1)
+          .applyHouseholderOnTheLeft(QR.col(j).tail(n - j - 1), tau_[j], work_.data());
+    }
+  }
+  return true;
+}
+
+// v <- Q v, or Qᵀ v with transpose (Q = H_0 H_1 ... H_{q-1}).
+void DenseQp::apply_q(Eigen::Ref<Eigen::VectorXd> v, bool transpose) noexcept {
+  const int n = n_;
+  const int q = ps_q_;
+  for (int s = 0; s < q; ++s) {
+    const int j = transpose ? s : q - 1 - s;
+    v.tail(n - j).applyHouseholderOnTheLeft(QR_.col(j).segment(j + 1, n - j - 1), tau_[j],
+                                            work_.data());
+  }
+}
+
+// In-place pivoted Cholesky P M Pᵀ = L Lᵀ (L in the lower triangle, P in perm_); stops at the
+// first pivot below r * 1e-15 * max diag M (curvature at the round-off level). Returns the rank.
+int DenseQp::pivoted_cholesky(Eigen::Ref<Eigen::MatrixXd> M) noexcept {
+  const int r = static_cast<int>(M.rows());
+  for (int i = 0; i < r; ++i) perm_[static_cast<std::size_t>(i)] = i;
+  const double tol = 1e-15 * r * std::max(M.diagonal().maxCoeff(), 0.0);
+  for (int k = 0; k < r; ++k) {
+    int piv = k;
+    for (int i = k + 1; i < r; ++i) {
+      if (M(i, i) > M(piv, piv)) piv = i;
+    }
+    if (!(M(piv, piv) > tol)) return k;
+    if (piv != k) {
+      M.row(k).swap(M.row(piv));
+      M.col(k).swap(M.col(piv));
+      std::swap(perm_[static_cast<std::size_t>(k)], perm_[static_cast<std::size_t>(piv)]);
+    }
+    const double lkk = std::sqrt(M(k, k));
+    M(k, k) = lkk;
+    const int s = r - k - 1;
+    if (s == 0) continue;
+    M.col(k).tail(s) /= lkk;
+    M.bottomRightCorner(s, s).noalias() -= M.col(k).tail(s) * M.col(k).tail(s).transpose();
+  }
+  return r;
+}
+
+double DenseQp::working_set_signature() const noexcept {
+  double sig = 0.0;
+  for (int j = 0; j < q_; ++j) {
+    sig += (act_k_[static_cast<std::size_t>(j)] + 1.0) * (j + 1.0) * act_side_[static_cast<std::size_t>(j)];
+  }
+  return sig;
+}
+
+bool DenseQp::polish_attempted() const noexcept {
+  return q_ == polish_q_ && working_set_signature() == polish_sig_;
+}
+
+// The minimiser xp_ of the equality-constrained QP on the polish set, from x_ (see above).
+bool DenseQp::polish_point(const QpView& p) noexcept {
+  const int n = n_;
+  const int q = ps_q_;
+  const int r = n - q;
+  if (!householder_qr(p)) return false;
+  // x1 = x + Q1 R^{-T} e, e = b - Nᵀ x (forward substitution, then Q).
+  for (int i = 0; i < q; ++i) {
+    const int k = ps_k_[static_cast<std::size_t>(i)];
+    const int side = ps_side_[static_cast<std::size_t>(i)];
+    double v = rhs(k, side) - side * row_dot(p, k, x_);
+    for (int j = 0; j < i; ++j) v -= QR_(j, i) * pw_[j];
+    pw_[i] = v / QR_(i, i);
+  }
+  pw_.segment(q, r).setZero();
+  apply_q(pw_.head(n), false);
+  xp_.head(n) = x_.head(n) + pw_.head(n);
+  if (r == 0) return true;
+  // Z = Q [0; I_r], H Z, reduced Hessian M = Zᵀ H Z (in QR_'s unused columns q..n-1).
+  auto Z = Z_.topLeftCorner(n, r);
+  Z.setZero();
+  Z.bottomRows(r).setIdentity();
+  for (int j = q - 1; j >= 0; --j) {
+    Z.bottomRows(n - j).applyHouseholderOnTheLeft(QR_.col(j).segment(j + 1, n - j - 1), tau_[j],
+                                                   work_.data());
+  }
+  auto HZ = HZ_.topLeftCorner(n, r);
+  HZ.noalias() = p.H * Z;
+  auto M = QR_.block(0, q, r, r);
+  M.noalias() = Z.transpose() * HZ;
+  // c = Zᵀ (H x1 + g); M w = -c on the resolved directions (pivoted: P M Pᵀ = L Lᵀ).
+  tmp_.head(n).noalias() = p.H * xp_.head(n);
+  tmp_.head(n) += p.g;
+  w_.head(r).noalias() = Z.transpose() * tmp_.head(n);
+  const int rank = pivoted_cholesky(M);
+  for (int i = 0; i < rank; ++i) {  // L y = -P c
+    double v = -w_[perm_[static_cast<std::size_t>(i)]];
+    for (int j = 0; j < i; ++j) v -= M(i, j) * pw_[j];
+    pw_[i] = v / M(i, i);
+  }
+  for (int i = rank - 1; i >= 0; --i) {  // Lᵀ w' = y
+    double v = pw_[i];
+    for (int j = i + 1; j < rank; ++j) v -= M(j, i) * pw_[j];
+    pw_[i] = v / M(i, i);
+  }
+  dir_.head(r).setZero();
+  for (int i = 0; i < rank; ++i) dir_[perm_[static_cast<std::size_t>(i)]] = pw_[i];
+  xp_.head(n).noalias() += Z * dir_.head(r);
+  return true;
+}
+
+// The most violated bound or row side at xp_ outside the polish set (k, side), or k = -1.
+void DenseQp::polish_violated(const QpView& p, int& pk, int& pside) noexcept {
+  const int n = n_;
+  const int m = m_;
+  const DenseQpSettings& st = settings_;
+  if (m > 0) tmp_.head(m).noalias() = p.A * xp_.head(n);
+  const double noise = 1e-14 * std::sqrt(static_cast<double>(n)) * xp_.head(n).lpNorm<Eigen::Infinity>();
+  double worst = 0.0;
+  pk = -1;
+  pside = 0;
+  auto consider = [&](int k, int side, double viol, double b) {
+    if (viol > st.feas_tol * std::max(1.0, std::abs(b) / norm_[k]) + noise && viol > worst) {
+      worst = viol;
+      pk = k;
+      pside = side;
+    }
+  };
+  for (int k = 0; k < n + m; ++k) {
+    const auto kind = kind_[static_cast<std::size_t>(k)];
+    if (kind == kFree || kind == kIgnored) continue;
+    const double v = k < n ? xp_[k] : tmp_[k - n];
+    if (lo_[k] > -kInf) consider(k, +1, (lo_[k] - v) / norm_[k], lo_[k]);
+    if (up_[k] < kInf) consider(k, -1, (v - up_[k]) / norm_[k], up_[k]);
+  }
+}
+
+// Multipliers of xp_ on the polish set into pw_ (R u = (Qᵀ (H x + g)).head(q)); returns the
+// stationarity residual |H x + g - N u|_inf relative to the largest of its terms (and 1).
+double DenseQp::polish_multipliers(const QpView& p) noexcept {
+  const int n = n_;
+  const int q = ps_q_;
+  dir_.head(n).noalias() = p.H * xp_.head(n);
+  double scale = std::max({1.0, dir_.head(n).lpNorm<Eigen::Infinity>(), p.g.lpNorm<Eigen::Infinity>()});
+  dir_.head(n) += p.g;
+  w_.head(n) = dir_.head(n);
+  apply_q(w_.head(n), true);
+  for (int i = q - 1; i >= 0; --i) {
+    double v = w_[i];
+    for (int j = i + 1; j < q; ++j) v -= QR_(i, j) * pw_[j];
+    pw_[i] = v / QR_(i, i);
+  }
+  for (int j = 0; j < q; ++j) {
+    const int k = ps_k_[static_cast<std::size_t>(j)];
+    const double c = ps_side_[static_cast<std::size_t>(j)] * pw_[j];
+    if (k < n) {
+      dir_[k] -= c;
+      scale = std::max(scale, std::abs(c));
+    } else {
+      dir_.head(n) -= c * p.A.row(k - n).transpose();
+      scale = std::max(scale, std::abs(c) * norm_[k]);
+    }
+  }
+  return dir_.head(n).lpNorm<Eigen::Infinity>() / scale;
+}
+
+bool DenseQp::polish(const QpView& p) noexcept {
+  const int n = n_;
+  const DenseQpSettings& st = settings_;
+  polish_q_ = q_;
+  polish_sig_ = working_set_signature();
+  ++info_.polish_attempts;
+  ps_q_ = q_;
+  std::copy(act_k_.begin(), act_k_.begin() + q_, ps_k_.begin());
+  std::copy(act_side_.begin(), act_side_.begin() + q_, ps_side_.begin());
+  for (int step = 0; step <= st.polish_steps; ++step) {
+    if (!polish_point(p)) return false;
+    int pk = -1, pside = 0;
+    polish_violated(p, pk, pside);
+    if (pk >= 0) {  // the most violated constraint joins the set
+      if (ps_q_ >= n || step == st.polish_steps) return false;
+      ps_k_[static_cast<std::size_t>(ps_q_)] = pk;
+      ps_side_[static_cast<std::size_t>(ps_q_)] = pside;
+      ++ps_q_;
+      continue;
+    }
+    const double stat = polish_multipliers(p);
+    if (stat > st.polish_tol) return false;
+    const int q = ps_q_;
+    const double u_tol = st.polish_tol * std::max(1.0, pw_.head(q).lpNorm<Eigen::Infinity>());
+    int worst = -1;
+    for (int j = n_eq_; j < q; ++j) {
+      if (pw_[j] < -u_tol && (worst < 0 || pw_[j] < pw_[worst])) worst = j;
+    }
+    if (worst < 0) {
+      accept_polished();
+      return true;
+    }
+    if (step == st.polish_steps) return false;
+    for (int j = worst; j + 1 < q; ++j) {  // the most negative multiplier leaves the set
+      ps_k_[static_cast<std::size_t>(j)] = ps_k_[static_cast<std::size_t>(j + 1)];
+      ps_side_[static_cast<std::size_t>(j)] = ps_side_[static_cast<std::size_t>(j + 1)];
+    }
+    --ps_q_;
+  }
+  return false;
+}
+
+// The polished point, its set and multipliers become the solver's result (x_, u_, working set).
+void DenseQp::accept_polished() noexcept {
+  const int n = n_;
+  for (int j = n_eq_; j < q_; ++j) {
+    state_[static_cast<std::size_t>(act_k_[static_cast<std::size_t>(j)])] = Active::inactive;
+  }
+  for (int j = n_eq_; j < ps_q_; ++j) {
+    const int k = ps_k_[static_cast<std::size_t>(j)];
+    const int side = ps_side_[static_cast<std::size_t>(j)];
+    state_[static_cast<std::size_t>(k)] = side > 0 ? Active::lower : Active::upper;
+  }
+  q_ = ps_q_;
+  std::copy(ps_k_.begin(), ps_k_.begin() + q_, act_k_.begin());
+  std::copy(ps_side_.begin(), ps_side_.begin() + q_, act_side_.begin());
+  x_.head(n) = xp_.head(n);
+  u_.head(q_) = pw_.head(q_);
+  polished_ = true;
+}
+
 void DenseQp::finish(const QpView& p) noexcept {
   const int n = n_;
   const int m = m_;
@@ -734,6 +1004,10 @@ Status DenseQp::proximal_solve(const QpView& p, int& iters) noexcept {
       return Status::optimal;
     }
     if (rho >= 0.9 && unbounded_ray(p)) return Status::unbounded;
+    // A stalled round: the working set may already be the optimal one; solve on it exactly.
+    if (st.polish && rho > 0.5 && dx > noise && !polish_attempted() && polish(p)) {
+      return Status::optimal;
+    }
     if (rho > 0.5 && dx > noise) reduce_proximal_weight(p);
     dx_prev = dx;
     if (iters >= max_iter_) return Status::iteration_limit;
@@ -802,6 +1076,26 @@ bool DenseQp::kkt_verified(const QpView& p) noexcept {
   return primal <= settings_.verify_tol && info_.dual_residual <= settings_.verify_tol;
 }
 
+// After the iterations: refinement on the working set, results, the KKT check (see the header
+// for when it runs; residuals -1 when it did not) and, for an unverified x or a capped solve,
+// the exact solve on its working set (polish).
+Status DenseQp::conclude(const QpView& p, Status status) noexcept {
+  if (status == Status::optimal && !polished_) refine_working_set(p);
+  info_.prox_weight = regularized_ ? eps_ / h_scale_ : 0.0;
+  finish(p);
+  info_.primal_residual = info_.dual_residual = -1.0;
+  const bool check = settings_.verify_always || round_off_decisions_ || h_cond_ > kVerifyCond ||
+                     polished_ || status != Status::optimal;
+  const bool verified = check ? kkt_verified(p) : true;
+  if (!verified && status == Status::optimal) status = Status::ill_conditioned;
+  const bool recoverable = status == Status::ill_conditioned || status == Status::iteration_limit;
+  if (recoverable && settings_.polish && !polished_ && !polish_attempted() && polish(p)) {
+    finish(p);
+    if (kkt_verified(p)) status = Status::optimal;
+  }
+  return status;
+}
+
 Status DenseQp::solve(const QpView& p, const Changes& changes) noexcept {
   const auto t0 = std::chrono::steady_clock::now();
   info_ = Info{};
@@ -824,6 +1118,8 @@ Status DenseQp::solve(const QpView& p, const Changes& changes) noexcept {
   if (status == Status::optimal) {
     int iters = 0;
     round_off_decisions_ = false;
+    polished_ = false;
+    polish_q_ = -1;
     max_iter_ = settings_.max_iter >= 0 ? settings_.max_iter : std::max(2000, 10 * (n_ + m_));
     if (!regularized_) {
       g_eff_.head(n_) = p.g;
@@ -833,16 +1129,23 @@ Status DenseQp::solve(const QpView& p, const Changes& changes) noexcept {
     }
     eq_n_ = n_;
     eq_m_ = m_;
-    if (status == Status::optimal) refine_working_set(p);
-    info_.iterations = iters;
     info_.regularized = regularized_;
-    info_.prox_weight = regularized_ ? eps_ / h_scale_ : 0.0;
-    finish(p);
-    // The KKT check (see the header for when it runs); residuals -1 when it did not.
-    info_.primal_residual = info_.dual_residual = -1.0;
-    const bool check = settings_.verify_always || round_off_decisions_ || h_cond_ > kVerifyCond ||
-                       status != Status::optimal;
-    if (check && !kkt_verified(p) && status == Status::optimal) status = Status::ill_conditioned;
+    status = conclude(p, status);
+    // Recovery of a regularised solve that failed: the Givens-updated factorisation may have
+    // drifted over many changes. Factorise H + eps I afresh and run the rounds once more, warm
+    // started from the last working set and point, with a fresh iteration budget.
+    if (regularized_ && settings_.polish &&
+        (status == Status::ill_conditioned || status == Status::iteration_limit)) {
+      (void)cholesky_inverse(p.H, eps_, 0.0);  // succeeded before with this weight
+      eq_valid_ = false;
+      have_x_ = true;
+      int retry_iters = 0;
+      status = conclude(p, proximal_solve(p, retry_iters));
+      iters += retry_iters;
+      ++info_.restarts;
+    }
+    info_.iterations = iters;
+    info_.polished = polished_;
     if (status == Status::optimal || status == Status::iteration_limit ||
         status == Status::ill_conditioned) {
       warm_n_ = n_;

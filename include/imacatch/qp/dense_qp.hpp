@@ -97,6 +97,10 @@ struct DenseQpSettings {
   double cert_tol = 1e-6;   // infeasibility and unboundedness certificates (see above)
   double verify_tol = 1e-6;  // final KKT check of an optimal x (else ill_conditioned)
   bool verify_always = false;  // run the KKT check after every solve (see Verification)
+  bool polish = true;       // exact solve on the working set when proximal rounds stall or the
+                            // KKT check fails (see Polish)
+  double polish_tol = 1e-10;  // polish accepted: stationarity and multiplier signs, relative
+  int polish_steps = 10;    // primal active-set corrections of the polish set per attempt
   bool warm_start = true;
 };
 
@@ -188,6 +192,17 @@ private:
   Status proximal_solve(const QpView& p, int& iters) noexcept;
   bool unbounded_ray(const QpView& p) noexcept;
   bool kkt_verified(const QpView& p) noexcept;
+  bool polish(const QpView& p) noexcept;
+  bool polish_attempted() const noexcept;
+  double working_set_signature() const noexcept;
+  bool householder_qr(const QpView& p) noexcept;
+  void apply_q(Eigen::Ref<Eigen::VectorXd> v, bool transpose) noexcept;
+  int pivoted_cholesky(Eigen::Ref<Eigen::MatrixXd> M) noexcept;
+  bool polish_point(const QpView& p) noexcept;
+  void polish_violated(const QpView& p, int& pk, int& pside) noexcept;
+  double polish_multipliers(const QpView& p) noexcept;
+  void accept_polished() noexcept;
+  Status conclude(const QpView& p, Status status) noexcept;
   Status gi_solve(const QpView& p, int& iters, bool reuse_equalities) noexcept;  // on g_eff_
   bool add_to_working_set(int k, int side) noexcept;       // updates J, R with d_
   void drop_from_working_set(int pos) noexcept;
@@ -217,6 +232,9 @@ private:
   int max_iter_ = 2000;        // the cap of this solve (settings or automatic)
   double h_cond_ = 0.0;        // condition estimate of the factorised H + shift I
   bool round_off_decisions_ = false;  // this solve skipped a row or overrode a Farkas test
+  bool polished_ = false;      // x came from the exact solve on the working set (polish)
+  int polish_q_ = -1;          // working set of the last polish attempt (size and signature)
+  double polish_sig_ = 0.0;
   double h_trace_ = 1.0;       // trace(H + eps I) ~ lambda_max, for the dependency test
 
   // Owned problem.
@@ -225,6 +243,11 @@ private:
 
   // Workspace (capacity-sized).
   Eigen::MatrixXd J0_, J_, R_;
+  Eigen::MatrixXd QR_, Z_, HZ_;        // polish: Householder QR of N_W, null-space basis, H Z
+  Eigen::VectorXd tau_, work_, pw_, xp_;  // polish: reflector scalars, scratch, solution, point
+  std::vector<int> perm_;              // polish: pivot order of the reduced Hessian
+  std::vector<int> ps_k_, ps_side_;    // polish: its working set (a copy of the solver's, corrected)
+  int ps_q_ = 0;
   Eigen::VectorXd x_, xc_, g_eff_, d_, z_, r_, u_, tmp_, w_, dir_;
   Eigen::VectorXd lo_, up_, norm_;     // per constraint k in [0, n+m)
   Eigen::VectorXd y_bounds_, y_rows_;

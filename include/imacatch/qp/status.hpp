@@ -37,6 +37,9 @@ struct Info {
   int iterations = 0;       // active-set changes (adds + drops), summed over refinement rounds
   int refinements = 0;      // proximal refinement rounds (0 when H is positive definite)
   bool regularized = false; // H was only semidefinite: the proximal term eps*I was used
+  bool polished = false;    // x, y from the exact solve on the final working set (DenseQp)
+  int polish_attempts = 0;  // exact working-set solves tried (DenseQp)
+  int restarts = 0;         // fresh factorisations after a failed regularised solve (DenseQp)
   double prox_weight = 0.0; // final proximal weight eps relative to max(1, max diag H) (0: not regularised)
   double primal_residual = -1.0;  // final KKT check (DenseQp): worst violation, relative (-1: not run)
   double dual_residual = -1.0;    // final KKT check: |H x + g + Nᵀ y|_inf relative to its terms
