@@ -46,7 +46,7 @@ int main(int argc, char** argv) {
   const std::vector<int> sizes{10, 30, 60, 100, 150, 200, 300, 400};
   const HardClass classes[] = {HardClass::degenerate_lp, HardClass::low_rank,
                                HardClass::ill_conditioned, HardClass::nearly_indefinite,
-                               HardClass::unbounded};
+                               HardClass::unbounded, HardClass::tiny_curvature};
   std::mt19937 rng(seed);
   int wrong = 0;
   std::printf("%-18s %5s %-44s %9s %9s %7s %6s %7s %8s\n", "class", "count", "statuses",

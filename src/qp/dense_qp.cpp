@@ -31,6 +31,9 @@ constexpr int kSmall = 24;  // sizes factorised with plain loops
 // A factorised H (+ eps I) above this condition estimate is verified: below it the round-off in x,
 // ~ 1e-16 cond, stays 100 times under verify_tol.
 constexpr double kVerifyCond = 1e8;
+// Reduced-Hessian pivots of the polish below r * this fraction of its largest diagonal count as
+// zero (r = its size: the round-off of forming Zᵀ H Z in double).
+constexpr double kPolishRankTol = 1e-15;
 
 // Givens rotation zeroing b against a: h = |(a, b)|, c = a / h, s = b / h. Scaled so that tiny
 // (subnormal) entries cannot underflow to h = 0. Returns false if there is nothing to rotate.
@@ -734,11 +737,12 @@ void DenseQp::apply_q(Eigen::Ref<Eigen::VectorXd> v, bool transpose) noexcept {
 }
 
 // In-place pivoted Cholesky P M Pᵀ = L Lᵀ (L in the lower triangle, P in perm_); stops at the
-// first pivot below r * 1e-15 * max diag M (curvature at the round-off level). Returns the rank.
+// first pivot below kPolishRankTol * r * max diag M (curvature that Zᵀ H Z, formed in double
+// with |Z| = 1, cannot resolve against round-off in |H|). Returns the rank.
 int DenseQp::pivoted_cholesky(Eigen::Ref<Eigen::MatrixXd> M) noexcept {
   const int r = static_cast<int>(M.rows());
   for (int i = 0; i < r; ++i) perm_[static_cast<std::size_t>(i)] = i;
-  const double tol = 1e-15 * r * std::max(M.diagonal().maxCoeff(), 0.0);
+  const double tol = kPolishRankTol * r * std::max(M.diagonal().maxCoeff(), 0.0);
   for (int k = 0; k < r; ++k) {
     int piv = k;
     for (int i = k + 1; i < r; ++i) {
@@ -850,7 +854,8 @@ void DenseQp::polish_violated(const QpView& p, int& pk, int& pside) noexcept {
 }
 
 // Multipliers of xp_ on the polish set into pw_ (R u = (Qᵀ (H x + g)).head(q)); returns the
-// stationarity residual |H x + g - N u|_inf relative to the largest of its terms (and 1).
+// stationarity residual |H x + g - N u|_inf relative to max(1, |H x|_inf, |g|_inf) (not to N u:
+// large multipliers cancelling each other must not hide a residual).
 double DenseQp::polish_multipliers(const QpView& p) noexcept {
   const int n = n_;
   const int q = ps_q_;
@@ -869,10 +874,8 @@ double DenseQp::polish_multipliers(const QpView& p) noexcept {
     const double c = ps_side_[static_cast<std::size_t>(j)] * pw_[j];
     if (k < n) {
       dir_[k] -= c;
-      scale = std::max(scale, std::abs(c));
     } else {
       dir_.head(n) -= c * p.A.row(k - n).transpose();
-      scale = std::max(scale, std::abs(c) * norm_[k]);
     }
   }
   return dir_.head(n).lpNorm<Eigen::Infinity>() / scale;

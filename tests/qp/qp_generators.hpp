@@ -12,6 +12,10 @@
 //                      (relative to lambda_max = 1): the solver must say non_convex and how much.
 //   unbounded          a feasible problem plus a free ray d (P d = 0, A d = 0, d >= 0 allowed by
 //                      the bounds) along which q·d < 0.
+//   tiny_curvature     LP-like: P of rank n/4 .. n/2 whose non-zero eigenvalues spread over 1e12
+//                      (most below 1e-8 of the largest), m ~ 2.5 n rows of which a third are
+//                      bound rows (one non-zero), most variables at a bound, rows and columns
+//                      scaled over three decades.
 //
 // The objective at x* is the optimum (KKT conditions are sufficient for convex QPs); it is
 // evaluated in long double. Nothing here uses the solver.
@@ -25,7 +29,14 @@
 
 namespace imacatch::qp::test {
 
-enum class HardClass { degenerate_lp, low_rank, ill_conditioned, nearly_indefinite, unbounded };
+enum class HardClass {
+  degenerate_lp,
+  low_rank,
+  ill_conditioned,
+  nearly_indefinite,
+  unbounded,
+  tiny_curvature
+};
 
 inline const char* to_string(HardClass c) {
   switch (c) {
@@ -34,6 +45,7 @@ inline const char* to_string(HardClass c) {
     case HardClass::ill_conditioned: return "ill_conditioned";
     case HardClass::nearly_indefinite: return "nearly_indefinite";
     case HardClass::unbounded: return "unbounded";
+    case HardClass::tiny_curvature: return "tiny_curvature";
   }
   return "?";
 }
@@ -48,6 +60,7 @@ struct HardOptions {
   double weak = 0.4;            // fraction of active constraints with zero multiplier
   double dup = 0.1;             // fraction of rows duplicated / combined from earlier rows
   int nnz_row = 4;              // non-zeros per general row
+  double bound_rows = 0.0;      // fraction of rows with a single non-zero (bound rows)
   double decades = 2.0;         // row / column scales 10^U(-decades/2, decades/2)
   double lambda_min = 0.0;      // nearly_indefinite: smallest eigenvalue of P (lambda_max = 1)
 };
@@ -81,6 +94,15 @@ inline HardOptions hard_options(HardClass c, int n, std::mt19937& rng) {
     case HardClass::unbounded:
       o.rank = n / 4;
       o.at_bound = 0.4;
+      break;
+    case HardClass::tiny_curvature:
+      o.rank = std::max(1, n / 4 + static_cast<int>(U(rng) * (n / 4)));
+      o.cond = 1e12;
+      o.at_bound = 0.6 + 0.3 * U(rng);
+      o.weak = 0.3 + 0.4 * U(rng);
+      o.ineq_per_var = 2.3;
+      o.bound_rows = 0.3;
+      o.decades = 1.0;
       break;
   }
   return o;
@@ -192,7 +214,8 @@ inline Problem hard_problem(std::mt19937& rng, const HardOptions& o) {
       p.A.row(i) = alpha * p.A.row(a);
       if (a != b && U(rng) < 0.5) p.A.row(i) += p.A.row(b);
     } else {
-      for (int k = 0; k < o.nnz_row; ++k) {
+      const int nnz = o.bound_rows > 0.0 && U(rng) < o.bound_rows ? 1 : o.nnz_row;
+      for (int k = 0; k < nnz; ++k) {
         const int j = static_cast<int>(U(rng) * n);
         p.A(i, j) += (U(rng) < 0.7 ? coefs[static_cast<int>(U(rng) * 6)] : N(rng)) * cs(j);
       }

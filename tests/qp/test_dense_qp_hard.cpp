@@ -130,26 +130,16 @@ TEST(qpDenseHard, UnboundedIsCertified) {
   }
 }
 
-// Ill-conditioned P (eigenvalues over 1e10): never a wrong x reported optimal, never a false
-// infeasible; the honest alternative is ill_conditioned.
-TEST(qpDenseHard, IllConditionedNeverWrongOptimal) {
-  std::mt19937 rng(17);
-  int optimal = 0;
-  for (int n : {6, 12, 20, 30}) {
-    for (int k = 0; k < 6; ++k) {
-      const Problem p = test::hard_problem(rng, HardClass::ill_conditioned, n);
-      DenseQp qp;
-      test::load(qp, p);
-      const Status s = qp.solve();
-      ASSERT_TRUE(s == Status::optimal || s == Status::ill_conditioned)
-          << "n=" << n << " #" << k << ": " << to_string(s);
-      if (s != Status::optimal) continue;
-      ++optimal;
-      EXPECT_LT(objective_error(p, qp.info().objective), 1e-8) << "n=" << n << " #" << k;
-      EXPECT_LT(test::kkt_error(p, qp.x(), qp.y_bounds(), qp.y_rows()).max(), 1e-6);
-    }
-  }
-  EXPECT_GT(optimal, 0);
+// Ill-conditioned P (eigenvalues over 1e10): the proximal rounds stall on the smallest
+// eigenvalues; the exact solve on the working set (polish) must still give the optimum.
+TEST(qpDenseHard, IllConditionedMatchesConstructedOptimum) {
+  expect_solved(HardClass::ill_conditioned, {6, 12, 20, 30, 60, 100}, 6, 17);
+}
+
+// LP-like problems whose P has most non-zero eigenvalues below 1e-8 of the largest, m ~ 2.5 n
+// with bound rows.
+TEST(qpDenseHard, TinyCurvatureLpLikeMatchesConstructedOptimum) {
+  expect_solved(HardClass::tiny_curvature, {10, 30, 60, 100}, 4, 18);
 }
 
 // The case of issue 15: P = diag(1, 1e-12), q = (0, 1e-12) has x* = (0, -1). A fixed proximal
