@@ -207,6 +207,7 @@ void dense_bench(benchmark::State& state, int T, int axes, bool warm) {
     }
   }
   state.counters["iterations"] = qp.info().iterations;
+  state.counters["polish_attempts"] = qp.info().polish_attempts;
   t.report(state);
 }
 

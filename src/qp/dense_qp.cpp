@@ -547,7 +547,9 @@ Status DenseQp::gi_solve(const QpView& p, int& iters, bool reuse_equalities) noe
       int l = -1;
       for (int j = n_eq_; j < q_; ++j) {
         if (r_[j] > rtol) {
-          const double ratio = u_[j] / r_[j];
+          // A multiplier pushed below 0 by round-off counts as 0: a negative ratio would step
+          // backwards (x moves by t1 |z| away from the constraints, and the iteration diverges).
+          const double ratio = std::max(u_[j], 0.0) / r_[j];
           if (ratio < t1) {
             t1 = ratio;
             l = j;

@@ -29,8 +29,26 @@
 // caps give iteration_limit. After the last round one step of iterative refinement on the working
 // set removes round-off from the active constraints.
 //
+// Polish (exact solve on the working set). Proximal rounds converge at the rate
+// eps / (eps + lambda) along eigen-directions of curvature lambda, i.e. not at all for
+// lambda << eps (P with eigenvalues below 1e-8 of the largest). When a round contracts slower
+// than 1/2, and again when the final KKT check fails or a cap is hit, the equality-constrained
+// QP on the working set W is solved with the original H by the null-space method, from the data
+// (Householder QR of N_W, reduced Hessian Zᵀ H Z by pivoted Cholesky, directions of curvature at
+// the round-off level kept fixed), followed by up to polish_steps primal active-set corrections
+// (the most violated constraint joins W, else the most negative inequality multiplier leaves).
+// The result is accepted only as a KKT point: every constraint within feas_tol, inequality
+// multipliers >= -polish_tol, |H x + g - N u|_inf <= polish_tol max(1, |H x|, |g|). A working set
+// is polished at most once per solve (Info::polish_attempts; Info::polished when x came from it).
+// Cost O(n^3) per attempt (only in regularised or failed solves; may allocate Eigen's GEMM
+// scratch for large n, like the blocked Cholesky). Restart: a regularised solve that still ends
+// ill_conditioned or iteration_limit factorises H + eps I afresh (the Givens-updated factors drift
+// over thousands of changes) and runs the rounds once more from its last working set and point,
+// with a fresh iteration budget (Info::restarts).
+//
 // Caps (reported in Info): max_iter active-set changes over all rounds (default
-// max(2000, 10 (n + m))), max_refine proximal rounds; Info::iterations, Info::refinements.
+// max(2000, 10 (n + m)), per run: a restart has its own), max_refine proximal rounds;
+// Info::iterations (summed), Info::refinements.
 //
 // Verification. An optimal x is checked before it is returned whenever it could be wrong: the
 // factorised H (or H + eps I) has a condition estimate above 1e8 (trace of the inverse times
