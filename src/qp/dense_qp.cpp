@@ -74,16 +74,6 @@ void DenseQp::resize(int n, int m) {
   J0_.setZero(n, n);
   J_.setZero(n, n);
   R_.setZero(n, n);
-  QR_.resize(n, n);  // polish workspace: written before read, left untouched until needed
-  Z_.resize(n, n);
-  HZ_.resize(n, n);
-  tau_.setZero(n);
-  work_.setZero(n);
-  pw_.setZero(n);
-  xp_.setZero(n);
-  perm_.assign(static_cast<std::size_t>(n), 0);
-  ps_k_.assign(static_cast<std::size_t>(n + 1), 0);
-  ps_side_.assign(static_cast<std::size_t>(n + 1), 0);
   x_.setZero(n);
   xc_.setZero(n);
   g_eff_.setZero(n);
@@ -106,6 +96,17 @@ void DenseQp::resize(int n, int m) {
   skip_.assign(static_cast<std::size_t>(n + m), 0);
   warm_k_.assign(static_cast<std::size_t>(n + 1), 0);
   warm_side_.assign(static_cast<std::size_t>(n + 1), 0);
+  // Polish workspace (last: it is written before read and left untouched until needed).
+  QR_.resize(n, n);
+  Z_.resize(n, n);
+  HZ_.resize(n, n);
+  tau_.setZero(n);
+  work_.setZero(n);
+  pw_.setZero(n);
+  xp_.setZero(n);
+  perm_.assign(static_cast<std::size_t>(n), 0);
+  ps_k_.assign(static_cast<std::size_t>(n + 1), 0);
+  ps_side_.assign(static_cast<std::size_t>(n + 1), 0);
   h_dirty_ = true;
   a_dirty_ = true;
   norm_n_ = -1;
