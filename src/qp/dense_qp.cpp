@@ -557,7 +557,10 @@ Status DenseQp::gi_solve(const QpView& p, int& iters, bool reuse_equalities) noe
           }
         }
       }
-      const double t2 = zz > st.dep_tol * norm_[pk] * norm_[pk] / h_trace_ ? -s / zz : kInf;
+      // Dependent: the part of n_pk outside the working set, in the H^{-1} metric, is below
+      // dep_tol of |n_pk|^2 / trace(H) or of the whole |Jᵀ n_pk|^2 (sin^2 of its angle).
+      const double dep = st.dep_tol * std::max(norm_[pk] * norm_[pk] / h_trace_, dd);
+      const double t2 = zz > dep ? -s / zz : kInf;
       if (t1 == kInf && t2 == kInf) {
         // pk depends on the working set and nothing can be dropped: infeasible, unless the
         // violation was only round-off in the working-set residuals.
