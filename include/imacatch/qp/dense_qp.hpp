@@ -111,7 +111,9 @@ struct DenseQpSettings {
                             // limit |dx| rho / (1 - rho) <= x_tol * max(1, |x|_inf)
   double feas_tol = 1e-10;  // primal violation accepted, per unit row norm, relative to max(1,|b|)
   double infeas_tol = 1e-8;  // a dependent row violated by less than this is redundant, not infeasible
-  double dep_tol = 1e-12;   // |Z'n|^2 trace(H) / |n|^2 below which a row counts as dependent
+  double dep_tol = 1e-12;   // |Z'n|^2 trace(H) / |n|^2 below which a row counts as dependent;
+                            // in the iterations also |Z'n|^2 / |J'n|^2 (sin^2 of its angle to
+                            // the working set in the H^-1 metric)
   double cert_tol = 1e-6;   // infeasibility and unboundedness certificates (see above)
   double verify_tol = 1e-6;  // final KKT check of an optimal x (else ill_conditioned)
   bool verify_always = false;  // run the KKT check after every solve (see Verification)
