@@ -29,8 +29,26 @@
 // caps give iteration_limit. After the last round one step of iterative refinement on the working
 // set removes round-off from the active constraints.
 //
+// Polish (exact solve on the working set). Proximal rounds converge at the rate
+// eps / (eps + lambda) along eigen-directions of curvature lambda, i.e. not at all for
+// lambda << eps (P with eigenvalues below 1e-8 of the largest). When a round contracts slower
+// than 1/2, and again when the final KKT check fails or a cap is hit, the equality-constrained
+// QP on the working set W is solved with the original H by the null-space method, from the data
+// (Householder QR of N_W, reduced Hessian Zᵀ H Z by pivoted Cholesky, directions of curvature at
+// the round-off level kept fixed), followed by up to polish_steps primal active-set corrections
+// (the most violated constraint joins W, else the most negative inequality multiplier leaves).
+// The result is accepted only as a KKT point: every constraint within feas_tol, inequality
+// multipliers >= -polish_tol, |H x + g - N u|_inf <= polish_tol max(1, |H x|, |g|). A working set
+// is polished at most once per solve (Info::polish_attempts; Info::polished when x came from it).
+// Cost O(n^3) per attempt (only in regularised or failed solves; may allocate Eigen's GEMM
+// scratch for large n, like the blocked Cholesky). Restart: a regularised solve that still ends
+// ill_conditioned or iteration_limit factorises H + eps I afresh (the Givens-updated factors drift
+// over thousands of changes) and runs the rounds once more from its last working set and point,
+// with a fresh iteration budget (Info::restarts).
+//
 // Caps (reported in Info): max_iter active-set changes over all rounds (default
-// max(2000, 10 (n + m))), max_refine proximal rounds; Info::iterations, Info::refinements.
+// max(2000, 10 (n + m)), per run: a restart has its own), max_refine proximal rounds;
+// Info::iterations (summed), Info::refinements.
 //
 // Verification. An optimal x is checked before it is returned whenever it could be wrong: the
 // factorised H (or H + eps I) has a condition estimate above 1e8 (trace of the inverse times
@@ -93,10 +111,16 @@ struct DenseQpSettings {
                             // limit |dx| rho / (1 - rho) <= x_tol * max(1, |x|_inf)
   double feas_tol = 1e-10;  // primal violation accepted, per unit row norm, relative to max(1,|b|)
   double infeas_tol = 1e-8;  // a dependent row violated by less than this is redundant, not infeasible
-  double dep_tol = 1e-12;   // |Z'n|^2 trace(H) / |n|^2 below which a row counts as dependent
+  double dep_tol = 1e-12;   // |Z'n|^2 trace(H) / |n|^2 below which a row counts as dependent;
+                            // in the iterations also |Z'n|^2 / |J'n|^2 (sin^2 of its angle to
+                            // the working set in the H^-1 metric)
   double cert_tol = 1e-6;   // infeasibility and unboundedness certificates (see above)
   double verify_tol = 1e-6;  // final KKT check of an optimal x (else ill_conditioned)
   bool verify_always = false;  // run the KKT check after every solve (see Verification)
+  bool polish = true;       // exact solve on the working set when proximal rounds stall or the
+                            // KKT check fails (see Polish)
+  double polish_tol = 1e-10;  // polish accepted: stationarity and multiplier signs, relative
+  int polish_steps = 10;    // primal active-set corrections of the polish set per attempt
   bool warm_start = true;
 };
 
@@ -188,6 +212,17 @@ private:
   Status proximal_solve(const QpView& p, int& iters) noexcept;
   bool unbounded_ray(const QpView& p) noexcept;
   bool kkt_verified(const QpView& p) noexcept;
+  bool polish(const QpView& p) noexcept;
+  bool polish_attempted() const noexcept;
+  double working_set_signature() const noexcept;
+  bool householder_qr(const QpView& p) noexcept;
+  void apply_q(Eigen::Ref<Eigen::VectorXd> v, bool transpose) noexcept;
+  int pivoted_cholesky(Eigen::Ref<Eigen::MatrixXd> M) noexcept;
+  bool polish_point(const QpView& p) noexcept;
+  void polish_violated(const QpView& p, int& pk, int& pside) noexcept;
+  double polish_multipliers(const QpView& p) noexcept;
+  void accept_polished() noexcept;
+  Status conclude(const QpView& p, Status status) noexcept;
   Status gi_solve(const QpView& p, int& iters, bool reuse_equalities) noexcept;  // on g_eff_
   bool add_to_working_set(int k, int side) noexcept;       // updates J, R with d_
   void drop_from_working_set(int pos) noexcept;
@@ -217,6 +252,9 @@ private:
   int max_iter_ = 2000;        // the cap of this solve (settings or automatic)
   double h_cond_ = 0.0;        // condition estimate of the factorised H + shift I
   bool round_off_decisions_ = false;  // this solve skipped a row or overrode a Farkas test
+  bool polished_ = false;      // x came from the exact solve on the working set (polish)
+  int polish_q_ = -1;          // working set of the last polish attempt (size and signature)
+  double polish_sig_ = 0.0;
   double h_trace_ = 1.0;       // trace(H + eps I) ~ lambda_max, for the dependency test
 
   // Owned problem.
@@ -225,6 +263,11 @@ private:
 
   // Workspace (capacity-sized).
   Eigen::MatrixXd J0_, J_, R_;
+  Eigen::MatrixXd QR_, Z_, HZ_;        // polish: Householder QR of N_W, null-space basis, H Z
+  Eigen::VectorXd tau_, work_, pw_, xp_;  // polish: reflector scalars, scratch, solution, point
+  std::vector<int> perm_;              // polish: pivot order of the reduced Hessian
+  std::vector<int> ps_k_, ps_side_;    // polish: its working set (a copy of the solver's, corrected)
+  int ps_q_ = 0;
   Eigen::VectorXd x_, xc_, g_eff_, d_, z_, r_, u_, tmp_, w_, dir_;
   Eigen::VectorXd lo_, up_, norm_;     // per constraint k in [0, n+m)
   Eigen::VectorXd y_bounds_, y_rows_;
