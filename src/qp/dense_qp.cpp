@@ -360,11 +360,11 @@ void DenseQp::drop_from_working_set(int pos) noexcept {
   }
 }
 
-Status DenseQp::gi_solve(const QpView& p, int& iters, bool reuse_equalities) noexcept {
+// The starting point: the unconstrained minimum, or (reuse_equalities) the minimiser on the
+// equality manifold of the previous call's equality phase.
+void DenseQp::start_point(bool reuse_equalities) noexcept {
   const int n = n_;
-  const int m = m_;
-  const int K = n + m;
-  const DenseQpSettings& st = settings_;
+  const int K = n + m_;
   auto J = J_.topLeftCorner(n, n);
   std::fill(skip_.begin(), skip_.begin() + K, std::uint8_t{0});
   if (!reuse_equalities) {
@@ -403,33 +403,39 @@ Status DenseQp::gi_solve(const QpView& p, int& iters, bool reuse_equalities) noe
     }
   }
 
-  // Accepted violation (distance units): relative tolerance plus the round-off a step of size
-  // |x|_inf leaves behind (large when H is nearly singular and x started far away).
-  double noise = 0.0;
-  auto update_noise = [&] {
-    noise = 1e-14 * std::sqrt(static_cast<double>(n)) * x_.head(n).lpNorm<Eigen::Infinity>();
-  };
-  auto feas_tol_of = [&](int k, double b) {
-    return st.feas_tol * std::max(1.0, std::abs(b) / norm_[k]) + noise;
-  };
-  // Adds constraint (k, side) with a full step onto it (used for equalities and warm starts).
-  // Returns false if the constraint is linearly dependent on the working set.
-  auto force_add = [&](int k, int side, double& residual_out) {
-    compute_d(p, k, side);
-    compute_step(q_);
-    const double zz = q_ < n ? d_.segment(q_, n - q_).squaredNorm() : 0.0;
-    const double dep = st.dep_tol * norm_[k] * norm_[k] / h_trace_;
-    const double res = rhs(k, side) - side * row_dot(p, k, x_);
-    residual_out = res;
-    if (zz <= dep) return false;
-    const double t = res / zz;
-    x_.head(n) += t * z_.head(n);
-    u_.head(q_) -= t * r_.head(q_);
-    u_[q_] = t;
-    return add_to_working_set(k, side);
-  };
+}
 
-  // 1. Equalities (never leave the working set; multipliers of any sign).
+// Accepted violation (distance units): relative tolerance plus the round-off a step of size
+// |x|_inf leaves behind (large when H is nearly singular and x started far away).
+void DenseQp::update_noise() noexcept {
+  noise_ = 1e-14 * std::sqrt(static_cast<double>(n_)) * x_.head(n_).lpNorm<Eigen::Infinity>();
+}
+
+double DenseQp::feas_tol_of(int k, double b) const noexcept {
+  return settings_.feas_tol * std::max(1.0, std::abs(b) / norm_[k]) + noise_;
+}
+
+// Adds constraint (k, side) with a full step onto it (used for equalities and warm starts).
+// Returns false if the constraint is linearly dependent on the working set.
+bool DenseQp::force_add(const QpView& p, int k, int side) noexcept {
+  const int n = n_;
+  compute_d(p, k, side);
+  compute_step(q_);
+  const double zz = q_ < n ? d_.segment(q_, n - q_).squaredNorm() : 0.0;
+  const double dep = settings_.dep_tol * norm_[k] * norm_[k] / h_trace_;
+  const double res = rhs(k, side) - side * row_dot(p, k, x_);
+  if (zz <= dep) return false;
+  const double t = res / zz;
+  x_.head(n) += t * z_.head(n);
+  u_.head(q_) -= t * r_.head(q_);
+  u_[q_] = t;
+  return add_to_working_set(k, side);
+}
+
+// 1. Equalities (never leave the working set; multipliers of any sign); infeasible if dependent
+// equalities are inconsistent.
+Status DenseQp::equality_phase(const QpView& p, bool reuse_equalities) noexcept {
+  const int K = n_ + m_;
   update_noise();
   bool dependent_equalities = false;
   for (int k = 0; k < K; ++k) {
@@ -438,8 +444,7 @@ Status DenseQp::gi_solve(const QpView& p, int& iters, bool reuse_equalities) noe
       dependent_equalities |= state_[static_cast<std::size_t>(k)] != Active::equality;
       continue;
     }
-    double res = 0.0;
-    if (force_add(k, +1, res)) {
+    if (force_add(p, k, +1)) {
       state_[static_cast<std::size_t>(k)] = Active::equality;
       ++n_eq_;
     } else {
@@ -458,15 +463,21 @@ Status DenseQp::gi_solve(const QpView& p, int& iters, bool reuse_equalities) noe
       }
       const double res = std::abs(lo_[k] - row_dot(p, k, x_)) / norm_[k];
       const double tol = std::max(feas_tol_of(k, lo_[k]),
-                                  st.infeas_tol * std::max(1.0, std::abs(lo_[k]) / norm_[k]));
+                                  settings_.infeas_tol * std::max(1.0, std::abs(lo_[k]) / norm_[k]));
       if (res > tol) return Status::infeasible;  // dependent and inconsistent equalities
     }
   }
 
   eq_valid_ = true;  // J1, R's leading block now hold the equality phase for this H and A
+  return Status::optimal;
+}
 
-  // 2. Warm start: previous working set, then drop negative multipliers (restores dual
-  // feasibility: x moves to the minimiser on the reduced set).
+// 2. Warm start: previous working set, then drop negative multipliers (restores dual
+// feasibility: x moves to the minimiser on the reduced set).
+void DenseQp::warm_start_set(const QpView& p) noexcept {
+  const int n = n_;
+  const int m = m_;
+  const int K = n + m;
   for (int w = 0; w < warm_count_; ++w) {
     const int code = warm_k_[static_cast<std::size_t>(w)];  // bound j: j; row i: -1 - i
     const int side = warm_side_[static_cast<std::size_t>(w)];
@@ -476,8 +487,7 @@ Status DenseQp::gi_solve(const QpView& p, int& iters, bool reuse_equalities) noe
       continue;
     }
     if ((side > 0 && lo_[k] == -kInf) || (side < 0 && up_[k] == kInf)) continue;
-    double res = 0.0;
-    if (force_add(k, side, res)) {
+    if (force_add(p, k, side)) {
       state_[static_cast<std::size_t>(k)] = side > 0 ? Active::lower : Active::upper;
     }
   }
@@ -500,132 +510,154 @@ Status DenseQp::gi_solve(const QpView& p, int& iters, bool reuse_equalities) noe
     u_.head(q_) += worst_u * r_.head(q_);
   }
 
-  // 3. Goldfarb-Idnani iterations.
-  int refined_for = -1;
-  for (;;) {
-    // Step 1: most violated constraint (distance units).
-    if (m > 0) tmp_.head(m).noalias() = p.A * x_.head(n);
-    update_noise();
-    int pk = -1;
-    int pside = 0;
-    double worst = 0.0;
-    for (int k = 0; k < K; ++k) {
-      if (kind_[static_cast<std::size_t>(k)] != kInequality ||
-          state_[static_cast<std::size_t>(k)] != Active::inactive || skip_[static_cast<std::size_t>(k)]) {
-        continue;
-      }
-      const double ax = k < n ? x_[k] : tmp_[k - n];
-      if (lo_[k] > -kInf) {
-        const double v = (lo_[k] - ax) / norm_[k];
-        if (v > feas_tol_of(k, lo_[k]) && v > worst) {
-          worst = v;
-          pk = k;
-          pside = +1;
-        }
-      }
-      if (up_[k] < kInf) {
-        const double v = (ax - up_[k]) / norm_[k];
-        if (v > feas_tol_of(k, up_[k]) && v > worst) {
-          worst = v;
-          pk = k;
-          pside = -1;
-        }
+}
+
+// Step 1: the most violated inactive inequality (distance units); pk = -1 if none.
+void DenseQp::most_violated(const QpView& p, int& pk, int& pside) noexcept {
+  const int n = n_;
+  const int m = m_;
+  const int K = n + m;
+  if (m > 0) tmp_.head(m).noalias() = p.A * x_.head(n);
+  update_noise();
+  pk = -1;
+  pside = 0;
+  double worst = 0.0;
+  for (int k = 0; k < K; ++k) {
+    if (kind_[static_cast<std::size_t>(k)] != kInequality ||
+        state_[static_cast<std::size_t>(k)] != Active::inactive || skip_[static_cast<std::size_t>(k)]) {
+      continue;
+    }
+    const double ax = k < n ? x_[k] : tmp_[k - n];
+    if (lo_[k] > -kInf) {
+      const double v = (lo_[k] - ax) / norm_[k];
+      if (v > feas_tol_of(k, lo_[k]) && v > worst) {
+        worst = v;
+        pk = k;
+        pside = +1;
       }
     }
-    if (pk < 0) break;
-    if (iters >= max_iter_) return Status::iteration_limit;
-    if (pk != refined_for) refined_for = -1;
-
-    double s = pside * row_dot(p, pk, x_) - rhs(pk, pside);  // < 0
-    double u_plus = 0.0;
-    for (;;) {  // Step 2: move towards satisfying constraint pk.
-      compute_d(p, pk, pside);
-      compute_step(q_);
-      const double dd = d_.head(n).squaredNorm();
-      const double zz = q_ < n ? d_.segment(q_, n - q_).squaredNorm() : 0.0;
-      const double rtol = 1e-14 * std::sqrt(dd);
-      double t1 = kInf;
-      int l = -1;
-      for (int j = n_eq_; j < q_; ++j) {
-        if (r_[j] > rtol) {
-          // A multiplier pushed below 0 by round-off counts as 0: a negative ratio would step
-          // backwards (x moves by t1 |z| away from the constraints, and the iteration diverges).
-          const double ratio = std::max(u_[j], 0.0) / r_[j];
-          if (ratio < t1) {
-            t1 = ratio;
-            l = j;
-          }
-        }
+    if (up_[k] < kInf) {
+      const double v = (ax - up_[k]) / norm_[k];
+      if (v > feas_tol_of(k, up_[k]) && v > worst) {
+        worst = v;
+        pk = k;
+        pside = -1;
       }
-      // Dependent: the part of n_pk outside the working set, in the H^{-1} metric, is below
-      // dep_tol of |n_pk|^2 / trace(H) or of the whole |Jᵀ n_pk|^2 (sin^2 of its angle).
-      const double dep = st.dep_tol * std::max(norm_[pk] * norm_[pk] / h_trace_, dd);
-      const double t2 = zz > dep ? -s / zz : kInf;
-      if (t1 == kInf && t2 == kInf) {
-        // pk depends on the working set and nothing can be dropped: infeasible, unless the
-        // violation was only round-off in the working-set residuals.
-        if (refined_for != pk && u_plus == 0.0) {
-          refine_working_set(p);
-          refined_for = pk;
-          break;
-        }
-        // Still violated after refinement: a violation within infeas_tol is round-off of
-        // (nearly) redundant data (e.g. frozen rows of a higher HQP level): skip pk this solve.
-        const double viol = -s / norm_[pk];
-        if (u_plus == 0.0 &&
-            viol <= st.infeas_tol * std::max(1.0, std::abs(rhs(pk, pside)) / norm_[pk])) {
-          skip_[static_cast<std::size_t>(pk)] = 1;
-          round_off_decisions_ = true;
-          break;
-        }
-        // Farkas test before saying infeasible; if it fails, the dependency / sign decisions
-        // were round-off: drop the constraint with the smallest ratio among any r_j > 0, or,
-        // when the certificate shows pk implied by the working set (gap <= 0), skip pk.
-        double gap = 0.0, w1 = 0.0;
-        certificate(p, pk, pside, gap, w1);
-        if (gap > 0.0 && w1 * std::max(1.0, x_.head(n).lpNorm<Eigen::Infinity>()) <= st.cert_tol * gap) {
-          return Status::infeasible;
-        }
-        round_off_decisions_ = true;
-        for (int j = n_eq_; j < q_; ++j) {
-          if (r_[j] > 0.0 && u_[j] / r_[j] < t1) {
-            t1 = u_[j] / r_[j];
-            l = j;
-          }
-        }
-        if (l < 0) {
-          skip_[static_cast<std::size_t>(pk)] = 1;
-          round_off_decisions_ = true;
-          break;
-        }
-        t1 = std::max(0.0, t1);
-      }
-      ++iters;
-      if (t2 == kInf) {  // pure dual step: constraint pk is dependent on the working set
-        u_.head(q_) -= t1 * r_.head(q_);
-        u_plus += t1;
-        drop_from_working_set(l);
-        if (iters >= max_iter_) return Status::iteration_limit;
-        continue;
-      }
-      const double t = std::min(t1, t2);
-      x_.head(n) += t * z_.head(n);
-      u_.head(q_) -= t * r_.head(q_);
-      u_plus += t;
-      if (t2 <= t1) {  // full step: pk joins the working set
-        u_[q_] = u_plus;
-        if (add_to_working_set(pk, pside)) {
-          state_[static_cast<std::size_t>(pk)] = pside > 0 ? Active::lower : Active::upper;
-        }
-        break;
-      }
-      drop_from_working_set(l);  // partial step
-      s = pside * row_dot(p, pk, x_) - rhs(pk, pside);
-      if (iters >= max_iter_) return Status::iteration_limit;
     }
   }
+}
 
-  // Remember the inequality part of the working set for the next (warm) solve.
+// Step 2: move towards satisfying constraint pk (dual, partial or full steps), until it joins
+// the working set, or is skipped as round-off, or the working set is refined once.
+Status DenseQp::satisfy(const QpView& p, int pk, int pside, int& iters, int& refined_for) noexcept {
+  const int n = n_;
+  double s = pside * row_dot(p, pk, x_) - rhs(pk, pside);  // < 0
+  double u_plus = 0.0;
+  for (;;) {  // Step 2: move towards satisfying constraint pk.
+    compute_d(p, pk, pside);
+    compute_step(q_);
+    const double dd = d_.head(n).squaredNorm();
+    const double zz = q_ < n ? d_.segment(q_, n - q_).squaredNorm() : 0.0;
+    const double rtol = 1e-14 * std::sqrt(dd);
+    double t1 = kInf;
+    int l = -1;
+    for (int j = n_eq_; j < q_; ++j) {
+      if (r_[j] > rtol) {
+        // A multiplier pushed below 0 by round-off counts as 0: a negative ratio would step
+        // backwards (x moves by t1 |z| away from the constraints, and the iteration diverges).
+        const double ratio = std::max(u_[j], 0.0) / r_[j];
+        if (ratio < t1) {
+          t1 = ratio;
+          l = j;
+        }
+      }
+    }
+    // Dependent: the part of n_pk outside the working set, in the H^{-1} metric, is below
+    // dep_tol of |n_pk|^2 / trace(H) or of the whole |Jᵀ n_pk|^2 (sin^2 of its angle).
+    const double dep = settings_.dep_tol * std::max(norm_[pk] * norm_[pk] / h_trace_, dd);
+    const double t2 = zz > dep ? -s / zz : kInf;
+    if (t1 == kInf && t2 == kInf) {
+      // pk depends on the working set and nothing can be dropped: infeasible, unless the
+      // violation was only round-off in the working-set residuals.
+      if (refined_for != pk && u_plus == 0.0) {
+        refine_working_set(p);
+        refined_for = pk;
+        break;
+      }
+      // Still violated after refinement: a violation within infeas_tol is round-off of
+      // (nearly) redundant data (e.g. frozen rows of a higher HQP level): skip pk this solve.
+      const double viol = -s / norm_[pk];
+      if (u_plus == 0.0 &&
+          viol <= settings_.infeas_tol * std::max(1.0, std::abs(rhs(pk, pside)) / norm_[pk])) {
+        skip_[static_cast<std::size_t>(pk)] = 1;
+        round_off_decisions_ = true;
+        break;
+      }
+      // Farkas test before saying infeasible; if it fails, the dependency / sign decisions
+      // were round-off: drop the constraint with the smallest ratio among any r_j > 0, or,
+      // when the certificate shows pk implied by the working set (gap <= 0), skip pk.
+      double gap = 0.0, w1 = 0.0;
+      certificate(p, pk, pside, gap, w1);
+      if (gap > 0.0 && w1 * std::max(1.0, x_.head(n).lpNorm<Eigen::Infinity>()) <= settings_.cert_tol * gap) {
+        return Status::infeasible;
+      }
+      round_off_decisions_ = true;
+      for (int j = n_eq_; j < q_; ++j) {
+        if (r_[j] > 0.0 && u_[j] / r_[j] < t1) {
+          t1 = u_[j] / r_[j];
+          l = j;
+        }
+      }
+      if (l < 0) {
+        skip_[static_cast<std::size_t>(pk)] = 1;
+        round_off_decisions_ = true;
+        break;
+      }
+      t1 = std::max(0.0, t1);
+    }
+    ++iters;
+    if (t2 == kInf) {  // pure dual step: constraint pk is dependent on the working set
+      u_.head(q_) -= t1 * r_.head(q_);
+      u_plus += t1;
+      drop_from_working_set(l);
+      if (iters >= max_iter_) return Status::iteration_limit;
+      continue;
+    }
+    const double t = std::min(t1, t2);
+    x_.head(n) += t * z_.head(n);
+    u_.head(q_) -= t * r_.head(q_);
+    u_plus += t;
+    if (t2 <= t1) {  // full step: pk joins the working set
+      u_[q_] = u_plus;
+      if (add_to_working_set(pk, pside)) {
+        state_[static_cast<std::size_t>(pk)] = pside > 0 ? Active::lower : Active::upper;
+      }
+      break;
+    }
+    drop_from_working_set(l);  // partial step
+    s = pside * row_dot(p, pk, x_) - rhs(pk, pside);
+    if (iters >= max_iter_) return Status::iteration_limit;
+  }
+  return Status::optimal;
+}
+
+// 3. Goldfarb-Idnani iterations: add the most violated constraint until none is.
+Status DenseQp::gi_iterations(const QpView& p, int& iters) noexcept {
+  int refined_for = -1;
+  for (;;) {
+    int pk = -1, pside = 0;
+    most_violated(p, pk, pside);
+    if (pk < 0) return Status::optimal;
+    if (iters >= max_iter_) return Status::iteration_limit;
+    if (pk != refined_for) refined_for = -1;
+    const Status s = satisfy(p, pk, pside, iters, refined_for);
+    if (s != Status::optimal) return s;
+  }
+}
+
+// Remember the inequality part of the working set for the next (warm) solve.
+void DenseQp::save_warm_start() noexcept {
+  const int n = n_;
   warm_count_ = 0;
   for (int j = n_eq_; j < q_; ++j) {
     const int k = act_k_[static_cast<std::size_t>(j)];
@@ -633,6 +665,17 @@ Status DenseQp::gi_solve(const QpView& p, int& iters, bool reuse_equalities) noe
     warm_side_[static_cast<std::size_t>(warm_count_)] = act_side_[static_cast<std::size_t>(j)];
     ++warm_count_;
   }
+}
+
+Status DenseQp::gi_solve(const QpView& p, int& iters, bool reuse_equalities) noexcept {
+  std::fill(skip_.begin(), skip_.begin() + n_ + m_, std::uint8_t{0});
+  start_point(reuse_equalities);
+  Status s = equality_phase(p, reuse_equalities);
+  if (s != Status::optimal) return s;
+  warm_start_set(p);
+  s = gi_iterations(p, iters);
+  if (s != Status::optimal) return s;
+  save_warm_start();
   return Status::optimal;
 }
 

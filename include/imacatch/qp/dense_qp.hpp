@@ -224,6 +224,17 @@ private:
   void accept_polished() noexcept;
   Status conclude(const QpView& p, Status status) noexcept;
   Status gi_solve(const QpView& p, int& iters, bool reuse_equalities) noexcept;  // on g_eff_
+  // gi_solve's steps.
+  void start_point(bool reuse_equalities) noexcept;
+  void update_noise() noexcept;
+  double feas_tol_of(int k, double b) const noexcept;
+  bool force_add(const QpView& p, int k, int side) noexcept;
+  Status equality_phase(const QpView& p, bool reuse_equalities) noexcept;
+  void warm_start_set(const QpView& p) noexcept;
+  void most_violated(const QpView& p, int& pk, int& pside) noexcept;
+  Status satisfy(const QpView& p, int pk, int pside, int& iters, int& refined_for) noexcept;
+  Status gi_iterations(const QpView& p, int& iters) noexcept;
+  void save_warm_start() noexcept;
   bool add_to_working_set(int k, int side) noexcept;       // updates J, R with d_
   void drop_from_working_set(int pos) noexcept;
   void compute_d(const QpView& p, int k, int side) noexcept;  // d = Jᵀ n_k
@@ -256,6 +267,7 @@ private:
   int polish_q_ = -1;          // working set of the last polish attempt (size and signature)
   double polish_sig_ = 0.0;
   double h_trace_ = 1.0;       // trace(H + eps I) ~ lambda_max, for the dependency test
+  double noise_ = 0.0;         // round-off allowance of the current x (update_noise)
 
   // Owned problem.
   Eigen::MatrixXd H_, A_;
