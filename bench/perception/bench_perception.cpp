@@ -121,21 +121,18 @@ void BM_FileReaderEros(benchmark::State& state) {
 }
 BENCHMARK(BM_FileReaderEros)->Unit(benchmark::kMillisecond);
 
-// Reader + EROS + PUCK at 4 kHz of event time, two threads (state.range(0) = 1) or one.
-void BM_FilePipeline(benchmark::State& state) {
-  if (!std::filesystem::exists(kGen3)) {
-    state.SkipWithError(("missing " + kGen3.string()).c_str());
-    return;
-  }
+// Reader + EROS + PUCK over a whole file per iteration; construction and teardown untimed.
+void run_file_pipeline(benchmark::State& state, const std::filesystem::path& file, int width, int height,
+                       bool threaded) {
   std::vector<ip::Event> buf(1 << 16);
   std::size_t total = 0, ticks = 0;
   for (auto _ : state) {
-    state.PauseTiming();  // construction (buffers for 640 x 480) is not part of the stream
+    state.PauseTiming();  // construction (buffers for the sensor size) is not part of the stream
     ip::PipelineSettings ps;
-    ps.threaded = state.range(0) == 1;
-    auto pipe = std::make_unique<ip::PuckPipeline>(640, 480, ip::ErosSettings{}, ip::PuckSettings{}, ps,
+    ps.threaded = threaded;
+    auto pipe = std::make_unique<ip::PuckPipeline>(width, height, ip::ErosSettings{}, ip::PuckSettings{}, ps,
                                                    [&](const ip::TrackOutput&) { ++ticks; });
-    auto r = ip::open_event_file(kGen3);
+    auto r = ip::open_event_file(file);
     state.ResumeTiming();
     while (std::size_t n = r->read(buf)) {
       pipe->push(std::span<const ip::Event>(buf.data(), n));
@@ -148,6 +145,15 @@ void BM_FilePipeline(benchmark::State& state) {
   }
   state.counters["events/s"] = benchmark::Counter(static_cast<double>(total), benchmark::Counter::kIsRate);
   state.counters["tracks/s"] = benchmark::Counter(static_cast<double>(ticks), benchmark::Counter::kIsRate);
+}
+
+// Reader + EROS + PUCK at 4 kHz of event time, two threads (state.range(0) = 1) or one.
+void BM_FilePipeline(benchmark::State& state) {
+  if (!std::filesystem::exists(kGen3)) {
+    state.SkipWithError(("missing " + kGen3.string()).c_str());
+    return;
+  }
+  run_file_pipeline(state, kGen3, 640, 480, state.range(0) == 1);
 }
 BENCHMARK(BM_FilePipeline)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
@@ -172,28 +178,7 @@ const std::filesystem::path& generated_hd() {
 
 // Reader + EROS + PUCK on one thread over the generated HD recording (the goal: >= 40 Mev/s).
 void BM_GeneratedPipelineOneCore(benchmark::State& state) {
-  const auto& file = generated_hd();
-  std::vector<ip::Event> buf(1 << 16);
-  std::size_t total = 0, ticks = 0;
-  for (auto _ : state) {
-    state.PauseTiming();
-    ip::PipelineSettings ps;
-    ps.threaded = false;
-    auto pipe = std::make_unique<ip::PuckPipeline>(1280, 720, ip::ErosSettings{}, ip::PuckSettings{}, ps,
-                                                   [&](const ip::TrackOutput&) { ++ticks; });
-    auto r = ip::open_event_file(file);
-    state.ResumeTiming();
-    while (std::size_t n = r->read(buf)) {
-      pipe->push(std::span<const ip::Event>(buf.data(), n));
-      total += n;
-    }
-    pipe->finish();
-    state.PauseTiming();
-    pipe.reset();
-    state.ResumeTiming();
-  }
-  state.counters["events/s"] = benchmark::Counter(static_cast<double>(total), benchmark::Counter::kIsRate);
-  state.counters["tracks/s"] = benchmark::Counter(static_cast<double>(ticks), benchmark::Counter::kIsRate);
+  run_file_pipeline(state, generated_hd(), 1280, 720, false);
 }
 BENCHMARK(BM_GeneratedPipelineOneCore)->Unit(benchmark::kMillisecond)->UseRealTime();
 
