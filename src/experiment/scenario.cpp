@@ -103,6 +103,7 @@ void read_planner(YamlReader& top, Scenario& s) {
 void read_controller(YamlReader& top, Scenario& s) {
   YamlReader c = top.child("controller");
   s.velocity_feedforward = c.number("velocity_feedforward", s.velocity_feedforward, 0.0, 2.0);
+  s.redundancy_gain = c.number("redundancy_gain", s.redundancy_gain, 0.0, 1000.0);
   c.finish();
 }
 

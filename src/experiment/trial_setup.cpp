@@ -149,6 +149,7 @@ TrialSetup make_trial_setup(const Scenario& sc) {
   // Planning.
   p.interpolation = sc.interpolation == "euler" ? planning::InterpolationMode::euler : planning::InterpolationMode::linear;
   p.hqp.velocity_feedforward = sc.velocity_feedforward;
+  p.hqp.dim_task.gain = sc.redundancy_gain;
   p.fp_profile = sc.fp_profile == "time_optimal" ? PipelineConfig::FpProfile::time_optimal : PipelineConfig::FpProfile::step;
   // Post-catch.
   p.poc.t_poc_s = sc.poc.t_poc_s;

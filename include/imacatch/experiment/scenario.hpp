@@ -2,6 +2,7 @@
 // A scenario: everything that defines one catching experiment (configs/*.yaml). Loaded and
 // validated at the boundary; the blocks receive plain values.
 #include "imacatch/error.hpp"
+#include "imacatch/control/dim_task.hpp"
 #include <Eigen/Core>
 
 #include <cstdint>
@@ -132,6 +133,9 @@ struct Scenario {
   // controller.velocity_feedforward: CLIK rhs += f xdot_d (not in eq:min_kyn_clik, which lags a
   // moving reference by xdot_d / K_p: 22 mm at 1 m/s with K_H = 45).
   double velocity_feedforward = 0.0;
+  // controller.redundancy_gain: the -DIM/-RMM level's null-space gradient gain (rad^2/s,
+  // control::DimTaskConfig::gain; 0 = the paper's pure row, bang-bang).
+  double redundancy_gain = control::DimTaskConfig{}.gain;
   std::string fp_profile = "step";  // planner.fp_profile: step (the paper's FP) | time_optimal
   // planner.fp_start: where an FP method's basket starts. catch_height (default): straight below
   // its start pose, at catch.height_m, standing there before the release (the paper's FP VME,
