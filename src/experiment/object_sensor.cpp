@@ -118,7 +118,8 @@ const std::vector<perception::ImageShape>& EventObjectSensor::scene_shapes(const
 }
 
 EventObjectSensor::EventObjectSensor(const EventSensorConfig& c)
-    : c_(c), cam_(c.camera, c.scene, c.events), calib_(fit_calibration(c, c.camera)) {
+    : c_(c), cam_(c.camera, c.scene, c.events) {
+  if (!c.pixel_output) calib_ = fit_calibration(c, c.camera);
   perception::PipelineSettings ps;
   ps.threaded = false;  // deterministic: the tracker runs inline at each 250 us event-time tick
   // The paper's PUCK: the ball's known radius (its image radius in its plane), not the detection
@@ -128,7 +129,13 @@ EventObjectSensor::EventObjectSensor(const EventSensorConfig& c)
   puck_ = std::make_unique<perception::PuckPipeline>(
       c.camera.width, c.camera.height, perception::ErosSettings{}, puck, ps,
       [this](const perception::TrackOutput& o) {
-        if (!o.estimate.valid() || sink_ == nullptr) return;
+        if (!o.estimate.valid()) return;
+        if (pixel_sink_ != nullptr) {
+          ++tracks_;
+          pixel_sink_->push_back({o.estimate.t_us, o.estimate.u, o.estimate.v});
+          return;
+        }
+        if (sink_ == nullptr) return;
         ObjectMeasurement m;
         m.t_s = 1e-6 * static_cast<double>(o.estimate.t_us);
         m.p_m = calib_.to_world(o.estimate.u, o.estimate.v);
@@ -145,21 +152,33 @@ EventObjectSensor::EventObjectSensor(const EventSensorConfig& c)
 
 EventObjectSensor::~EventObjectSensor() = default;
 
-void EventObjectSensor::step(double t, const Eigen::Vector3d& ball_true, std::vector<ObjectMeasurement>& out) noexcept {
+bool EventObjectSensor::simulate(double t, const Eigen::Vector3d& ball_true) noexcept {
   const auto t_us = static_cast<std::int64_t>(std::llround(t * 1e6));
   if (!started_) {
     if (c_.full_scene) cam_.reset_shapes(scene_shapes(ball_true), t_us);
     else cam_.reset(ball_true, t_us);
     started_ = true;
-    return;
+    return false;
   }
   if (c_.full_scene) cam_.step_shapes(scene_shapes(ball_true), t_us, buf_);
   else cam_.step(ball_true, t_us, buf_);
   events_ += buf_.size();
-  if (t + 1e-9 < c_.start_s) return;  // the tracker starts at the release
+  return t + 1e-9 >= c_.start_s;  // the tracker starts at the release
+}
+
+void EventObjectSensor::step(double t, const Eigen::Vector3d& ball_true, std::vector<ObjectMeasurement>& out) noexcept {
+  if (!simulate(t, ball_true)) return;
   sink_ = &out;
   puck_->push(buf_);
   sink_ = nullptr;
+}
+
+void EventObjectSensor::step_pixels(double t, const Eigen::Vector3d& ball_true,
+                                    std::vector<perception::PixelSample>& out) noexcept {
+  if (!simulate(t, ball_true)) return;
+  pixel_sink_ = &out;
+  puck_->push(buf_);
+  pixel_sink_ = nullptr;
 }
 
 MeasurementChannel::MeasurementChannel(double latency_s, double dropout, std::uint64_t seed, int capacity)

@@ -124,6 +124,13 @@ void read_perception(YamlReader& top, Scenario& s) {
   pe.event_hot_pixel_rate_hz = p.number("event_hot_pixel_rate_hz", pe.event_hot_pixel_rate_hz, 0.0, 1e5);
   pe.calibration_pairs = static_cast<int>(p.integer("calibration_pairs", pe.calibration_pairs, 5, 10000));
   pe.calibration_noise_px = p.number("calibration_noise_px", pe.calibration_noise_px, 0.0, 20.0);
+  pe.cameras = static_cast<int>(p.integer("cameras", pe.cameras, 1, 2));
+  pe.stereo_a_position_m = p.vector("stereo_a_position_m", v3(pe.stereo_a_position_m), -10.0, 10.0);
+  pe.stereo_b_position_m = p.vector("stereo_b_position_m", v3(pe.stereo_b_position_m), -10.0, 10.0);
+  pe.stereo_target_m = p.vector("stereo_target_m", v3(pe.stereo_target_m), -10.0, 10.0);
+  pe.stereo_focal_px = p.number("stereo_focal_px", pe.stereo_focal_px, 50.0, 1e4);
+  pe.stereo_width_px = static_cast<int>(p.integer("stereo_width_px", pe.stereo_width_px, 16, 4096));
+  pe.stereo_height_px = static_cast<int>(p.integer("stereo_height_px", pe.stereo_height_px, 16, 4096));
   p.finish();
 }
 

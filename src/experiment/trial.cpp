@@ -60,6 +60,7 @@ private:
   CatchingPipeline pipeline_;
   std::unique_ptr<DirectObjectSensor> direct_;
   std::unique_ptr<EventObjectSensor> events_;
+  std::unique_ptr<StereoEventObjectSensor> stereo_;
   MeasurementChannel channel_;
   std::vector<ObjectMeasurement> fresh_;
   double dt_;
@@ -91,6 +92,8 @@ TrialLoop::TrialLoop(const Scenario& sc)
       ft_delay_ticks_(static_cast<std::size_t>(std::llround(sc.ft_sensor.delay_s / dt_))) {
   if (sc.perception.mode == "direct") {
     direct_ = std::make_unique<DirectObjectSensor>(setup_.direct);
+  } else if (sc.perception.cameras == 2) {
+    stereo_ = std::make_unique<StereoEventObjectSensor>(make_stereo_sensor_config(sc, bed_));
   } else {
     events_ = std::make_unique<EventObjectSensor>(make_event_sensor_config(sc, bed_));
   }
@@ -114,7 +117,8 @@ void TrialLoop::sense(const sim::Measurements& m, const sim::Truth& tr) {
     if (direct_->step(m.t_s, tr.ball_pos_m, om)) fresh_.push_back(om);
   } else {
     const auto tp = Clock::now();
-    events_->step(m.t_s, tr.ball_pos_m, fresh_);
+    if (stereo_) stereo_->step(m.t_s, tr.ball_pos_m, fresh_);
+    else events_->step(m.t_s, tr.ball_pos_m, fresh_);
     perception_us_.push_back(us_since(tp));
   }
   for (const auto& om : fresh_) channel_.push(om);
@@ -231,7 +235,12 @@ TrialResult TrialLoop::finish(Clock::time_point wall0) {
   result_.poc_by_force = ps.poc_by_force;
   result_.t_poc_start_s = ps.t_poc_start_s;
   result_.catch_height_m = ps.catch_height_m;
-  result_.events = events_ ? events_->events() : 0;
+  result_.events = events_ ? events_->events() : stereo_ ? stereo_->events() : 0;
+  if (stereo_) {
+    result_.stereo_fused = stereo_->counts().fused;
+    result_.stereo_monocular = stereo_->counts().monocular;
+    result_.stereo_rejected = stereo_->counts().rejected;
+  }
   result_.simulated_s = static_cast<double>(log.rows.size()) * dt_;
   result_.wall_s = std::chrono::duration<double>(Clock::now() - wall0).count();
   return std::move(result_);

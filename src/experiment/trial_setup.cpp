@@ -120,6 +120,9 @@ TrialSetup make_trial_setup(const Scenario& sc) {
   p.dt_s = s.testbed.control_dt_s;
   // Estimation: the paper's filters and initial guesses (sec:estimator).
   p.filter = filter_kind(sc);
+  if (p.filter == FilterKind::xyz && sc.perception.mode == "events" && sc.perception.cameras < 2)
+    throw ConfigError(ErrorSite::in_file(sc.source_file, "perception.cameras"),
+                      "a 3-D filter needs two event cameras: one camera sees a ray, not a point (set 2)");
   p.kalman.accel_noise_psd = sc.estimator.accel_noise_psd;
   p.kalman.measurement_sigma_m = sc.estimator.measurement_sigma_m;
   // The drop's x, y (not estimated by the 1-D filter) and the throw's plane (not estimated by the
@@ -215,6 +218,29 @@ EventSensorConfig make_event_sensor_config(const Scenario& sc, const sim::Testbe
   c.calibration_pairs = sc.perception.calibration_pairs;
   c.calibration_noise_px = sc.perception.calibration_noise_px;
   c.calibration_offset_m = sc.perception.calibration_offset_m;
+  c.seed = sc.seed;
+  return c;
+}
+
+StereoSensorConfig make_stereo_sensor_config(const Scenario& sc, const sim::Testbed& bed) {
+  const auto& pe = sc.perception;
+  StereoSensorConfig c;
+  const std::array<Eigen::Vector3d, 2> positions{pe.stereo_a_position_m, pe.stereo_b_position_m};
+  for (std::size_t k = 0; k < 2; ++k) {
+    if (!((positions[k] - pe.stereo_target_m).norm() > 0.1))
+      throw ConfigError(ErrorSite::in_file(sc.source_file, "perception.stereo_target_m"),
+                        "must be more than 0.1 m from both camera positions");
+    EventSensorConfig e = make_event_sensor_config(sc, bed);
+    e.camera = perception::PinholeCamera::looking_at(positions[k], pe.stereo_target_m, Eigen::Vector3d::UnitZ(),
+                                                     pe.stereo_focal_px, pe.stereo_width_px, pe.stereo_height_px);
+    e.plane_point = pe.stereo_target_m;  // PUCK's ball radius: its image there
+    e.events.seed = sc.seed ^ (0x5a17ull + k);
+    c.cameras[k] = e;
+  }
+  c.calibration_centre = pe.stereo_target_m;
+  c.calibration_pairs = pe.calibration_pairs;
+  c.calibration_noise_px = pe.calibration_noise_px;
+  c.calibration_offset_m = pe.calibration_offset_m;
   c.seed = sc.seed;
   return c;
 }

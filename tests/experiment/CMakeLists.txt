@@ -5,3 +5,4 @@ imacatch_add_test(test_scenario SOURCES test_scenario.cpp DEPS imacatch_experime
 imacatch_add_test(test_trial_document SOURCES test_trial_document.cpp DEPS imacatch_experiment TIMEOUT 120)
 imacatch_add_test(test_fp_start SOURCES test_fp_start.cpp DEPS imacatch_experiment TIMEOUT 120)
 imacatch_add_test(test_event_scene SOURCES test_event_scene.cpp DEPS imacatch_experiment TIMEOUT 120)
+imacatch_add_test(test_stereo_trial SOURCES test_stereo_trial.cpp DEPS imacatch_experiment TIMEOUT 120)

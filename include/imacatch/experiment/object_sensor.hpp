@@ -26,6 +26,7 @@
 #include "imacatch/perception/event.hpp"
 #include "imacatch/perception/event_camera_model.hpp"
 #include "imacatch/perception/scene_projection.hpp"
+#include "imacatch/perception/stereo_fusion.hpp"
 
 #include <Eigen/Core>
 
@@ -84,6 +85,9 @@ struct EventSensorConfig {
   // its controller is all that moves, and PUCK would lock onto a link's outline).
   double start_s = 0.0;
   const sim::Testbed* testbed = nullptr;   // the scene's source (full_scene; outlives the sensor)
+  // Stereo (StereoEventObjectSensor): the tracker's detections in pixels (step_pixels), no plane
+  // calibration; PUCK's ball radius is its image at plane_point (the stereo target).
+  bool pixel_output = false;
 };
 
 class EventObjectSensor {
@@ -93,6 +97,8 @@ public:
   // Simulates the camera over (t_prev, t], tracks, and appends the tracker's positions (world) to
   // `out` (not cleared). The first call sets the scene (no events).
   void step(double t, const Eigen::Vector3d& ball_true, std::vector<ObjectMeasurement>& out) noexcept;
+  // pixel_output: the same, appending the tracker's detections in pixels.
+  void step_pixels(double t, const Eigen::Vector3d& ball_true, std::vector<perception::PixelSample>& out) noexcept;
 
   std::uint64_t events() const noexcept { return events_; }
   std::uint64_t tracks() const noexcept { return tracks_; }
@@ -115,7 +121,10 @@ private:
   std::vector<perception::ImageShape> shapes_;
   bool ball_last_ = false;  // geoms_.back() is the ball
   std::vector<perception::Event> buf_;
+  // The camera model over (t_prev, t] into buf_; true when the tracker is to get them.
+  bool simulate(double t, const Eigen::Vector3d& ball_true) noexcept;
   std::vector<ObjectMeasurement>* sink_ = nullptr;
+  std::vector<perception::PixelSample>* pixel_sink_ = nullptr;
   bool started_ = false;
   std::uint64_t events_ = 0, tracks_ = 0;
 };

@@ -48,6 +48,15 @@ struct PerceptionScenario {
   double event_hot_pixel_rate_hz = 50.0;  // events: each hot pixel's Poisson rate
   int calibration_pairs = 30;        // events: (pixel, world) pairs of the least-squares map (paper: 30)
   double calibration_noise_px = 0.5;
+  // events: 1 = the paper's camera (perception.camera, a plane calibration in the ball's plane);
+  // 2 = two pinhole event cameras looking at stereo_target_m, each with its own EROS + PUCK,
+  // calibrated in 3-D and fused by triangulation (issue 18). A 3-D filter with events needs 2.
+  int cameras = 1;
+  Eigen::Vector3d stereo_a_position_m{2.3, -0.6, 0.7};  // in front of the robot, facing -x
+  Eigen::Vector3d stereo_b_position_m{1.4, -2.6, 0.8};  // upstream of the throws: rays meet at ~64 deg
+  Eigen::Vector3d stereo_target_m{0.45, -0.6, 0.6};     // both optical axes; calibration cube centre
+  double stereo_focal_px = 600.0;
+  int stereo_width_px = 640, stereo_height_px = 480;
 };
 
 struct EstimatorScenario {

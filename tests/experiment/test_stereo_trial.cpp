@@ -1,0 +1,56 @@
+// Two event cameras in the testbed (issue 18): the 3-D Kalman estimate fed by the stereo chain
+// (two camera models, two EROS + PUCK trackers, fitted pinhole calibrations, triangulation) is
+// checked against the testbed's true ball, which the camera chain never sees; one camera with a
+// 3-D filter is refused, not guessed.
+#include "imacatch/experiment/trial.hpp"
+#include "imacatch/experiment/trial_setup.hpp"
+#include "test_paths.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <vector>
+
+namespace {
+
+using namespace imacatch;
+
+experiment::Scenario throw3d(std::vector<std::pair<std::string, std::string>> ov) {
+  return experiment::load_scenario((test::config_dir() / "throw-3d.yaml").string(), ov);
+}
+
+// The estimate's error (estimate - truth) `lead_s` before the first contact; NaN without one.
+Eigen::Vector3d error_before_contact(const metrics::TrialLog& log, double lead_s) {
+  const auto contact = std::find_if(log.rows.begin(), log.rows.end(), [](const auto& r) { return r.in_contact; });
+  if (contact == log.rows.end()) return Eigen::Vector3d::Constant(std::nan(""));
+  const double t = contact->t_s - lead_s;
+  const auto at = std::find_if(log.rows.begin(), log.rows.end(), [t](const auto& r) { return r.t_s >= t - 1e-9; });
+  return at->ball_est_m - at->ball_x_m;
+}
+
+}  // namespace
+
+TEST(StereoTrial, OneCameraWithA3dFilterIsRefused) {
+  const experiment::Scenario sc = throw3d({{"perception.cameras", "1"}});
+  try {
+    (void)experiment::make_trial_setup(sc);
+    FAIL() << "one camera was accepted for a 3-D filter";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.site().field, "perception.cameras");
+    EXPECT_NE(std::string(e.what()).find("two event cameras"), std::string::npos) << e.what();
+  }
+}
+
+TEST(StereoTrial, EstimateWithin5mmOfTheTruth100msBeforeTheCatch) {
+  std::vector<double> norms;
+  for (const char* seed : {"1", "2", "3"}) {
+    const experiment::TrialResult r = experiment::run_trial(throw3d({{"seed", seed}}));
+    EXPECT_GT(r.stereo_fused, 1000u) << "seed " << seed;
+    const Eigen::Vector3d e = error_before_contact(r.log, 0.1);
+    ASSERT_TRUE(e.allFinite()) << "seed " << seed << ": no contact or no estimate";
+    for (int i = 0; i < 3; ++i) EXPECT_LT(std::abs(e(i)), 0.01) << "seed " << seed << " axis " << i;
+    norms.push_back(e.norm());
+  }
+  std::sort(norms.begin(), norms.end());
+  EXPECT_LT(norms[1], 0.005);  // the median of three
+}
