@@ -187,6 +187,8 @@ void TrialLoop::log_tick(const sim::Measurements& m, const sim::Truth& tr, const
     if (ps.has_prediction) {
       result_.log.t_c_est_s = ps.prediction.t_c;
       result_.log.x_c_est_m = ps.prediction.position;
+      result_.catch_sigma_t_s = ps.prediction.sigma_t_c;
+      result_.catch_sigma_m = ps.prediction.covariance.diagonal().head<3>().cwiseSqrt();
     }
   }
 }

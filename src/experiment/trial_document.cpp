@@ -1,5 +1,6 @@
 #include "imacatch/experiment/trial_document.hpp"
 
+#include <cmath>
 #include <sstream>
 
 #include "imacatch/metrics/metrics_json.hpp"
@@ -75,6 +76,11 @@ nlohmann::json trial_document(const TrialResult& result, const Scenario& scenari
                          {"joint_velocity_ratio", p.joint_velocity_ratio},
                          {"link_torque_ratio", p.link_torque_ratio}};
   j["estimate_error_m"] = estimate_error_before_contact(result.log, 0.1);
+  if (std::isfinite(result.catch_sigma_t_s))
+    j["catch_prediction_sigma"] = {{"t_c_s", result.catch_sigma_t_s},
+                                   {"x_m", result.catch_sigma_m.x()},
+                                   {"y_m", result.catch_sigma_m.y()},
+                                   {"z_m", result.catch_sigma_m.z()}};
   if (scenario.perception.mode == "events" && scenario.perception.cameras == 2)
     j["stereo"] = {{"fused", result.stereo_fused},
                    {"monocular", result.stereo_monocular},

@@ -192,3 +192,25 @@ TEST(Scenario, ThrowMatchesThePaperRange) {
   EXPECT_LT(travel, 1.12);
   EXPECT_GT(s.ball.randomize_velocity_mps.norm(), 0.0);
 }
+
+TEST(Scenario, StereoAndRedundancyKeysParseAndValidate) {
+  const Scenario a = parse_scenario(
+      "perception:\n  cameras: 2\n  stereo_a_position_m: [2.0, 0.0, 0.7]\n  stereo_focal_px: 900\n"
+      "controller:\n  redundancy_gain: 0\n",
+      "t.yaml");
+  EXPECT_EQ(a.perception.cameras, 2);
+  EXPECT_DOUBLE_EQ(a.perception.stereo_a_position_m.x(), 2.0);
+  EXPECT_DOUBLE_EQ(a.perception.stereo_focal_px, 900.0);
+  EXPECT_DOUBLE_EQ(a.redundancy_gain, 0.0);
+  const Scenario d = parse_scenario("{}", "t.yaml");
+  EXPECT_EQ(d.perception.cameras, 1);
+  EXPECT_DOUBLE_EQ(d.redundancy_gain, 20.0);  // control::DimTaskConfig's documented default
+  std::string e = error_of("perception:\n  cameras: 3\n");
+  EXPECT_NE(e.find("perception.cameras: 3 is out of range"), std::string::npos) << e;
+  e = error_of("controller:\n  redundancy_gain: -1\n");
+  EXPECT_NE(e.find("controller.redundancy_gain: -1 is out of range"), std::string::npos) << e;
+  const Scenario t = load_scenario((imacatch::test::config_dir() / "throw-3d.yaml").string());
+  EXPECT_EQ(t.perception.cameras, 2);
+  EXPECT_EQ(t.estimator.filter, "3d");
+  EXPECT_DOUBLE_EQ(t.ball.randomize_velocity_mps.x(), 0.44);
+}

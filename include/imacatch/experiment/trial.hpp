@@ -8,6 +8,7 @@
 #include "imacatch/metrics/trial_log.hpp"
 #include "imacatch/sim/testbed.hpp"
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -35,6 +36,10 @@ struct TrialResult {
   // perception.cameras: 2: stereo points fused, detections the other camera could not bracket,
   // bracketed pairs rejected (reprojection or ray angle).
   std::uint64_t stereo_fused = 0, stereo_monocular = 0, stereo_rejected = 0;
+  // The catch prediction the robot acted on (when POC started): its standard deviations, t_c and
+  // x_o(t_c) per axis (estimation::CatchPrediction); NaN without one.
+  double catch_sigma_t_s = std::nan("");
+  Eigen::Vector3d catch_sigma_m = Eigen::Vector3d::Constant(std::nan(""));
   Eigen::Vector3d release_position_m = Eigen::Vector3d::Zero(), release_velocity_mps = Eigen::Vector3d::Zero();
   sim::SafetyPeaks safety_peaks;  // each safety signal's peak against its threshold (margins)
 };
