@@ -1,7 +1,10 @@
 #include "imacatch/error.hpp"
 #include "imacatch/catcher/pipeline.hpp"
 
+#include <algorithm>
 #include <cmath>
+
+#include <Eigen/Geometry>
 #include <stdexcept>
 #include <string>
 
@@ -155,6 +158,25 @@ void CatchingPipeline::start_poc(bool by_force) noexcept {
   s_.t_poc_start_s = s_.t_s;
   // The last pre-catch reference x_d^c, xdot_d^c (continuous switch).
   if (!cfg_.method.is_hold()) poc_.start(s_.t_s, pre_.reference().x.head<3>(), pre_.reference().v.head<3>());
+  phi_poc_ = pre_.reference().x.tail<3>();
+}
+
+// The basket's orientation reference (orient_basket): the plan's orientation coordinates phi in
+// PRC; in POC a cubic from the switch's phi back to 0 (horizontal, so that the ball comes to rest
+// and does not roll off) over Delta t_poc, with zero angular velocity at both ends.
+// R_d = Exp(phi) R_start; the angular velocity reference is dphi/dt (exact while the rotation axis
+// is fixed, as in the level-out; the CLIK's orientation error corrects the rest).
+void CatchingPipeline::orientation_reference(control::CartesianReference& r) const noexcept {
+  Eigen::Vector3d phi = pre_.reference().x.tail<3>(), dphi = pre_.reference().v.tail<3>();
+  if (s_.phase == PipelinePhase::POC && poc_.started()) {
+    const double T = poc_.duration();
+    const double tau = std::clamp((s_.t_s - poc_.t0()) / T, 0.0, 1.0);
+    phi = phi_poc_ * (1.0 - tau * tau * (3.0 - 2.0 * tau));
+    dphi = phi_poc_ * (-6.0 * tau * (1.0 - tau) / T);
+  }
+  const double a = phi.norm();
+  r.R_d = a > 1e-12 ? Eigen::Matrix3d(Eigen::AngleAxisd(a, phi / a) * R_start_) : R_start_;
+  r.xdot_d.tail<3>() = dphi;
 }
 
 // post-catch: the cubic of sec:poc_online from the switch.
@@ -173,6 +195,7 @@ void CatchingPipeline::stage_post_catch() noexcept {
   }
   r.xdot_d.tail<3>().setZero();
   r.R_d = R_start_;  // basket held horizontal (the planner's orientation axes aim at 0 too)
+  if (cfg_.orient_basket) orientation_reference(r);
 }
 
 // stiffness: the method's policy (K_L, K_H, SIC, VIC = alg:stiff with eq:distance_scale).

@@ -1,5 +1,7 @@
 #include "imacatch/catcher/pre_catch.hpp"
 
+#include "imacatch/planning/catch_target.hpp"
+
 #include <tuple>
 
 namespace imacatch::catcher {
@@ -96,7 +98,9 @@ void PreCatch::plan(double t_s, bool planner_tick, PipelineState& s) noexcept {
   if (planner_tick && s.has_prediction && s.prediction.t_c > t_s) {
     s.replanned = true;
     const planning::ReferenceState now = interp_.sample(t_s);
-    const planning::CatchTarget target{s.prediction.t_c, s.prediction.position, s.prediction.velocity};
+    const planning::CatchTarget target =
+        cfg_.orient_basket ? planning::to_facing_catch_target(s.prediction, cfg_.max_tilt_rad, cfg_.catching.ball_radius_m)
+                           : planning::to_catch_target(s.prediction);
     const planning::Plan* plan = nullptr;
     if (cfg_.method.prc == PrcPlanner::velocity_matching) {
       s.plan_status = vm_.plan(now, target);

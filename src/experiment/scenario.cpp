@@ -96,6 +96,9 @@ void read_planner(YamlReader& top, Scenario& s) {
   s.interpolation = p.choice("interpolation", s.interpolation, {"linear", "euler"});
   s.fp_profile = p.choice("fp_profile", s.fp_profile, {"step", "time_optimal"});
   s.fp_start = p.choice("fp_start", s.fp_start, {"catch_height", "start_pose"});
+  s.orient_basket = p.boolean("orient_basket", s.orient_basket);
+  s.max_tilt_deg = p.number("max_tilt_deg", s.max_tilt_deg, 0.0, 80.0);
+  s.angular_speed_max_rps = p.number("angular_speed_max_rps", s.angular_speed_max_rps, 0.1, 2.5);
   p.finish();
 }
 

@@ -76,6 +76,8 @@ nlohmann::json trial_document(const TrialResult& result, const Scenario& scenari
                          {"joint_velocity_ratio", p.joint_velocity_ratio},
                          {"link_torque_ratio", p.link_torque_ratio}};
   j["estimate_error_m"] = estimate_error_before_contact(result.log, 0.1);
+  j["normal_angle_deg"] = std::isfinite(result.normal_angle_rad) ? nlohmann::json(result.normal_angle_rad * 180.0 / M_PI)
+                                                                 : nlohmann::json(nullptr);
   if (std::isfinite(result.catch_sigma_t_s))
     j["catch_prediction_sigma"] = {{"t_c_s", result.catch_sigma_t_s},
                                    {"x_m", result.catch_sigma_m.x()},

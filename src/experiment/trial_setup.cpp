@@ -153,6 +153,9 @@ TrialSetup make_trial_setup(const Scenario& sc) {
   p.interpolation = sc.interpolation == "euler" ? planning::InterpolationMode::euler : planning::InterpolationMode::linear;
   p.hqp.velocity_feedforward = sc.velocity_feedforward;
   p.hqp.dim_task.gain = sc.redundancy_gain;
+  p.orient_basket = sc.orient_basket;
+  p.planner.limits.v_max.tail<3>().setConstant(sc.angular_speed_max_rps);
+  p.max_tilt_rad = sc.max_tilt_deg * M_PI / 180.0;
   p.fp_profile = sc.fp_profile == "time_optimal" ? PipelineConfig::FpProfile::time_optimal : PipelineConfig::FpProfile::step;
   // Post-catch.
   p.poc.t_poc_s = sc.poc.t_poc_s;

@@ -57,7 +57,7 @@ PlanStatus FixedPositionPlanner::plan(const ReferenceState& now, const CatchTarg
   RestToRestProfile prof[6];
   double longest = 0.0;
   for (int a = 0; a < 6; ++a) {
-    const double goal = a < 3 ? target.position(a) : cfg_.orientation_target(a - 3);
+    const double goal = a < 3 ? target.position(a) : orientation_goal(target, cfg_, a - 3);
     const double xt = std::clamp(goal, L.x_min(a), L.x_max(a));
     prof[a] = RestToRestProfile::make(now.x(a), now.v(a), xt, L.v_max(a), L.a_max(a));
     longest = std::max(longest, prof[a].duration());

@@ -92,7 +92,7 @@ PlanStatus VelocityMatchingPlanner::plan(const ReferenceState& now, const CatchT
     p.dt = dt;
     p.x0 = now.x(a);
     p.v_prev = now.v(a);
-    p.x_target = a < 3 ? target.position(a) : cfg_.orientation_target(a - 3);
+    p.x_target = a < 3 ? target.position(a) : orientation_goal(target, cfg_, a - 3);
     p.v_target = a < 3 ? target.velocity(a) : 0.0;
     p.x_min = L.x_min(a);
     p.x_max = L.x_max(a);

@@ -196,17 +196,22 @@ TEST(Scenario, ThrowMatchesThePaperRange) {
 TEST(Scenario, StereoAndRedundancyKeysParseAndValidate) {
   const Scenario a = parse_scenario(
       "perception:\n  cameras: 2\n  stereo_a_position_m: [2.0, 0.0, 0.7]\n  stereo_focal_px: 900\n"
-      "controller:\n  redundancy_gain: 0\n",
+      "controller:\n  redundancy_gain: 0\nplanner:\n  orient_basket: true\n  max_tilt_deg: 30\n  angular_speed_max_rps: 2\n",
       "t.yaml");
   EXPECT_EQ(a.perception.cameras, 2);
   EXPECT_DOUBLE_EQ(a.perception.stereo_a_position_m.x(), 2.0);
   EXPECT_DOUBLE_EQ(a.perception.stereo_focal_px, 900.0);
   EXPECT_DOUBLE_EQ(a.redundancy_gain, 0.0);
+  EXPECT_TRUE(a.orient_basket);
+  EXPECT_DOUBLE_EQ(a.max_tilt_deg, 30.0);
+  EXPECT_DOUBLE_EQ(a.angular_speed_max_rps, 2.0);
   const Scenario d = parse_scenario("{}", "t.yaml");
   EXPECT_EQ(d.perception.cameras, 1);
   EXPECT_DOUBLE_EQ(d.redundancy_gain, 20.0);  // control::DimTaskConfig's documented default
   std::string e = error_of("perception:\n  cameras: 3\n");
   EXPECT_NE(e.find("perception.cameras: 3 is out of range"), std::string::npos) << e;
+  e = error_of("planner:\n  max_tilt_deg: 90\n");
+  EXPECT_NE(e.find("planner.max_tilt_deg: 90 is out of range"), std::string::npos) << e;
   e = error_of("controller:\n  redundancy_gain: -1\n");
   EXPECT_NE(e.find("controller.redundancy_gain: -1 is out of range"), std::string::npos) << e;
   const Scenario t = load_scenario((imacatch::test::config_dir() / "throw-3d.yaml").string());

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <vector>
 
 namespace {
@@ -53,4 +54,16 @@ TEST(StereoTrial, EstimateWithin5mmOfTheTruth100msBeforeTheCatch) {
   }
   std::sort(norms.begin(), norms.end());
   EXPECT_LT(norms[1], 0.005);  // the median of three
+}
+
+TEST(StereoTrial, TheBasketFacesTheBallWhenOriented) {
+  // Seed 1's throw comes in 28 degrees off the vertical; a horizontal basket meets it at that
+  // angle, an oriented one (planner.orient_basket) within a few degrees (truth: the testbed's
+  // ball velocity and the robot model's basket normal at the first contact).
+  const experiment::TrialResult flat = experiment::run_trial(throw3d({{"seed", "1"}}));
+  const experiment::TrialResult facing = experiment::run_trial(throw3d({{"seed", "1"}, {"planner.orient_basket", "true"}}));
+  ASSERT_TRUE(std::isfinite(flat.normal_angle_rad));
+  ASSERT_TRUE(std::isfinite(facing.normal_angle_rad));
+  EXPECT_GT(flat.normal_angle_rad, 20.0 * M_PI / 180.0);
+  EXPECT_LT(facing.normal_angle_rad, 5.0 * M_PI / 180.0);
 }

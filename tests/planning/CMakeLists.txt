@@ -3,3 +3,4 @@ imacatch_add_test(test_planning_receding SOURCES test_receding_horizon.cpp DEPS 
 imacatch_add_test(test_planning_alloc SOURCES test_planning_alloc.cpp DEPS imacatch_planning
   ALLOC_COUNTER TIMEOUT 60)
 imacatch_add_test(test_planning_poc SOURCES test_poc_planner.cpp DEPS imacatch_planning TIMEOUT 60)
+imacatch_add_test(test_planning_facing SOURCES test_facing_target.cpp DEPS imacatch_planning TIMEOUT 60)

@@ -53,6 +53,7 @@ private:
   void stage_control(const RobotInput& in) noexcept;
   void start_poc(bool by_force) noexcept;
   void start_hold() noexcept;
+  void orientation_reference(control::CartesianReference& r) const noexcept;
   bool planner_tick() const noexcept;
 
   PipelineConfig cfg_;
@@ -71,6 +72,7 @@ private:
   control::Vec7 q_hold_ = control::Vec7::Zero();
   Eigen::Vector3d x_start_ = Eigen::Vector3d::Zero();
   Eigen::Matrix3d R_start_ = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d phi_poc_ = Eigen::Vector3d::Zero();  // orientation coordinates at the POC switch
   control::StiffnessInput stiffness_in_;
   PipelineState s_;
 };

@@ -47,6 +47,11 @@ struct PipelineConfig {
   // Planning (sec:vm_planner) and the 1 kHz middle layer.
   planning::PlannerConfig planner;
   planning::InterpolationMode interpolation = planning::InterpolationMode::linear;
+  // The basket facing the ball (issue 18, planning::to_facing_catch_target): the planner's
+  // orientation axes aim the basket normal against the predicted incoming velocity at t_c, tilted
+  // at most max_tilt_rad; POC levels it out again over Delta t_poc. false: held horizontal (paper).
+  bool orient_basket = false;
+  double max_tilt_rad = 0.7854;
   // FP (sec:experiments): "the planner outputs only a constant position estimated for the
   // catching point (null velocity)": the reference steps to the predicted point (step, the
   // paper). time_optimal: planning::FixedPositionPlanner's limited rest-to-rest move instead.

@@ -145,6 +145,13 @@ struct Scenario {
   // controller.redundancy_gain: the -DIM/-RMM level's null-space gradient gain (rad^2/s,
   // control::DimTaskConfig::gain; 0 = the paper's pure row, bang-bang).
   double redundancy_gain = control::DimTaskConfig{}.gain;
+  // planner.orient_basket: the basket normal against the predicted incoming velocity at t_c
+  // (issue 18), tilted at most planner.max_tilt_deg; false: horizontal (the paper).
+  bool orient_basket = false;
+  double max_tilt_deg = 45.0;
+  // planner.angular_speed_max_rps: the orientation axes' speed limit (paper eq:plannerlimit: 2.5,
+  // which is also Franka's EE angular-speed reflex: a plan at it trips the reflex on any overshoot).
+  double angular_speed_max_rps = 2.5;
   std::string fp_profile = "step";  // planner.fp_profile: step (the paper's FP) | time_optimal
   // planner.fp_start: where an FP method's basket starts. catch_height (default): straight below
   // its start pose, at catch.height_m, standing there before the release (the paper's FP VME,

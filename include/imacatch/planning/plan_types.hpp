@@ -7,6 +7,8 @@
 // that the horizontal basket is orientation_target = 0). Velocities: m/s and rad/s.
 #include <Eigen/Core>
 
+#include <cmath>
+#include <limits>
 #include <string_view>
 
 namespace imacatch::planning {
@@ -24,6 +26,9 @@ struct CatchTarget {
   double t_c = 0.0;
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  // x_o^{t_c}
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  // xdot_o^{t_c}
+  // Orientation coordinates to reach at t_c (with zero angular velocity); NaN: the planner's
+  // PlannerConfig::orientation_target (the horizontal basket).
+  Eigen::Vector3d orientation = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
 };
 
 // A plan over T samples of dt from (t0, x0, v0): v.col(i) is the velocity of sample i
@@ -68,6 +73,12 @@ struct PlannerConfig {
 
   void validate() const;  // throws ConfigError("PlannerConfig.<field>: ...")
 };
+
+// Orientation coordinate i (0..2) the plan aims at: the target's own if it has one, else the
+// configuration's orientation_target.
+inline double orientation_goal(const CatchTarget& t, const PlannerConfig& c, int i) noexcept {
+  return std::isfinite(t.orientation(i)) ? t.orientation(i) : c.orientation_target(i);
+}
 
 // Every re-plan's status is logged (log.csv plan_status) and counted (metrics.json
 // plan_status_counts): a relaxed catch constraint is never silent.
