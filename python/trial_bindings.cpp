@@ -164,6 +164,7 @@ const std::vector<Column>& columns() {
     c.push_back({"controller_status", offset_of(&LogRow::controller_status), "S24"});
     flag("box_limited", offset_of(&LogRow::box_limited));
     flag("torque_saturated", offset_of(&LogRow::torque_saturated));
+    vec3("normal_x", "normal_y", "normal_z", offset_of(&LogRow::normal));
     return c;
   }();
   return cols;

@@ -155,12 +155,7 @@ void TrialLoop::log_tick(const sim::Measurements& m, const sim::Truth& tr, const
   row.ball_x_m = tr.ball_pos_m;
   row.ball_v_mps = tr.ball_vel_mps;
   row.in_contact = tr.in_contact;
-  // The angle between the basket normal and the incoming velocity (reversed) at the first contact.
-  if (tr.in_contact && !std::isfinite(result_.normal_angle_rad) && tr.ball_vel_mps.norm() > 1e-6) {
-    const Eigen::Vector3d n = model_.catch_rotation().col(2);
-    const double c = -n.dot(tr.ball_vel_mps) / tr.ball_vel_mps.norm();
-    result_.normal_angle_rad = std::acos(std::clamp(c, -1.0, 1.0));
-  }
+  row.normal = model_.catch_rotation().col(2);
   if (!sc_.method.empty() && sc_.method != "HOLD") {
     row.Kp_z = ps.reference.K_p(2);
     row.Kd_z = row.Kp_z * control::kKdMax_N_per_m / control::kKpMax;  // eq:stiffness_scale

@@ -37,27 +37,6 @@ nlohmann::json timing_json(const TrialResult& result) {
           {"wall_s", result.wall_s}};
 }
 
-namespace {
-
-// The Kalman estimate's error per axis (estimate - truth, m) `lead_s` before the first contact;
-// null without a contact or an estimate then.
-nlohmann::json estimate_error_before_contact(const metrics::TrialLog& log, double lead_s) {
-  std::size_t contact = 0;
-  while (contact < log.rows.size() && !log.rows[contact].in_contact) ++contact;
-  if (contact == log.rows.size()) return nullptr;
-  const double t = log.rows[contact].t_s - lead_s;
-  for (std::size_t i = contact + 1; i-- > 0;) {
-    const auto& r = log.rows[i];
-    if (r.t_s > t + 1e-9) continue;
-    if (!r.ball_est_m.allFinite()) return nullptr;
-    const Eigen::Vector3d e = r.ball_est_m - r.ball_x_m;
-    return nlohmann::json{{"lead_s", lead_s}, {"x", e.x()}, {"y", e.y()}, {"z", e.z()}, {"norm", e.norm()}};
-  }
-  return nullptr;
-}
-
-}  // namespace
-
 nlohmann::json trial_document(const TrialResult& result, const Scenario& scenario, const metrics::TrialMetrics& m) {
   nlohmann::json j = metrics::metrics_to_json(m);
   if (!result.sim_error.empty()) j["sim_error"] = result.sim_error;
@@ -75,9 +54,8 @@ nlohmann::json trial_document(const TrialResult& result, const Scenario& scenari
                          {"joint_torque_joint", p.joint_torque_joint},
                          {"joint_velocity_ratio", p.joint_velocity_ratio},
                          {"link_torque_ratio", p.link_torque_ratio}};
-  j["estimate_error_m"] = estimate_error_before_contact(result.log, 0.1);
-  j["normal_angle_deg"] = std::isfinite(result.normal_angle_rad) ? nlohmann::json(result.normal_angle_rad * 180.0 / M_PI)
-                                                                 : nlohmann::json(nullptr);
+  if (const auto e = metrics::estimate_error_before_impact(result.log, 0.1))
+    j["estimate_error_m"] = {{"lead_s", 0.1}, {"x", e->x()}, {"y", e->y()}, {"z", e->z()}};
   if (std::isfinite(result.catch_sigma_t_s))
     j["catch_prediction_sigma"] = {{"t_c_s", result.catch_sigma_t_s},
                                    {"x_m", result.catch_sigma_m.x()},

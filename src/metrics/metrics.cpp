@@ -191,6 +191,11 @@ void contact_metrics(const TrialLog& log, std::size_t imp, bool have_xc, const E
   if (std::isfinite(pre.m_u_kg)) m.m_u_impact_kg = pre.m_u_kg;
   const double vme = (pre.v_mps - pre.ball_v_mps).norm();
   if (std::isfinite(vme)) m.VME_mps = vme;
+  const double speed = pre.ball_v_mps.norm();
+  if (pre.normal.allFinite() && speed > 1e-9) {
+    const double cosine = -pre.normal.normalized().dot(pre.ball_v_mps) / speed;
+    m.normal_angle_deg = std::acos(std::clamp(cosine, -1.0, 1.0)) * 180.0 / M_PI;
+  }
   if (have_xc && c.x_m.allFinite()) m.x_err_m = (c.x_m - xc_est).norm();
 
   const double f_w = log.ball_mass_kg * params.gravity_mps2;
@@ -208,6 +213,20 @@ void contact_metrics(const TrialLog& log, std::size_t imp, bool have_xc, const E
 
 }  // namespace
 
+std::optional<Eigen::Vector3d> estimate_error_before_impact(const TrialLog& log, double lead_s) {
+  std::size_t contact = 0;
+  while (contact < log.rows.size() && !log.rows[contact].in_contact) ++contact;
+  if (contact == log.rows.size()) return std::nullopt;
+  const double t = log.rows[contact].t_s - lead_s;
+  for (std::size_t i = contact + 1; i-- > 0;) {
+    const LogRow& r = log.rows[i];
+    if (r.t_s > t + 1e-9) continue;
+    if (!r.ball_est_m.allFinite()) return std::nullopt;
+    return Eigen::Vector3d(r.ball_est_m - r.ball_x_m);
+  }
+  return std::nullopt;
+}
+
 TrialMetrics compute_metrics(const TrialLog& log, const MetricParams& params) {
   TrialMetrics m;
   m.safety_lock = log.safety_lock;
@@ -220,6 +239,7 @@ TrialMetrics compute_metrics(const TrialLog& log, const MetricParams& params) {
   const bool have_xc = catch_estimate(log, imp ? *imp : log.rows.size() - 1, m, xc_est);
   count_statuses(log, m);
   if (imp) contact_metrics(log, *imp, have_xc, xc_est, params, m);
+  if (const auto e = estimate_error_before_impact(log, 0.1)) m.estimate_error_norm_m = e->norm();
   m.success = !log.safety_lock && resting_at_end(log, params);
   return m;
 }

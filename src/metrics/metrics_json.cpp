@@ -20,6 +20,8 @@ nlohmann::json metrics_to_json(const TrialMetrics& m) {
   j["F_max_N"] = opt(m.F_max_N);
   j["VME_mps"] = opt(m.VME_mps);
   j["x_err_m"] = opt(m.x_err_m);
+  j["estimate_error_norm_m"] = opt(m.estimate_error_norm_m);
+  j["normal_angle_deg"] = opt(m.normal_angle_deg);
   j["ADIM"] = opt(m.ADIM);
   j["tau_max_Nm"] = opt(m.tau_max_Nm);
   j["tau_rms_sum_Nm"] = opt(m.tau_rms_sum_Nm);

@@ -15,7 +15,8 @@ namespace imacatch::metrics {
 const std::vector<std::string>& summary_metric_names() {
   static const std::vector<std::string> names = {"LOI_Ns",     "DRI",         "BTI_ms",         "F_max_N",
                                                  "VME_mps",    "x_err_m",     "ADIM",           "tau_max_Nm",
-                                                 "tau_rms_sum_Nm", "t_contact_s", "t_c_est_s"};
+                                                 "tau_rms_sum_Nm", "t_contact_s", "t_c_est_s",
+                                                 "estimate_error_norm_m", "normal_angle_deg"};
   return names;
 }
 
@@ -31,6 +32,8 @@ std::optional<double> metric_value(const TrialMetrics& m, const std::string& nam
   if (name == "tau_rms_sum_Nm") return m.tau_rms_sum_Nm;
   if (name == "t_contact_s") return m.t_contact_s;
   if (name == "t_c_est_s") return m.t_c_est_s;
+  if (name == "estimate_error_norm_m") return m.estimate_error_norm_m;
+  if (name == "normal_angle_deg") return m.normal_angle_deg;
   return std::nullopt;
 }
 

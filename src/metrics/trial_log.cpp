@@ -59,7 +59,7 @@ void write_csv(const TrialLog& log, std::ostream& out) {
   for (int j = 1; j <= 7; ++j) out << ",q" << j << "_rad";
   out << ",ball_est_x_m,ball_est_y_m,ball_est_z_m,xc_est_x_m,xc_est_y_m,xc_est_z_m,tc_est_s,Kd_z,measurement,"
          "Fx_raw_N,Fy_raw_N,Fz_raw_N,ball_mass_kg,released,lock_reason,m_u_kg,plan_status,controller_status,box_limited,"
-         "torque_saturated\n";
+         "torque_saturated,normal_x,normal_y,normal_z\n";
   const std::string reason = csv_text_field(log.lock_reason);
   for (const auto& r : log.rows) {
     put(out, r.t_s);
@@ -103,6 +103,7 @@ void write_csv(const TrialLog& log, std::ostream& out) {
     put(out, r.m_u_kg);
     out << ',' << csv_text_field(std::string(r.plan_status.view())) << ',' << csv_text_field(std::string(r.controller_status.view()));
     out << ',' << (r.box_limited ? 1 : 0) << ',' << (r.torque_saturated ? 1 : 0);
+    put3(out, r.normal);
     out << '\n';
   }
 }
@@ -130,6 +131,7 @@ template <int I> void set_bx(LogRow& r, double v) { r.ball_x_m[I] = v; }
 template <int I> void set_bv(LogRow& r, double v) { r.ball_v_mps[I] = v; }
 template <int I> void set_f(LogRow& r, double v) { r.F_N[I] = v; }
 template <int I> void set_fraw(LogRow& r, double v) { r.F_raw_N[I] = v; }
+template <int I> void set_normal(LogRow& r, double v) { r.normal[I] = v; }
 template <int I> void set_tau(LogRow& r, double v) { r.tau_Nm[I] = v; }
 template <int I> void set_tauc(LogRow& r, double v) { r.tau_cmd_Nm[I] = v; }
 template <int I> void set_q(LogRow& r, double v) { r.q_rad[I] = v; }
@@ -185,6 +187,7 @@ const std::vector<ColDef>& columns() {
                  [](LogRow& r, std::string_view f) { r.controller_status.set(f); }});
     d.push_back({"box_limited", false, Kind::Flag, [](LogRow& r, double v) { r.box_limited = v != 0.0; }});
     d.push_back({"torque_saturated", false, Kind::Flag, [](LogRow& r, double v) { r.torque_saturated = v != 0.0; }});
+    add3v<set_normal<0>, set_normal<1>, set_normal<2>>(d, "normal_x", "normal_y", "normal_z", false);
     return d;
   }();
   return defs;

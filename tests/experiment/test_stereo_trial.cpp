@@ -4,6 +4,7 @@
 // 3-D filter is refused, not guessed.
 #include "imacatch/experiment/trial.hpp"
 #include "imacatch/experiment/trial_setup.hpp"
+#include "imacatch/metrics/metrics.hpp"
 #include "test_paths.hpp"
 
 #include <gtest/gtest.h>
@@ -62,8 +63,9 @@ TEST(StereoTrial, TheBasketFacesTheBallWhenOriented) {
   // ball velocity and the robot model's basket normal at the first contact).
   const experiment::TrialResult flat = experiment::run_trial(throw3d({{"seed", "1"}}));
   const experiment::TrialResult facing = experiment::run_trial(throw3d({{"seed", "1"}, {"planner.orient_basket", "true"}}));
-  ASSERT_TRUE(std::isfinite(flat.normal_angle_rad));
-  ASSERT_TRUE(std::isfinite(facing.normal_angle_rad));
-  EXPECT_GT(flat.normal_angle_rad, 20.0 * M_PI / 180.0);
-  EXPECT_LT(facing.normal_angle_rad, 5.0 * M_PI / 180.0);
+  const auto flat_deg = metrics::compute_metrics(flat.log).normal_angle_deg;
+  const auto facing_deg = metrics::compute_metrics(facing.log).normal_angle_deg;
+  ASSERT_TRUE(flat_deg && facing_deg);
+  EXPECT_GT(*flat_deg, 20.0);
+  EXPECT_LT(*facing_deg, 5.0);
 }

@@ -257,3 +257,25 @@ TEST(TrialLog, CsvHasContractColumnsAndEmptyForNan) {
   EXPECT_EQ(row1.substr(0, 6), "0,PRC,");
   EXPECT_NE(row1.find(",0,,1,"), std::string::npos) << row1;  // in_contact 0, Kp_z empty, tau1 = 1
 }
+
+TEST(Metrics, NormalAngleAndEstimateErrorBeforeTheImpact) {
+  TrialLog log = two_bounce_log();
+  EXPECT_FALSE(compute_metrics(log, {}).normal_angle_deg.has_value());  // no normal columns
+  EXPECT_FALSE(compute_metrics(log, {}).estimate_error_norm_m.has_value());  // no estimate
+  // Tick 99: the ball comes in 30 degrees off the vertical in the y-z plane; the basket is tilted
+  // 10 degrees towards it about x.
+  const double a = 30.0 * M_PI / 180.0, b = 10.0 * M_PI / 180.0;
+  log.rows[99].ball_v_mps = 2.0 * Eigen::Vector3d(0.0, std::sin(a), -std::cos(a));
+  log.rows[99].normal = Eigen::Vector3d(0.0, -std::sin(b), std::cos(b));
+  // The estimate 100 ms before the impact (tick 0), 3-4-0 mm off the truth.
+  log.rows[0].ball_x_m = Eigen::Vector3d(0.4, -1.0, 0.5);
+  log.rows[0].ball_est_m = log.rows[0].ball_x_m + Eigen::Vector3d(0.003, -0.004, 0.0);
+  const TrialMetrics m = compute_metrics(log, {});
+  ASSERT_TRUE(m.normal_angle_deg && m.estimate_error_norm_m);
+  EXPECT_NEAR(*m.normal_angle_deg, 20.0, 1e-9);
+  EXPECT_NEAR(*m.estimate_error_norm_m, 0.005, 1e-12);
+  const auto e = estimate_error_before_impact(log, 0.1);
+  ASSERT_TRUE(e.has_value());
+  EXPECT_NEAR(e->y(), -0.004, 1e-12);
+  EXPECT_FALSE(estimate_error_before_impact(log, 0.2).has_value());  // before the log starts
+}

@@ -39,9 +39,6 @@ struct TrialResult {
   // The catch prediction the robot acted on (when POC started): its standard deviations, t_c and
   // x_o(t_c) per axis (estimation::CatchPrediction); NaN without one.
   double catch_sigma_t_s = std::nan("");
-  // Angle between the basket normal and the ball's incoming velocity (reversed) at the first
-  // contact (rad); NaN without a contact.
-  double normal_angle_rad = std::nan("");
   Eigen::Vector3d catch_sigma_m = Eigen::Vector3d::Constant(std::nan(""));
   Eigen::Vector3d release_position_m = Eigen::Vector3d::Zero(), release_velocity_mps = Eigen::Vector3d::Zero();
   sim::SafetyPeaks safety_peaks;  // each safety signal's peak against its threshold (margins)

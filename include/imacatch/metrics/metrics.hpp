@@ -65,11 +65,20 @@ struct TrialMetrics {
   std::optional<std::array<double, 7>> tau_max_joint_Nm, tau_rms_joint_Nm;
   std::optional<double> f_peak1_N, t_peak1_s, f_peak2_N, t_peak2_s;  // DRI's peaks
   std::optional<double> m_u_impact_kg;
+  // |Kalman estimate - true ball| 100 ms before the impact (estimate_error_before_impact).
+  std::optional<double> estimate_error_norm_m;
+  // Basket normal vs the reversed incoming velocity on the tick before the impact (deg); null
+  // without the normal columns.
+  std::optional<double> normal_angle_deg;
   int torque_saturated = 0, box_limited = 0;
   std::map<std::string, int> plan_status_counts, controller_status_counts;
 };
 
 TrialMetrics compute_metrics(const TrialLog& log, const MetricParams& params = {});
+
+// The Kalman estimate minus the true ball centre (m, per axis) lead_s before the impact (the first
+// row in contact); empty without an impact or without an estimate then.
+std::optional<Eigen::Vector3d> estimate_error_before_impact(const TrialLog& log, double lead_s);
 
 // Index of the effective impact: the first row in contact (or, without contact data, the first
 // row whose force norm exceeds the threshold); empty when there is none.

@@ -65,6 +65,7 @@ struct LogRow {
   Label controller_status;                   // HqpController status of this tick
   bool box_limited = false;                  // the joint box kept the CLIK from its target
   bool torque_saturated = false;             // the commanded torque was clamped to tau_max
+  Eigen::Vector3d normal = Eigen::Vector3d::Constant(kNotAvailable);  // basket normal (world), actual
 };
 
 struct TrialLog {
