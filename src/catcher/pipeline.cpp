@@ -159,17 +159,28 @@ void CatchingPipeline::start_poc(bool by_force) noexcept {
   // The last pre-catch reference x_d^c, xdot_d^c (continuous switch).
   if (!cfg_.method.is_hold()) poc_.start(s_.t_s, pre_.reference().x.head<3>(), pre_.reference().v.head<3>());
   phi_poc_ = pre_.reference().x.tail<3>();
+  level_T_s_ = level_out_duration(phi_poc_.norm());
+}
+
+// The level-out cubic's duration: Delta t_poc, or longer if its peak angular speed 1.5 |phi| / T
+// or acceleration 6 |phi| / T^2 would exceed the planner's orientation limits (the same
+// x_ang^max, xddot_ang^max the pre-catch plan obeys).
+double CatchingPipeline::level_out_duration(double phi) const noexcept {
+  const planning::PlannerLimits& L = cfg_.planner.limits;
+  const double w = L.v_max.tail<3>().minCoeff(), a = L.a_max.tail<3>().minCoeff();
+  return std::max({poc_.duration(), 1.5 * phi / w, std::sqrt(6.0 * phi / a)});
 }
 
 // The basket's orientation reference (orient_basket): the plan's orientation coordinates phi in
 // PRC; in POC a cubic from the switch's phi back to 0 (horizontal, so that the ball comes to rest
-// and does not roll off) over Delta t_poc, with zero angular velocity at both ends.
+// and does not roll off) over level_T_s_ (level_out_duration), with zero angular velocity at both
+// ends.
 // R_d = Exp(phi) R_start; the angular velocity reference is dphi/dt (exact while the rotation axis
 // is fixed, as in the level-out; the CLIK's orientation error corrects the rest).
 void CatchingPipeline::orientation_reference(control::CartesianReference& r) const noexcept {
   Eigen::Vector3d phi = pre_.reference().x.tail<3>(), dphi = pre_.reference().v.tail<3>();
   if (s_.phase == PipelinePhase::POC && poc_.started()) {
-    const double T = poc_.duration();
+    const double T = level_T_s_;
     const double tau = std::clamp((s_.t_s - poc_.t0()) / T, 0.0, 1.0);
     phi = phi_poc_ * (1.0 - tau * tau * (3.0 - 2.0 * tau));
     dphi = phi_poc_ * (-6.0 * tau * (1.0 - tau) / T);

@@ -54,6 +54,7 @@ private:
   void start_poc(bool by_force) noexcept;
   void start_hold() noexcept;
   void orientation_reference(control::CartesianReference& r) const noexcept;
+  double level_out_duration(double phi) const noexcept;
   bool planner_tick() const noexcept;
 
   PipelineConfig cfg_;
@@ -73,6 +74,7 @@ private:
   Eigen::Vector3d x_start_ = Eigen::Vector3d::Zero();
   Eigen::Matrix3d R_start_ = Eigen::Matrix3d::Identity();
   Eigen::Vector3d phi_poc_ = Eigen::Vector3d::Zero();  // orientation coordinates at the POC switch
+  double level_T_s_ = 0.2;                              // duration of the POC level-out
   control::StiffnessInput stiffness_in_;
   PipelineState s_;
 };
