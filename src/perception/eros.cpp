@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <limits>
 #include <stdexcept>
 
 namespace imacatch::perception {
@@ -16,10 +18,18 @@ Eros::Eros(int width, int height, ErosSettings s)
   if (!(s.decay_param > 0.0 && s.decay_param < 1.0)) throw ConfigError("Eros.decay_param", "must be in (0, 1)");
   decay_ = std::pow(s.decay_param, 1.0 / k_);
   pad_ = half_ + 1;
-  stride_ = static_cast<std::size_t>(width_ + 2 * pad_ + 8);  // +8: room for 8-wide rows
+  // Row: pad_ | width_ | pad_, then room for the last block; rows start on a block boundary.
+  const std::size_t row = static_cast<std::size_t>(width_ + 2 * pad_ + kLanes * kMaxBlocks);
+  stride_ = (row + kLanes - 1) / kLanes * kLanes;
   surface_.assign(stride_ * static_cast<std::size_t>(height_ + 2 * pad_ + 1), 0.0f);
   times_.assign(static_cast<std::size_t>(width_) * height_, kNever);
   recent_.assign(kRecent, kNever);
+  const float d = static_cast<float>(decay_);
+  for (int a = 0; a < kLanes; ++a)
+    for (int i = 0; i < kMaxBlocks * kLanes; ++i) {
+      factor_[a][i] = i >= a && i < a + k_ ? d : 1.0f;
+      set_[a][i] = i == a + half_ ? 1.0f : 0.0f;
+    }
 }
 
 void Eros::clear() noexcept {
@@ -30,23 +40,77 @@ void Eros::clear() noexcept {
   latest_ = kNever;
 }
 
-void Eros::update(int x, int y, std::int64_t t) noexcept {
-  const float d = static_cast<float>(decay_);
-  float* row = surface_.data() + index(x - half_, y - half_);
-  if (k_ == 7) {
-    // 8 lanes per row; lane 7 is outside the patch and keeps its value (factor 1).
-    const float f[8] = {d, d, d, d, d, d, d, 1.0f};
-    for (int r = 0; r < 7; ++r, row += stride_)
-      for (int i = 0; i < 8; ++i) row[i] *= f[i];
-  } else {
-    for (int r = 0; r < k_; ++r, row += stride_)
-      for (int i = 0; i < k_; ++i) row[i] *= d;
+namespace {
+// A row of 4-float blocks: v = v * f, or max(v * f, m) on the event's row (exact: f is d or 1,
+// m is 1 at the event pixel and 0 elsewhere, and every value is in [0, 1]).
+using Block = float __attribute__((vector_size(16)));
+
+template <int N>
+struct RowFactors {
+  Block f[N], m[N];
+  RowFactors(const float* factor, const float* set) noexcept {
+    for (int b = 0; b < N; ++b) {
+      std::memcpy(&f[b], factor + 4 * b, sizeof(Block));
+      std::memcpy(&m[b], set + 4 * b, sizeof(Block));
+    }
   }
-  surface_[index(x, y)] = 1.0f;
-  times_[static_cast<std::size_t>(y) * width_ + x] = t;
-  recent_[count_ & (kRecent - 1)] = t;
-  ++count_;
-  latest_ = t;
+};
+}  // namespace
+
+// The per-event loop for a compile-time k: decay the patch's rows, set the event pixel, record
+// its time. The state is held in locals (the surface's stores could alias the members).
+template <int K>
+std::size_t Eros::apply(std::span<const Event> events, std::int64_t t_stop) noexcept {
+  constexpr int kBlocks = (K + kLanes - 1 + kLanes - 1) / kLanes;  // a patch starting at any lane
+  static_assert(kBlocks <= kMaxBlocks);
+  const std::size_t step = stride_ / kLanes, w = static_cast<std::size_t>(width_);
+  const int width = width_, height = height_, pad = pad_;
+  Block* const surface = reinterpret_cast<Block*>(surface_.data());
+  std::int64_t* const times = times_.data();
+  std::int64_t* const recent = recent_.data();
+  std::uint64_t count = count_;
+  std::int64_t latest = latest_;
+  std::size_t i = 0;
+  for (; i < events.size(); ++i) {
+    const Event& e = events[i];
+    if (e.x >= width || e.y >= height) continue;
+    if (e.t >= t_stop) break;
+    const std::size_t column = static_cast<std::size_t>(e.x + pad - K / 2);
+    const RowFactors<kBlocks> rf(factor_[column % kLanes], set_[column % kLanes]);
+    Block* row = surface + static_cast<std::size_t>(e.y + pad - K / 2) * step + column / kLanes;
+    for (int r = 0; r < K; ++r, row += step)
+      for (int b = 0; b < kBlocks; ++b) {
+        const Block v = row[b] * rf.f[b];
+        row[b] = r == K / 2 ? (v > rf.m[b] ? v : rf.m[b]) : v;
+      }
+    times[static_cast<std::size_t>(e.y) * w + e.x] = e.t;
+    recent[count & (kRecent - 1)] = e.t;
+    ++count;
+    latest = e.t;
+  }
+  count_ = count;
+  latest_ = latest;
+  return i;
+}
+
+std::size_t Eros::update_until(std::span<const Event> events, std::int64_t t_stop) noexcept {
+  switch (k_) {
+    case 3: return apply<3>(events, t_stop);
+    case 5: return apply<5>(events, t_stop);
+    case 7: return apply<7>(events, t_stop);
+    case 9: return apply<9>(events, t_stop);
+    case 11: return apply<11>(events, t_stop);
+    case 13: return apply<13>(events, t_stop);
+    default: return apply<15>(events, t_stop);
+  }
+}
+
+void Eros::update(int x, int y, std::int64_t t) noexcept {
+  Event e;
+  e.t = t;
+  e.x = static_cast<std::uint16_t>(x);
+  e.y = static_cast<std::uint16_t>(y);
+  update_until(std::span<const Event>(&e, 1), std::numeric_limits<std::int64_t>::max());
 }
 
 std::int64_t Eros::recent_time(int n) const noexcept {

@@ -102,32 +102,35 @@ void PuckPipeline::tick(std::int64_t t) noexcept {
   }
 }
 
+// EROS takes the events between two ticks in one call (Eros::update_until); the tick runs
+// before the first event at or after its time.
 void PuckPipeline::push(std::span<const Event> events) noexcept {
   const int W = eros_.width(), H = eros_.height();
-  for (const Event& e : events) {
-    if (e.x >= W || e.y >= H) continue;
-    if (!started_) {
-      started_ = true;
-      next_tick_ = e.t + ps_.period_us;
-      last_detect_ = e.t;
+  std::size_t i = 0;
+  if (!started_) {
+    while (i < events.size() && (events[i].x >= W || events[i].y >= H)) ++i;
+    if (i == events.size()) return;
+    started_ = true;
+    next_tick_ = events[i].t + ps_.period_us;
+    last_detect_ = events[i].t;
+  }
+  while (i < events.size()) {
+    i += eros_.update_until(events.subspan(i), next_tick_);
+    if (i == events.size()) break;
+    const Event& e = events[i];  // the first event at or after the tick
+    if (e.t - next_tick_ > 1000 * ps_.period_us)  // long gap: skip ahead
+      next_tick_ += ((e.t - next_tick_) / ps_.period_us - 10) * ps_.period_us;
+    while (e.t >= next_tick_) {
+      tick(next_tick_);
+      next_tick_ += ps_.period_us;
     }
-    if (e.t >= next_tick_) {
-      if (e.t - next_tick_ > 1000 * ps_.period_us)  // long gap: skip ahead
-        next_tick_ += ((e.t - next_tick_) / ps_.period_us - 10) * ps_.period_us;
-      while (e.t >= next_tick_) {
-        tick(next_tick_);
-        next_tick_ += ps_.period_us;
-      }
-    }
-    eros_.update(e);
-    last_event_ = e.t;
   }
 }
 
 void PuckPipeline::finish() noexcept {
-  if (started_ && last_event_ > next_tick_ - ps_.period_us) {
+  if (started_ && eros_.latest_time() > next_tick_ - ps_.period_us) {
     detect_due_ = true;
-    tick(last_event_);
+    tick(eros_.latest_time());
   }
   if (ps_.threaded) wait_idle();
 }

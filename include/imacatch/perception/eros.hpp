@@ -7,10 +7,17 @@
 // Beside the surface, EROS keeps the time of the last event of every pixel (a time surface) and
 // the times of the last 4096 events, which PUCK uses to weight the surface by recency.
 // update() does not allocate, throw or log.
+//
+// Layout: each update multiplies the 4-float-aligned blocks that hold the patch's row by a
+// per-lane factor (d inside the patch, 1 outside: exact) and sets the event pixel by a max with
+// 1 (every value is <= 1). So consecutive, overlapping patches are read back with the same
+// aligned 16-byte accesses they were written with (no store-forwarding stalls); the values are
+// bit-identical to decaying the k x k pixels one by one.
 #include "imacatch/perception/event.hpp"
 #include "imacatch/perception/surface_view.hpp"
 
 #include <cstdint>
+#include <span>
 #include <vector>
 
 namespace imacatch::perception {
@@ -26,6 +33,9 @@ public:
 
   void update(int x, int y, std::int64_t t) noexcept;  // (x, y) must be inside the sensor
   void update(const Event& e) noexcept { update(e.x, e.y, e.t); }
+  // Applies events in order, skipping those outside the sensor, up to the first inside one with
+  // t >= t_stop (not applied); returns the number consumed (applied or skipped).
+  std::size_t update_until(std::span<const Event> events, std::int64_t t_stop) noexcept;
   void clear() noexcept;
 
   int width() const noexcept { return width_; }
@@ -41,13 +51,21 @@ public:
   double decay() const noexcept { return decay_; }
 
 private:
+  template <int K>
+  std::size_t apply(std::span<const Event> events, std::int64_t t_stop) noexcept;
   std::size_t index(int x, int y) const noexcept {
     return static_cast<std::size_t>(y + pad_) * stride_ + static_cast<std::size_t>(x + pad_);
   }
 
+  static constexpr int kLanes = 4;     // floats per aligned block
+  static constexpr int kMaxBlocks = 5;  // blocks of a row of the widest patch (k = 15)
   int width_, height_, k_, half_, pad_;
-  std::size_t stride_;
+  std::size_t stride_;  // a multiple of kLanes
   double decay_;
+  // factor_[a] / set_[a]: lanes of a row's blocks when the patch starts at lane a of its first
+  // block: d inside the patch, else 1 / 1 at the event pixel, else 0.
+  alignas(16) float factor_[kLanes][kMaxBlocks * kLanes];
+  alignas(16) float set_[kLanes][kMaxBlocks * kLanes];
   std::vector<float> surface_;     // padded: pad_ pixels on every side
   std::vector<std::int64_t> times_;  // width x height, kNever where no event yet
   static constexpr int kRecent = 4096;

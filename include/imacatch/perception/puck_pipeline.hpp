@@ -63,7 +63,7 @@ private:
   std::vector<std::int64_t> snap_times_;
   SurfaceView snap_;
   std::chrono::steady_clock::time_point snap_wall_;
-  std::int64_t next_tick_ = 0, last_detect_ = 0, last_event_ = 0;
+  std::int64_t next_tick_ = 0, last_detect_ = 0;
   bool started_ = false, detect_due_ = true;
   std::uint64_t ticks_ = 0;
   std::atomic<int> state_{0};  // 0 idle, 1 work, 2 quit
