@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <stdexcept>
 
@@ -130,6 +131,43 @@ float PuckTracker::contrast_gamma(double tau) const noexcept {
   return static_cast<float>(std::clamp((tau - lo) / std::max(1.0, hi - lo), 0.0, 1.0));
 }
 
+namespace {
+// The smallest age (µs, >= 0) whose recency factor 1 - age * inv is <= 0 in float arithmetic: a
+// pixel at least that old has weight 0 whatever its EROS value. The factor does not increase
+// with the age, so bisection finds it.
+std::int64_t zero_weight_age(float inv) noexcept {
+  auto zero = [inv](std::int64_t a) noexcept { return 1.0f - static_cast<float>(a) * inv <= 0.0f; };
+  std::int64_t lo = 0, hi = std::int64_t{1} << 62;
+  if (!zero(hi)) return std::numeric_limits<std::int64_t>::max();  // (inv < 2^-62) never zero
+  while (hi - lo > 1) {
+    const std::int64_t mid = lo + (hi - lo) / 2;
+    (zero(mid) ? hi : lo) = mid;
+  }
+  return zero(lo) ? lo : hi;
+}
+
+// One row of fill_weighted: weights w = ev(e) * max(0, 1 - age * inv) into o and their sums
+// (w, w * age, w^2) in pixel order. Pixels at least zero_age old have w = 0 and add nothing
+// (adding +0 changes no sum), so the sums equal the plain loop's bit for bit.
+template <class Contrast>
+void fill_row(const float* e, const std::int64_t* t, float* o, int n, std::int64_t now, float inv,
+              std::int64_t zero_age, Contrast ev, float& rw, float& rwa, float& rww) noexcept {
+  for (int x = 0; x < n; ++x) {
+    const std::int64_t age_us = now - t[x];
+    if (age_us >= zero_age) {
+      o[x] = 0.0f;
+      continue;
+    }
+    const float age = static_cast<float>(age_us);
+    const float w = ev(e[x]) * std::max(0.0f, 1.0f - age * inv);
+    o[x] = w;
+    rw += w;
+    rwa += w * age;
+    rww += w * w;
+  }
+}
+}  // namespace
+
 PuckTracker::FillStats PuckTracker::fill_weighted(const SurfaceView& view, const PixelRect& r, double tau, float* out,
                                                   std::ptrdiff_t stride, int ox, int oy) const noexcept {
   const PixelRect q = intersect(r, view.rect);
@@ -137,6 +175,11 @@ PuckTracker::FillStats PuckTracker::fill_weighted(const SurfaceView& view, const
   const float inv = static_cast<float>(1.0 / span);
   const std::int64_t now = view.t_now;
   const float gamma = contrast_gamma(tau);
+  const std::int64_t zero_age = zero_weight_age(inv);
+  // EROS^gamma (fix 5) in its three forms: as is, binary, a power.
+  auto as_is = [](float v) noexcept { return v; };
+  auto binary = [](float v) noexcept { return v <= 0.0f ? v : 1.0f; };
+  auto power = [gamma](float v) noexcept { return v <= 0.0f ? v : std::pow(v, gamma); };
   double sw = 0.0, swa = 0.0, sww = 0.0;
   for (int y = q.y0; y < q.y0 + q.h; ++y) {
     const float* e = view.eros + (y - view.rect.y0) * view.stride + (q.x0 - view.rect.x0);
@@ -149,16 +192,12 @@ PuckTracker::FillStats PuckTracker::fill_weighted(const SurfaceView& view, const
         rw += e[x];
         rww += e[x] * e[x];
       }
+    } else if (gamma >= 1.0f) {
+      fill_row(e, t, o, q.w, now, inv, zero_age, as_is, rw, rwa, rww);
+    } else if (gamma <= 0.0f) {
+      fill_row(e, t, o, q.w, now, inv, zero_age, binary, rw, rwa, rww);
     } else {
-      for (int x = 0; x < q.w; ++x) {
-        const float age = static_cast<float>(now - t[x]);
-        const float ev = gamma >= 1.0f || e[x] <= 0.0f ? e[x] : (gamma <= 0.0f ? 1.0f : std::pow(e[x], gamma));
-        const float w = ev * std::max(0.0f, 1.0f - age * inv);
-        o[x] = w;
-        rw += w;
-        rwa += w * age;
-        rww += w * w;
-      }
+      fill_row(e, t, o, q.w, now, inv, zero_age, power, rw, rwa, rww);
     }
     sw += rw;
     swa += rwa;

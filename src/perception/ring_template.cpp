@@ -21,6 +21,12 @@ RingTemplate::RingTemplate(double max_radius) {
   run_end_.resize(run_capacity_);
   run_w_.resize(run_capacity_);
   class_.resize(capacity_);
+  // hypot(dx, dy) for |dx|, |dy| <= e, computed once (build() only compares).
+  distance_side_ = e + 1;
+  distance_.resize(static_cast<std::size_t>(distance_side_) * distance_side_);
+  for (int dy = 0; dy <= e; ++dy)
+    for (int dx = 0; dx <= e; ++dx)
+      distance_[static_cast<std::size_t>(dy * distance_side_ + dx)] = std::hypot(static_cast<double>(dx), static_cast<double>(dy));
 }
 
 void RingTemplate::build(double r, double w, std::ptrdiff_t stride, std::ptrdiff_t prefix_stride) noexcept {
@@ -38,7 +44,7 @@ void RingTemplate::build(double r, double w, std::ptrdiff_t stride, std::ptrdiff
   std::size_t counts[4] = {0, 0, 0, 0};
   for (int dy = -extent_; dy <= extent_; ++dy)
     for (int dx = -extent_; dx <= extent_; ++dx) {
-      const double d = std::hypot(static_cast<double>(dx), static_cast<double>(dy));
+      const double d = distance_[static_cast<std::size_t>(std::abs(dy) * distance_side_ + std::abs(dx))];
       const std::uint8_t c = std::abs(d - r) <= h ? 1 : (d < r - h && d >= r - 3.0 * h) ? 2 : (d > r + h && d <= r + 3.0 * h) ? 3 : 0;
       class_[static_cast<std::size_t>((dy + extent_) * side + dx + extent_)] = c;
       ++counts[c];

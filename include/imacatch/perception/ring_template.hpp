@@ -68,6 +68,8 @@ private:
   std::vector<std::ptrdiff_t> run_begin_, run_end_;
   std::vector<float> run_w_;
   std::vector<std::uint8_t> class_;  // scratch of build(): 0 none, 1 ring, 2 inside, 3 outside
+  std::vector<double> distance_;     // hypot(dx, dy) for 0 <= dx, dy < distance_side_
+  int distance_side_ = 0;
   std::ptrdiff_t stride_ = 0, prefix_stride_ = 0;
   bool built_ = false;
   std::size_t size_ = 0, positives_ = 0, capacity_ = 0, runs_ = 0, run_capacity_ = 0;
