@@ -49,8 +49,9 @@ PuckTracker::PuckTracker(int sensor_width, int sensor_height, PuckSettings setti
   work_margin_ = E;
   const int side = 2 * (max_search_ + E + 2) + 1;
   work_stride_ = side;
-  work_.assign(static_cast<std::size_t>(side) * side, 0.0f);
-  prefix_.assign(static_cast<std::size_t>(side) * (side + 1), 0.0f);
+  const std::size_t slack = RingTemplate::kSpanSlack;  // span scores read past a window's last pixel
+  work_.assign(static_cast<std::size_t>(side) * side + slack, 0.0f);
+  prefix_.assign(static_cast<std::size_t>(side) * (side + 1) + slack, 0.0f);
   ages_.resize(static_cast<std::size_t>(std::max(side * side, 16)));
   row_scores_.assign(static_cast<std::size_t>(side), 0.0f);
   full_margin_ = E;
@@ -342,8 +343,8 @@ PuckEstimate PuckTracker::track(const SurfaceView& view) noexcept {
   const int ylo = std::max(0, cy - s), yhi = std::min(H_ - 1, cy + s);
   const int xlo = std::max(0, cx - s), xhi = std::min(W_ - 1, cx + s);
   for (int y = ylo; y <= yhi; y += 2) {  // the stride-2 grid, a row of scores at a time
-    const float* row = window_scores(xlo - ox, y - oy, xhi - xlo + 1);
-    for (int x = xlo; x <= xhi; x += 2) consider_raw(x, y, row[x - xlo]);
+    const float* row = window_scores(xlo - ox, y - oy, (xhi - xlo) / 2 + 1);
+    for (int x = xlo; x <= xhi; x += 2) consider_raw(x, y, row[(x - xlo) / 2]);
   }
   {
     const int qx = bx, qy = by;
@@ -401,8 +402,8 @@ float PuckTracker::window_score(int wx, int wy) const noexcept {
 const float* PuckTracker::window_scores(int wx, int wy, int n) noexcept {
   float* out = row_scores_.data();
   n = std::min(n, static_cast<int>(row_scores_.size()));
-  if (tmpl_.use_runs()) tmpl_.score_runs_span(prefix_.data() + wy * (work_stride_ + 1) + wx, n, out);
-  else tmpl_.score_span(work_.data() + wy * work_stride_ + wx, n, out);
+  if (tmpl_.use_runs()) tmpl_.score_runs_span<2>(prefix_.data() + wy * (work_stride_ + 1) + wx, n, out);
+  else tmpl_.score_span<2>(work_.data() + wy * work_stride_ + wx, n, out);
   return out;
 }
 
@@ -443,9 +444,9 @@ bool PuckTracker::choose_radius(const SurfaceView& view, int cx, int cy, int s, 
     const int y0 = std::max(0, cy - lim), y1 = std::min(H_ - 1, cy + lim);
     float m = -1.0f;
     for (int y = y0; y <= y1; y += 2) {
-      const float* row = window_scores(x0 - ox, y - oy, x1 - x0 + 1);
+      const float* row = window_scores(x0 - ox, y - oy, (x1 - x0) / 2 + 1);
       for (int x = x0; x <= x1; x += 2)
-        if (const float q = row[x - x0]; q > m) m = q, b.x = x, b.y = y;
+        if (const float q = row[(x - x0) / 2]; q > m) m = q, b.x = x, b.y = y;
     }
     const int qx = b.x, qy = b.y;
     for (int y = std::max(y0, qy - 1); y <= std::min(y1, qy + 1); ++y)

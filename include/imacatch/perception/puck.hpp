@@ -151,7 +151,8 @@ private:
   bool ring_alive(const SurfaceView& view, int x, int y, double r, double w, std::int64_t since) const noexcept;
   std::int64_t newest_on_ring(const SurfaceView& view, int x, int y, double r, double w) const noexcept;
   float window_score(int wx, int wy) const noexcept;
-  // window_score at (wx + i, wy) for i in [0, n) into row_scores_ (n <= its size).
+  // window_score at (wx + 2 i, wy) for i in [0, n) into row_scores_ (n <= its size): a row of
+  // the stride-2 grid of candidates.
   const float* window_scores(int wx, int wy, int n) noexcept;
   bool choose_radius(const SurfaceView& view, int cx, int cy, int s, double track_tau, double& u, double& v) noexcept;
   struct Detection {

@@ -19,6 +19,7 @@ class RingTemplate {
 public:
   // Reserves room for radii up to max_radius (so that later build() calls do not allocate).
   explicit RingTemplate(double max_radius = 48.0);
+  static constexpr int kSpanSlack = 8 * 2 + 4;  // of score_span / score_runs_span
   // Builds the template for radius r (> 0) and width w (> 0) for rows `stride` floats apart.
   // Sub-sampled images: pass r and w in the sub-sampled pixels.
   void build(double r, double w, std::ptrdiff_t stride, std::ptrdiff_t prefix_stride = 0) noexcept;
@@ -34,24 +35,21 @@ public:
     for (std::size_t k = 0; k < runs_; ++k) s += run_w_[k] * (center[run_end_[k]] - center[run_begin_[k]]);
     return s;
   }
-  // The scores at center + i for i in [0, n): each the same sum in the same order as score() /
-  // score_runs() at that centre, run over all n at once per template entry (the compiler
-  // vectorises the inner loop; the results are bit-identical).
+  // The scores at center + Step * i for i in [0, n) (Step 1 or 2), each the same sum in the same
+  // order as score() / score_runs() at that centre (bit-identical), 8 centres at a time in
+  // registers. Reads up to kSpanSlack floats past the last centre's entries (the image buffer
+  // must extend that far).
+  template <int Step = 1>
   void score_span(const float* center, int n, float* out) const noexcept {
-    std::fill_n(out, n, 0.0f);
-    for (std::size_t k = 0; k < size_; ++k) {
-      const float w = weights_[k];
-      const float* c = center + offsets_[k];
-      for (int i = 0; i < n; ++i) out[i] += w * c[i];
-    }
+    span_scores<Step>(n, out, size_, [&](std::size_t k, int i) noexcept {
+      return Term{weights_[k], center + offsets_[k] + Step * i, nullptr};
+    });
   }
+  template <int Step = 1>
   void score_runs_span(const float* center, int n, float* out) const noexcept {
-    std::fill_n(out, n, 0.0f);
-    for (std::size_t k = 0; k < runs_; ++k) {
-      const float w = run_w_[k];
-      const float *e = center + run_end_[k], *b = center + run_begin_[k];
-      for (int i = 0; i < n; ++i) out[i] += w * (e[i] - b[i]);
-    }
+    span_scores<Step>(n, out, runs_, [&](std::size_t k, int i) noexcept {
+      return Term{run_w_[k], center + run_end_[k] + Step * i, center + run_begin_[k] + Step * i};
+    });
   }
   bool use_runs() const noexcept { return runs_ > 0 && 3 * runs_ < size_; }
   int extent() const noexcept { return extent_; }
@@ -63,6 +61,47 @@ public:
   std::ptrdiff_t offset(std::size_t k) const noexcept { return offsets_[k]; }
 
 private:
+  // Entry k of a template at centre i of a span: weight * (*a - *b), or weight * *a without b.
+  struct Term {
+    float w;
+    const float *a, *b;
+  };
+  using Lanes = float __attribute__((vector_size(16)));
+  template <int Step>
+  static Lanes load(const float* p) noexcept {  // p[0], p[Step], p[2 Step], p[3 Step]
+    Lanes lo;
+    __builtin_memcpy(&lo, p, sizeof lo);
+    if constexpr (Step == 1) {
+      return lo;
+    } else {
+      static_assert(Step == 2);
+      Lanes hi;
+      __builtin_memcpy(&hi, p + 4, sizeof hi);
+      return __builtin_shufflevector(lo, hi, 0, 2, 4, 6);
+    }
+  }
+  // Blocks of 8 centres; the last block is computed whole and stored in part.
+  template <int Step, class TermAt>
+  static void span_scores(int n, float* out, std::size_t entries, TermAt term) noexcept {
+    for (int i = 0; i < n; i += 8) {
+      Lanes s0 = {0.0f, 0.0f, 0.0f, 0.0f}, s1 = s0;
+      for (std::size_t k = 0; k < entries; ++k) {
+        const Term t = term(k, i);
+        if (t.b) {
+          s0 += t.w * (load<Step>(t.a) - load<Step>(t.b));
+          s1 += t.w * (load<Step>(t.a + 4 * Step) - load<Step>(t.b + 4 * Step));
+        } else {
+          s0 += t.w * load<Step>(t.a);
+          s1 += t.w * load<Step>(t.a + 4 * Step);
+        }
+      }
+      float block[8];
+      __builtin_memcpy(block, &s0, sizeof s0);
+      __builtin_memcpy(block + 4, &s1, sizeof s1);
+      std::copy_n(block, std::min(8, n - i), out + i);
+    }
+  }
+
   std::vector<std::ptrdiff_t> offsets_;
   std::vector<float> weights_;
   std::vector<std::ptrdiff_t> run_begin_, run_end_;
