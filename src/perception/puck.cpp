@@ -54,6 +54,10 @@ PuckTracker::PuckTracker(int sensor_width, int sensor_height, PuckSettings setti
   prefix_.assign(static_cast<std::size_t>(side) * (side + 1) + slack, 0.0f);
   ages_.resize(static_cast<std::size_t>(std::max(side * side, 16)));
   row_scores_.assign(static_cast<std::size_t>(side), 0.0f);
+  {  // the annulus box of any radius up to rmax: half-width ceil(r + 1.5 w + 1) <= E
+    annulus_capacity_ = E;
+    annulus_.on.assign(static_cast<std::size_t>(2 * E + 1) * (2 * E + 1), 0);
+  }
   full_margin_ = E;
   full_stride_ = W_ + 2 * E;
   full_.assign(static_cast<std::size_t>(full_stride_) * (H_ + 2 * E), 0.0f);
@@ -102,9 +106,9 @@ double PuckTracker::tau_for_window(const SurfaceView& view, const PixelRect& r, 
   const PixelRect q = intersect(r, view.rect);
   const std::size_t want = static_cast<std::size_t>(std::max(1.0, n));
   // Dense windows: when n pixels fired within tau_min, the clamped n-th age is tau_min (one
-  // counting pass instead of the selection).
+  // counting pass instead of the selection; it stops at the n-th).
   std::size_t young = 0, count = 0;
-  for (int y = q.y0; y < q.y0 + q.h; ++y) {
+  for (int y = q.y0; y < q.y0 + q.h && young < want; ++y) {
     const std::int64_t* t = view.times + (y - view.rect.y0) * view.tstride + (q.x0 - view.rect.x0);
     for (int x = 0; x < q.w; ++x) young += t[x] > kNever && now - t[x] < s_.tau_min_us;
   }
@@ -498,18 +502,37 @@ bool PuckTracker::detect(const SurfaceView& view) noexcept {
   return false;
 }
 
-// Time of the newest event on the annulus |d - r| <= w / 2 + 1 around (x, y) (kNever if none).
-std::int64_t PuckTracker::newest_on_ring(const SurfaceView& view, int x, int y, double r, double w) const noexcept {
+// The annulus |d - r| <= w / 2 + 1 as a mask over the box of half-width ceil(hi + w) (the box of
+// ring_alive), d the distance of a pixel from the box's centre; rebuilt when r or w changes.
+const PuckTracker::AnnulusMask& PuckTracker::annulus(double r, double w) noexcept {
+  AnnulusMask& m = annulus_;
+  if (r == m.r && w == m.w) return m;
+  m.r = r;
+  m.w = w;
   const double lo = std::max(0.0, r - 0.5 * w - 1.0), hi = r + 0.5 * w + 1.0;
-  const PixelRect q = intersect(around(x, y, static_cast<int>(std::ceil(hi))), view.rect);
+  // (Boxes are clipped to the room reserved for radius_max: only a start() at a larger radius
+  // would need more, and its template is clipped the same way.)
+  m.half = std::min(static_cast<int>(std::ceil(hi + w)), annulus_capacity_);
+  m.ring_half = std::min(static_cast<int>(std::ceil(hi)), m.half);
+  const int side = 2 * m.half + 1;
+  for (int dy = -m.half; dy <= m.half; ++dy)
+    for (int dx = -m.half; dx <= m.half; ++dx) {
+      const double d2 = static_cast<double>(dx) * dx + static_cast<double>(dy) * dy;
+      m.on[static_cast<std::size_t>((dy + m.half) * side + dx + m.half)] = d2 >= lo * lo && d2 <= hi * hi;
+    }
+  return m;
+}
+
+// Time of the newest event on the annulus |d - r| <= w / 2 + 1 around (x, y) (kNever if none).
+std::int64_t PuckTracker::newest_on_ring(const SurfaceView& view, int x, int y, double r, double w) noexcept {
+  const AnnulusMask& m = annulus(r, w);
+  const int side = 2 * m.half + 1;
+  const PixelRect q = intersect(around(x, y, m.ring_half), view.rect);
   std::int64_t newest = kNever;
   for (int yy = q.y0; yy < q.y0 + q.h; ++yy) {
     const std::int64_t* t = view.times + (yy - view.rect.y0) * view.tstride + (q.x0 - view.rect.x0);
-    const double dy = yy - y;
-    for (int xx = 0; xx < q.w; ++xx) {
-      const double dx = q.x0 + xx - x, d2 = dx * dx + dy * dy;
-      if (t[xx] > newest && d2 >= lo * lo && d2 <= hi * hi) newest = t[xx];
-    }
+    const std::uint8_t* on = m.on.data() + (yy - y + m.half) * side + (q.x0 - x + m.half);
+    for (int xx = 0; xx < q.w; ++xx) newest = std::max(newest, on[xx] ? t[xx] : kNever);
   }
   return newest;
 }
@@ -519,21 +542,24 @@ std::int64_t PuckTracker::newest_on_ring(const SurfaceView& view, int x, int y, 
 // of the box (the ring's inside and a band of width w outside it): alive when the ring has at
 // least 3 and more than 3 times the density of the rest (a local signal-to-background test; the
 // box's background activity is the same per pixel).
-bool PuckTracker::ring_alive(const SurfaceView& view, int x, int y, double r, double w, std::int64_t since) const noexcept {
-  const double lo = std::max(0.0, r - 0.5 * w - 1.0), hi = r + 0.5 * w + 1.0;
-  const PixelRect q = intersect(around(x, y, static_cast<int>(std::ceil(hi + w))), view.rect);
-  double ring = 0, ring_px = 0, rest = 0, rest_px = 0;
+bool PuckTracker::ring_alive(const SurfaceView& view, int x, int y, double r, double w, std::int64_t since) noexcept {
+  const AnnulusMask& m = annulus(r, w);
+  const int side = 2 * m.half + 1;
+  const PixelRect q = intersect(around(x, y, m.half), view.rect);
+  long ring = 0, ring_px = 0, fired = 0;
   for (int yy = q.y0; yy < q.y0 + q.h; ++yy) {
     const std::int64_t* t = view.times + (yy - view.rect.y0) * view.tstride + (q.x0 - view.rect.x0);
-    const double dy = yy - y;
+    const std::uint8_t* on = m.on.data() + (yy - y + m.half) * side + (q.x0 - x + m.half);
     for (int xx = 0; xx < q.w; ++xx) {
-      const double dx = q.x0 + xx - x, d2 = dx * dx + dy * dy;
-      const bool on = d2 >= lo * lo && d2 <= hi * hi;
-      (on ? ring_px : rest_px) += 1.0;
-      if (t[xx] > since) (on ? ring : rest) += 1.0;
+      const long f = t[xx] > since;
+      ring_px += on[xx];
+      ring += on[xx] & f;
+      fired += f;
     }
   }
-  return ring >= 3.0 && ring * rest_px > 3.0 * (rest + 1.0) * ring_px;
+  const double rg = static_cast<double>(ring), rg_px = static_cast<double>(ring_px);
+  const double rest = static_cast<double>(fired - ring), rest_px = static_cast<double>(static_cast<long>(q.w) * q.h - ring_px);
+  return rg >= 3.0 && rg * rest_px > 3.0 * (rest + 1.0) * rg_px;
 }
 
 PuckTracker::Detection PuckTracker::detect_at(const SurfaceView& view, double tau) noexcept {

@@ -54,15 +54,18 @@ void RingTemplate::build(double r, double w, std::ptrdiff_t stride, std::ptrdiff
   const float wp = npos ? 1.0f / static_cast<float>(npos) : 0.0f;
   const float win = nin ? (nout ? -0.5f : -1.0f) / static_cast<float>(nin) : 0.0f;
   const float wout = nout ? (nin ? -0.5f : -1.0f) / static_cast<float>(nout) : 0.0f;
-  std::size_t k = 0;
-  for (int pass = 1; pass <= 3; ++pass)
-    for (int dy = -extent_; dy <= extent_; ++dy)
-      for (int dx = -extent_; dx <= extent_; ++dx) {
-        if (cls(dx, dy) != pass || k >= capacity_) continue;
-        offsets_[k] = dy * stride + dx;
-        weights_[k] = pass == 1 ? wp : (pass == 2 ? win : wout);
-        ++k;
-      }
+  // Entries ring first, then inside, then outside, each in row order: one pass, a cursor per class.
+  std::size_t next[4] = {0, 0, npos, npos + nin};
+  const float wc[4] = {0.0f, wp, win, wout};
+  const std::uint8_t* cell = class_.data();
+  for (int dy = -extent_; dy <= extent_; ++dy)
+    for (int dx = -extent_; dx <= extent_; ++dx, ++cell) {
+      if (*cell == 0) continue;
+      const std::size_t k = next[*cell]++;
+      offsets_[k] = dy * stride + dx;
+      weights_[k] = wc[*cell];
+    }
+  const std::size_t k = npos + nin + nout;
   size_ = k;
   positives_ = std::min(npos, k);
   norm2_ = 0.0;
@@ -71,7 +74,6 @@ void RingTemplate::build(double r, double w, std::ptrdiff_t stride, std::ptrdiff
   // Runs of equal class along each row (for the prefix-sum form).
   runs_ = 0;
   if (prefix_stride <= 0) return;
-  const float wc[4] = {0.0f, wp, win, wout};
   for (int dy = -extent_; dy <= extent_; ++dy) {
     int dx = -extent_;
     while (dx <= extent_) {

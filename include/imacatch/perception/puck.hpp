@@ -148,8 +148,15 @@ private:
   void update_state(const SurfaceView& view, const TrackPeak& pk, double pu, double pv) noexcept;
   PuckEstimate estimate(std::int64_t now, double mean_age) const noexcept;
   void build_prefix(int side) noexcept;
-  bool ring_alive(const SurfaceView& view, int x, int y, double r, double w, std::int64_t since) const noexcept;
-  std::int64_t newest_on_ring(const SurfaceView& view, int x, int y, double r, double w) const noexcept;
+  // The annulus of ring_alive / newest_on_ring for (r, w), cached.
+  struct AnnulusMask {
+    double r = -1.0, w = -1.0;
+    int half = 0, ring_half = 0;    // box half-widths: ceil(hi + w) (the mask), ceil(hi)
+    std::vector<std::uint8_t> on;   // (2 half + 1)^2, 1 on the annulus
+  };
+  const AnnulusMask& annulus(double r, double w) noexcept;
+  bool ring_alive(const SurfaceView& view, int x, int y, double r, double w, std::int64_t since) noexcept;
+  std::int64_t newest_on_ring(const SurfaceView& view, int x, int y, double r, double w) noexcept;
   float window_score(int wx, int wy) const noexcept;
   // window_score at (wx + 2 i, wy) for i in [0, n) into row_scores_ (n <= its size): a row of
   // the stride-2 grid of candidates.
@@ -174,6 +181,8 @@ private:
   std::ptrdiff_t work_stride_ = 0;
   int work_margin_ = 0, max_search_ = 0;
   std::vector<std::int64_t> ages_;
+  AnnulusMask annulus_;
+  int annulus_capacity_ = 0;  // largest half-width annulus_.on has room for
 
   std::vector<float> full_;                    // recency-weighted full frame, padded
   struct Level {  // mean-pooled copy (factor f), padded by pool_margin_, with its integral image
