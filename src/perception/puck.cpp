@@ -153,22 +153,37 @@ std::int64_t zero_weight_age(float inv) noexcept {
 
 // One row of fill_weighted: weights w = ev(e) * max(0, 1 - age * inv) into o and their sums
 // (w, w * age, w^2) in pixel order. Pixels at least zero_age old have w = 0 and add nothing
-// (adding +0 changes no sum), so the sums equal the plain loop's bit for bit.
+// (adding +0 changes no sum), so the sums equal the plain loop's bit for bit. Runs of 8 such
+// pixels are found with one branch: the sign bits of (now - zero_age) - t, or-ed.
 template <class Contrast>
 void fill_row(const float* e, const std::int64_t* t, float* o, int n, std::int64_t now, float inv,
               std::int64_t zero_age, Contrast ev, float& rw, float& rwa, float& rww) noexcept {
-  for (int x = 0; x < n; ++x) {
-    const std::int64_t age_us = now - t[x];
-    if (age_us >= zero_age) {
-      o[x] = 0.0f;
-      continue;
+  constexpr int kRun = 8;
+  const bool runs = zero_age < std::numeric_limits<std::int64_t>::max() / 2;
+  const std::int64_t old_limit = runs ? now - zero_age : 0;  // t <= old_limit: weight 0
+  for (int x0 = 0; x0 < n; x0 += kRun) {
+    const int x1 = std::min(n, x0 + kRun);
+    if (runs && x1 - x0 == kRun) {
+      std::uint64_t young = 0;
+      for (int x = x0; x < x1; ++x) young |= static_cast<std::uint64_t>(old_limit - t[x]);
+      if (!(young >> 63)) {
+        std::fill(o + x0, o + x1, 0.0f);
+        continue;
+      }
     }
-    const float age = static_cast<float>(age_us);
-    const float w = ev(e[x]) * std::max(0.0f, 1.0f - age * inv);
-    o[x] = w;
-    rw += w;
-    rwa += w * age;
-    rww += w * w;
+    for (int x = x0; x < x1; ++x) {
+      const std::int64_t age_us = now - t[x];
+      if (age_us >= zero_age) {
+        o[x] = 0.0f;
+        continue;
+      }
+      const float age = static_cast<float>(age_us);
+      const float w = ev(e[x]) * std::max(0.0f, 1.0f - age * inv);
+      o[x] = w;
+      rw += w;
+      rwa += w * age;
+      rww += w * w;
+    }
   }
 }
 }  // namespace
@@ -605,15 +620,25 @@ PuckTracker::Detection PuckTracker::detect_at(const SurfaceView& view, double ta
     const int x0 = std::max(0, region.x0 / L.f), x1 = std::min(L.w, (region.x0 + region.w + L.f - 1) / L.f);
     const int y0 = std::max(0, region.y0 / L.f), y1 = std::min(L.h, (region.y0 + region.h + L.f - 1) / L.f);
     const float min_mass = 0.5f;  // at least half a lit coarse pixel around the candidate
+    auto box_mass = [&](int xa, int ya, int xb, int yb) noexcept {  // pixels [xa, xb) x [ya, yb)
+      return L.integral[yb * iw + xb] - L.integral[ya * iw + xb] - L.integral[yb * iw + xa] + L.integral[ya * iw + xa];
+    };
+    // Tiles of 16 candidates whose boxes together hold less than min_mass / 2 are skipped: each
+    // box is inside that union, and the integral's round-off (< 1e-4 even for 8192^2 pixels of
+    // value 1) cannot lift a box from below min_mass / 2 to min_mass.
+    constexpr int kTile = 16;
     for (int y = y0; y < y1; ++y) {
       const int ya = std::max(0, y - e), yb = std::min(L.h, y + e + 1);
-      for (int x = x0; x < x1; ++x) {
-        const int xa = std::max(0, x - e), xb = std::min(L.w, x + e + 1);
-        const double mass = L.integral[yb * iw + xb] - L.integral[ya * iw + xb] - L.integral[yb * iw + xa] +
-                            L.integral[ya * iw + xa];
-        if (mass < min_mass) continue;
-        const double sc = tmpl_.score(P + y * L.stride + x) * inv_norm;
-        if (sc > level_best[l].score) level_best[l] = {sc, r, x, y};
+      if (box_mass(0, ya, L.w, yb) < 0.5 * min_mass) continue;
+      for (int tx = x0; tx < x1; tx += kTile) {
+        const int tx1 = std::min(x1, tx + kTile);
+        if (box_mass(std::max(0, tx - e), ya, std::min(L.w, tx1 + e), yb) < 0.5 * min_mass) continue;
+        for (int x = tx; x < tx1; ++x) {
+          const int xa = std::max(0, x - e), xb = std::min(L.w, x + e + 1);
+          if (box_mass(xa, ya, xb, yb) < min_mass) continue;
+          const double sc = tmpl_.score(P + y * L.stride + x) * inv_norm;
+          if (sc > level_best[l].score) level_best[l] = {sc, r, x, y};
+        }
       }
     }
   }
