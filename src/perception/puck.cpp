@@ -206,6 +206,8 @@ PuckTracker::FillStats PuckTracker::fill_weighted(const SurfaceView& view, const
     const std::int64_t* t = view.times + (y - view.rect.y0) * view.tstride + (q.x0 - view.rect.x0);
     float* o = out + (y - oy) * stride + (q.x0 - ox);
     float rw = 0.0f, rwa = 0.0f, rww = 0.0f;
+    if (y + 4 < q.y0 + q.h)  // rows 4 ahead: the surfaces are larger than the cache
+      for (int x = 0; x < q.w; x += 8) __builtin_prefetch(t + 4 * view.tstride + x);
     if (!s_.recency) {
       for (int x = 0; x < q.w; ++x) {
         o[x] = e[x];
@@ -325,7 +327,7 @@ PuckEstimate PuckTracker::track(const SurfaceView& view) noexcept {
   const int half = s + std::min(ext, work_margin_) + 1;
   const int ox = cx - half, oy = cy - half;
   const int side = 2 * half + 1;
-  for (int y = 0; y < side; ++y) std::fill_n(work_.data() + y * work_stride_, side, 0.0f);
+  clear_window(view, around(cx, cy, half));
   const PixelRect roi = around(cx, cy, s + static_cast<int>(std::ceil(r_)) + 1);
   const double n = s_.recency_events > 0.0 ? s_.recency_events : 2.0 * std::numbers::pi * r_;
   const double tau = s_.recency ? tau_for_window(view, roi, n, now) : 1.0;
@@ -400,6 +402,14 @@ PuckEstimate PuckTracker::track(const SurfaceView& view) noexcept {
   return estimate(now, mean_age);
 }
 
+// Zeroes the window `w` of work_ where fill_weighted will not write it: only needed where w
+// reaches past the view (fill_weighted writes every pixel of w inside it).
+void PuckTracker::clear_window(const SurfaceView& view, const PixelRect& w) noexcept {
+  const PixelRect inside = intersect(w, view.rect);
+  if (inside.w == w.w && inside.h == w.h) return;
+  for (int y = 0; y < w.h; ++y) std::fill_n(work_.data() + y * work_stride_, w.w, 0.0f);
+}
+
 // Row prefix sums of the first `side` rows and columns of work_ (for the run form of templates).
 void PuckTracker::build_prefix(int side) noexcept {
   const std::ptrdiff_t ps = work_stride_ + 1;
@@ -446,7 +456,7 @@ bool PuckTracker::choose_radius(const SurfaceView& view, int cx, int cy, int s, 
   const double tau = s_.recency ? tau_for_window(view, around(cx, cy, reach + static_cast<int>(std::ceil(r_top)) + 1),
                                                  2.0 * std::numbers::pi * r_top, now)
                                 : 1.0;
-  for (int y = 0; y < side; ++y) std::fill_n(work_.data() + y * work_stride_, side, 0.0f);
+  clear_window(view, around(cx, cy, half));
   fill_weighted(view, around(cx, cy, half), tau, work_.data(), work_stride_, ox, oy);
   build_prefix(side);  // every candidate radius, whichever form it uses
   auto raw_at = [&](int x, int y) noexcept { return window_score(x - ox, y - oy); };

@@ -147,6 +147,7 @@ private:
   };
   void update_state(const SurfaceView& view, const TrackPeak& pk, double pu, double pv) noexcept;
   PuckEstimate estimate(std::int64_t now, double mean_age) const noexcept;
+  void clear_window(const SurfaceView& view, const PixelRect& w) noexcept;
   void build_prefix(int side) noexcept;
   // The annulus of ring_alive / newest_on_ring for (r, w), cached.
   struct AnnulusMask {
