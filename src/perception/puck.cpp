@@ -413,19 +413,23 @@ void PuckTracker::clear_window(const SurfaceView& view, const PixelRect& w) noex
 // Row prefix sums of the first `side` rows and columns of work_ (for the run form of templates).
 void PuckTracker::build_prefix(int side) noexcept {
   const std::ptrdiff_t ps = work_stride_ + 1;
-  for (int y = 0; y < side; ++y) {
-    const float* w = work_.data() + y * work_stride_;
-    float* p = prefix_.data() + y * ps;
-    float acc = 0.0f;
-    p[0] = 0.0f;
-    for (int x = 0; x < side; ++x) p[x + 1] = acc += w[x];
+  constexpr int kRows = 4;  // rows at a time: independent running sums, each in column order
+  for (int y0 = 0; y0 < side; y0 += kRows) {
+    const int rows = std::min(kRows, side - y0);
+    float acc[kRows] = {0.0f, 0.0f, 0.0f, 0.0f};
+    for (int r = 0; r < rows; ++r) prefix_[(y0 + r) * ps] = 0.0f;
+    for (int x = 0; x < side; ++x)
+      for (int r = 0; r < rows; ++r)
+        prefix_[(y0 + r) * ps + x + 1] = acc[r] += work_[(y0 + r) * work_stride_ + x];
   }
 }
 
 // Template score centred at window pixel (wx, wy) of work_, in the form the template prefers.
 float PuckTracker::window_score(int wx, int wy) const noexcept {
-  return tmpl_.use_runs() ? tmpl_.score_runs(prefix_.data() + wy * (work_stride_ + 1) + wx)
-                          : tmpl_.score(work_.data() + wy * work_stride_ + wx);
+  float v;  // the span form with one centre: the same sum, its terms in SIMD lanes, not serial
+  if (tmpl_.use_runs()) tmpl_.score_runs_span(prefix_.data() + wy * (work_stride_ + 1) + wx, 1, &v);
+  else tmpl_.score_span(work_.data() + wy * work_stride_ + wx, 1, &v);
+  return v;
 }
 
 const float* PuckTracker::window_scores(int wx, int wy, int n) noexcept {

@@ -80,25 +80,25 @@ private:
       return __builtin_shufflevector(lo, hi, 0, 2, 4, 6);
     }
   }
-  // Blocks of 8 centres; the last block is computed whole and stored in part.
+  // Blocks of 8 centres (4 for a last block of up to 4), computed whole and stored in part.
+  template <int Step, int Blocks, class TermAt>
+  static void block_scores(int i, int count, float* out, std::size_t entries, TermAt term) noexcept {
+    Lanes acc[Blocks] = {};
+    for (std::size_t k = 0; k < entries; ++k) {
+      const Term t = term(k, i);
+      for (int j = 0; j < Blocks; ++j)
+        acc[j] += t.b ? t.w * (load<Step>(t.a + 4 * Step * j) - load<Step>(t.b + 4 * Step * j))
+                      : t.w * load<Step>(t.a + 4 * Step * j);
+    }
+    float block[4 * Blocks];
+    __builtin_memcpy(block, acc, sizeof acc);
+    std::copy_n(block, std::min(4 * Blocks, count), out + i);
+  }
   template <int Step, class TermAt>
   static void span_scores(int n, float* out, std::size_t entries, TermAt term) noexcept {
     for (int i = 0; i < n; i += 8) {
-      Lanes s0 = {0.0f, 0.0f, 0.0f, 0.0f}, s1 = s0;
-      for (std::size_t k = 0; k < entries; ++k) {
-        const Term t = term(k, i);
-        if (t.b) {
-          s0 += t.w * (load<Step>(t.a) - load<Step>(t.b));
-          s1 += t.w * (load<Step>(t.a + 4 * Step) - load<Step>(t.b + 4 * Step));
-        } else {
-          s0 += t.w * load<Step>(t.a);
-          s1 += t.w * load<Step>(t.a + 4 * Step);
-        }
-      }
-      float block[8];
-      __builtin_memcpy(block, &s0, sizeof s0);
-      __builtin_memcpy(block + 4, &s1, sizeof s1);
-      std::copy_n(block, std::min(8, n - i), out + i);
+      if (n - i > 4) block_scores<Step, 2>(i, n - i, out, entries, term);
+      else block_scores<Step, 1>(i, n - i, out, entries, term);
     }
   }
 
