@@ -60,7 +60,7 @@ PuckTracker::PuckTracker(int sensor_width, int sensor_height, PuckSettings setti
   }
   full_margin_ = E;
   full_stride_ = W_ + 2 * E;
-  full_.assign(static_cast<std::size_t>(full_stride_) * (H_ + 2 * E), 0.0f);
+  full_.assign(static_cast<std::size_t>(full_stride_) * (H_ + 2 * E) + slack, 0.0f);
   pool_margin_ = E / 2 + 2;
   for (int l = 0; l < 3; ++l) {
     Level& L = levels_[l];
@@ -68,7 +68,7 @@ PuckTracker::PuckTracker(int sensor_width, int sensor_height, PuckSettings setti
     L.w = W_ / L.f;
     L.h = H_ / L.f;
     L.stride = L.w + 2 * pool_margin_;
-    L.img.assign(static_cast<std::size_t>(L.stride) * (L.h + 2 * pool_margin_), 0.0f);
+    L.img.assign(static_cast<std::size_t>(L.stride) * (L.h + 2 * pool_margin_) + slack, 0.0f);
     L.integral.assign(static_cast<std::size_t>(L.w + 1) * (L.h + 1), 0.0);
   }
   r_ = s_.radius_px > 0 ? s_.radius_px : s_.radius_min_px;
@@ -592,6 +592,12 @@ bool PuckTracker::ring_alive(const SurfaceView& view, int x, int y, double r, do
 }
 
 PuckTracker::Detection PuckTracker::detect_at(const SurfaceView& view, double tau) noexcept {
+  // tmpl_'s score at one centre, in the span form (the same sum; images have the span's slack).
+  auto score_at = [this](const float* center) noexcept {
+    float v;
+    tmpl_.score_span(center, 1, &v);
+    return v;
+  };
   std::fill(full_.begin(), full_.end(), 0.0f);
   const PixelRect region = intersect(view.rect, {0, 0, W_, H_});
   const FillStats fill =
@@ -650,7 +656,7 @@ PuckTracker::Detection PuckTracker::detect_at(const SurfaceView& view, double ta
         for (int x = tx; x < tx1; ++x) {
           const int xa = std::max(0, x - e), xb = std::min(L.w, x + e + 1);
           if (box_mass(xa, ya, xb, yb) < min_mass) continue;
-          const double sc = tmpl_.score(P + y * L.stride + x) * inv_norm;
+          const double sc = score_at(P + y * L.stride + x) * inv_norm;
           if (sc > level_best[l].score) level_best[l] = {sc, r, x, y};
         }
       }
@@ -666,13 +672,15 @@ PuckTracker::Detection PuckTracker::detect_at(const SurfaceView& view, double ta
     const int ux = c.x * f + f / 2, uy = c.y * f + f / 2, h = f / 2 + 1;
     float fbest = -1.0f;
     int fx = ux, fy = uy;
-    for (int y = std::max(0, uy - h); y <= std::min(H_ - 1, uy + h); ++y)
-      for (int x = std::max(0, ux - h); x <= std::min(W_ - 1, ux + h); ++x) {
-        const float sc = tmpl_.score(f0 + y * full_stride_ + x);
-        if (sc > fbest) fbest = sc, fx = x, fy = y;
-      }
+    const int rx0 = std::max(0, ux - h), rx1 = std::min(W_ - 1, ux + h);
+    float row[16];  // 2 h + 1 <= 11 scores (f <= 8)
+    for (int y = std::max(0, uy - h); y <= std::min(H_ - 1, uy + h); ++y) {
+      tmpl_.score_span(f0 + y * full_stride_ + rx0, rx1 - rx0 + 1, row);
+      for (int x = rx0; x <= rx1; ++x)
+        if (const float sc = row[x - rx0]; sc > fbest) fbest = sc, fx = x, fy = y;
+    }
     auto at = [&](int x, int y) {
-      return (x < 0 || y < 0 || x >= W_ || y >= H_) ? 0.0f : tmpl_.score(f0 + y * full_stride_ + x);
+      return (x < 0 || y < 0 || x >= W_ || y >= H_) ? 0.0f : score_at(f0 + y * full_stride_ + x);
     };
     const double sig = fbest / std::sqrt(fill.variance * tmpl_.norm2());
     if (sig > best.sigma && newest_on_ring(view, fx, fy, c.r, ring_width(c.r)) >= view.t_now - s_.detect_fresh_us) {
