@@ -45,27 +45,37 @@ namespace {
 // m is 1 at the event pixel and 0 elsewhere, and every value is in [0, 1]).
 using Block = float __attribute__((vector_size(16)));
 
-template <int N>
-struct RowFactors {
-  Block f[N], m[N];
-  RowFactors(const float* factor, const float* set) noexcept {
-    for (int b = 0; b < N; ++b) {
-      std::memcpy(&f[b], factor + 4 * b, sizeof(Block));
-      std::memcpy(&m[b], set + 4 * b, sizeof(Block));
+// The k x k patch around the event at (x, y) (sensor pixels), for a compile-time k: each row's
+// blocks multiplied by the row factors for the patch's first lane, the event's row maxed with
+// the set pattern. `surface` is the padded surface (rows `step` blocks apart, pad pixels).
+template <int K>
+[[gnu::always_inline]] inline void decay_patch(Block* surface, std::size_t step, int pad, const float* factor,
+                                               const float* set, std::size_t table_stride, int x, int y) noexcept {
+  constexpr int kLanes = 4;
+  constexpr int kBlocks = (K + kLanes - 1 + kLanes - 1) / kLanes;  // a patch starting at any lane
+  const std::size_t column = static_cast<std::size_t>(x + pad - K / 2);
+  Block f[kBlocks], m[kBlocks];
+  std::memcpy(f, factor + column % kLanes * table_stride, sizeof f);
+  std::memcpy(m, set + column % kLanes * table_stride, sizeof m);
+  Block* row = surface + static_cast<std::size_t>(y + pad - K / 2) * step + column / kLanes;
+  for (int r = 0; r < K; ++r, row += step)
+    for (int b = 0; b < kBlocks; ++b) {
+      const Block v = row[b] * f[b];
+      row[b] = r == K / 2 ? (v > m[b] ? v : m[b]) : v;
     }
-  }
-};
+}
 }  // namespace
 
-// The per-event loop for a compile-time k: decay the patch's rows, set the event pixel, record
-// its time. The state is held in locals (the surface's stores could alias the members).
+// The per-event loop for a compile-time k. The state is held in locals (the surface's stores
+// could alias the members).
 template <int K>
 std::size_t Eros::apply(std::span<const Event> events, std::int64_t t_stop) noexcept {
-  constexpr int kBlocks = (K + kLanes - 1 + kLanes - 1) / kLanes;  // a patch starting at any lane
-  static_assert(kBlocks <= kMaxBlocks);
+  static_assert((K + 6) / kLanes <= kMaxBlocks);
   const std::size_t step = stride_ / kLanes, w = static_cast<std::size_t>(width_);
   const int width = width_, height = height_, pad = pad_;
   Block* const surface = reinterpret_cast<Block*>(surface_.data());
+  const float* const factor = &factor_[0][0];
+  const float* const set = &set_[0][0];
   std::int64_t* const times = times_.data();
   std::int64_t* const recent = recent_.data();
   std::uint64_t count = count_;
@@ -75,14 +85,7 @@ std::size_t Eros::apply(std::span<const Event> events, std::int64_t t_stop) noex
     const Event& e = events[i];
     if (e.x >= width || e.y >= height) continue;
     if (e.t >= t_stop) break;
-    const std::size_t column = static_cast<std::size_t>(e.x + pad - K / 2);
-    const RowFactors<kBlocks> rf(factor_[column % kLanes], set_[column % kLanes]);
-    Block* row = surface + static_cast<std::size_t>(e.y + pad - K / 2) * step + column / kLanes;
-    for (int r = 0; r < K; ++r, row += step)
-      for (int b = 0; b < kBlocks; ++b) {
-        const Block v = row[b] * rf.f[b];
-        row[b] = r == K / 2 ? (v > rf.m[b] ? v : rf.m[b]) : v;
-      }
+    decay_patch<K>(surface, step, pad, factor, set, kMaxBlocks * kLanes, e.x, e.y);
     times[static_cast<std::size_t>(e.y) * w + e.x] = e.t;
     recent[count & (kRecent - 1)] = e.t;
     ++count;
@@ -106,11 +109,22 @@ std::size_t Eros::update_until(std::span<const Event> events, std::int64_t t_sto
 }
 
 void Eros::update(int x, int y, std::int64_t t) noexcept {
-  Event e;
-  e.t = t;
-  e.x = static_cast<std::uint16_t>(x);
-  e.y = static_cast<std::uint16_t>(y);
-  update_until(std::span<const Event>(&e, 1), std::numeric_limits<std::int64_t>::max());
+  Block* const surface = reinterpret_cast<Block*>(surface_.data());
+  const std::size_t step = stride_ / kLanes, ts = kMaxBlocks * kLanes;
+  const float *f = &factor_[0][0], *m = &set_[0][0];
+  switch (k_) {
+    case 3: decay_patch<3>(surface, step, pad_, f, m, ts, x, y); break;
+    case 5: decay_patch<5>(surface, step, pad_, f, m, ts, x, y); break;
+    case 7: decay_patch<7>(surface, step, pad_, f, m, ts, x, y); break;
+    case 9: decay_patch<9>(surface, step, pad_, f, m, ts, x, y); break;
+    case 11: decay_patch<11>(surface, step, pad_, f, m, ts, x, y); break;
+    case 13: decay_patch<13>(surface, step, pad_, f, m, ts, x, y); break;
+    default: decay_patch<15>(surface, step, pad_, f, m, ts, x, y); break;
+  }
+  times_[static_cast<std::size_t>(y) * width_ + x] = t;
+  recent_[count_ & (kRecent - 1)] = t;
+  ++count_;
+  latest_ = t;
 }
 
 std::int64_t Eros::recent_time(int n) const noexcept {
