@@ -52,6 +52,7 @@ PuckTracker::PuckTracker(int sensor_width, int sensor_height, PuckSettings setti
   const std::size_t slack = RingTemplate::kSpanSlack;  // span scores read past a window's last pixel
   work_.assign(static_cast<std::size_t>(side) * side + slack, 0.0f);
   prefix_.assign(static_cast<std::size_t>(side) * (side + 1) + slack, 0.0f);
+  planes_.assign(static_cast<std::size_t>(2 * side) * RingTemplate::plane_stride(side + 1) + slack, 0.0f);
   ages_.resize(static_cast<std::size_t>(std::max(side * side, 16)));
   row_scores_.assign(static_cast<std::size_t>(side), 0.0f);
   {  // the annulus box of any radius up to rmax: half-width ceil(r + 1.5 w + 1) <= E
@@ -412,7 +413,7 @@ void PuckTracker::clear_window(const SurfaceView& view, const PixelRect& w) noex
 
 // Row prefix sums of the first `side` rows and columns of work_ (for the run form of templates).
 void PuckTracker::build_prefix(int side) noexcept {
-  const std::ptrdiff_t ps = work_stride_ + 1;
+  const std::ptrdiff_t ps = work_stride_ + 1, ps2 = RingTemplate::plane_stride(ps);
   constexpr int kRows = 4;  // rows at a time: independent running sums, each in column order
   for (int y0 = 0; y0 < side; y0 += kRows) {
     const int rows = std::min(kRows, side - y0);
@@ -421,6 +422,14 @@ void PuckTracker::build_prefix(int side) noexcept {
     for (int x = 0; x < side; ++x)
       for (int r = 0; r < rows; ++r)
         prefix_[(y0 + r) * ps + x + 1] = acc[r] += work_[(y0 + r) * work_stride_ + x];
+  }
+  // The same sums split by column parity (RingTemplate::score_runs_planes).
+  for (int y = 0; y < side; ++y) {
+    const float* p = prefix_.data() + y * ps;
+    float* even = planes_.data() + 2 * y * ps2;
+    float* odd = even + ps2;
+    for (int j = 0; 2 * j <= side; ++j) even[j] = p[2 * j];
+    for (int j = 0; 2 * j + 1 <= side; ++j) odd[j] = p[2 * j + 1];
   }
 }
 
@@ -435,7 +444,7 @@ float PuckTracker::window_score(int wx, int wy) const noexcept {
 const float* PuckTracker::window_scores(int wx, int wy, int n) noexcept {
   float* out = row_scores_.data();
   n = std::min(n, static_cast<int>(row_scores_.size()));
-  if (tmpl_.use_runs()) tmpl_.score_runs_span<2>(prefix_.data() + wy * (work_stride_ + 1) + wx, n, out);
+  if (tmpl_.use_runs()) tmpl_.score_runs_planes(planes_.data(), wx, wy, n, out);
   else tmpl_.score_span<2>(work_.data() + wy * work_stride_ + wx, n, out);
   return out;
 }

@@ -19,6 +19,10 @@ RingTemplate::RingTemplate(double max_radius) {
   run_capacity_ = static_cast<std::size_t>(2 * e + 1) * 8;
   run_begin_.resize(run_capacity_);
   run_end_.resize(run_capacity_);
+  for (int p = 0; p < 2; ++p) {
+    plane_begin_[p].resize(run_capacity_);
+    plane_end_[p].resize(run_capacity_);
+  }
   run_w_.resize(run_capacity_);
   class_.resize(capacity_);
   // hypot(dx, dy) for |dx|, |dy| <= e, computed once (build() only compares).
@@ -87,6 +91,14 @@ void RingTemplate::build(double r, double w, std::ptrdiff_t stride, std::ptrdiff
         }
         run_begin_[runs_] = dy * prefix_stride + dx;
         run_end_[runs_] = dy * prefix_stride + end;
+        // Column cx + c of P, for a centre of parity p: plane row 2 dy + ((c + p) & 1), index
+        // (c + p) >> 1 past the centre's (cx - p) / 2.
+        const std::ptrdiff_t ps2 = plane_stride(prefix_stride);
+        for (int p = 0; p < 2; ++p) {
+          auto at = [&](int col) { return (2 * dy + ((col + p) & 1)) * ps2 + ((col + p) >> 1); };
+          plane_begin_[p][runs_] = at(dx);
+          plane_end_[p][runs_] = at(end);
+        }
         run_w_[runs_] = wc[c];
         ++runs_;
       }

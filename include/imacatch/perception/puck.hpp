@@ -178,6 +178,7 @@ private:
   // workspace
   RingTemplate tmpl_;
   std::vector<float> work_, prefix_;
+  std::vector<float> planes_;  // prefix_ split by column parity (RingTemplate::score_runs_planes)
   std::vector<float> row_scores_;  // one row of candidates' scores (window_scores)
   std::ptrdiff_t work_stride_ = 0;
   int work_margin_ = 0, max_search_ = 0;

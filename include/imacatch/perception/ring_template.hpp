@@ -51,6 +51,20 @@ public:
       return Term{run_w_[k], center + run_end_[k] + Step * i, center + run_begin_[k] + Step * i};
     });
   }
+  // The prefix-sum image split by column parity, for the stride-2 centres of the tracker's grid:
+  // plane row 2 y holds P[y][0], P[y][2], ..., row 2 y + 1 holds P[y][1], P[y][3], ..., each row
+  // plane_stride(prefix_stride) floats. score_runs_planes gives score_runs_span<2>'s values (the
+  // same sums in the same order) at centres (cx + 2 i, cy), reading consecutive floats.
+  static std::ptrdiff_t plane_stride(std::ptrdiff_t prefix_stride) noexcept { return (prefix_stride + 1) / 2; }
+  void score_runs_planes(const float* planes, int cx, int cy, int n, float* out) const noexcept {
+    const int p = cx & 1;
+    const float* base = planes + 2 * cy * plane_stride(prefix_stride_) + (cx - p) / 2;
+    const std::ptrdiff_t* e = plane_end_[p].data();
+    const std::ptrdiff_t* b = plane_begin_[p].data();
+    span_scores<1>(n, out, runs_, [&](std::size_t k, int i) noexcept {
+      return Term{run_w_[k], base + e[k] + i, base + b[k] + i};
+    });
+  }
   bool use_runs() const noexcept { return runs_ > 0 && 3 * runs_ < size_; }
   int extent() const noexcept { return extent_; }
   double norm2() const noexcept { return norm2_; }  // sum of squared weights
@@ -105,6 +119,7 @@ private:
   std::vector<std::ptrdiff_t> offsets_;
   std::vector<float> weights_;
   std::vector<std::ptrdiff_t> run_begin_, run_end_;
+  std::vector<std::ptrdiff_t> plane_begin_[2], plane_end_[2];  // run offsets in the planes, by centre parity
   std::vector<float> run_w_;
   std::vector<std::uint8_t> class_;  // scratch of build(): 0 none, 1 ring, 2 inside, 3 outside
   std::vector<double> distance_;     // hypot(dx, dy) for 0 <= dx, dy < distance_side_
