@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <random>
 #include <vector>
 
@@ -44,5 +45,43 @@ TEST(RingTemplate, RunFormEqualsSparseForm) {
       const float b = t.score_runs(pre.data() + c * PS + c);
       EXPECT_NEAR(a, b, 2e-4) << r;
     }
+  }
+}
+
+// The span forms (8 centres per SIMD block, stride 1 or 2) and the parity planes of the prefix
+// sums give, at every centre, exactly the serial sums of score() / score_runs().
+TEST(RingTemplate, SpanFormsEqualTheSerialSumsBitForBit) {
+  const int W = 160, PS = W + 1, slack = ip::RingTemplate::kSpanSlack;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  std::vector<float> img(W * W + slack), pre(W * PS + slack, 0.0f);
+  for (int k = 0; k < W * W; ++k) img[k] = u(rng) < 0.3f ? u(rng) : 0.0f;
+  for (int y = 0; y < W; ++y) {
+    float acc = 0.0f;
+    for (int x = 0; x < W; ++x) pre[y * PS + x + 1] = acc += img[y * W + x];
+  }
+  const std::ptrdiff_t ps2 = ip::RingTemplate::plane_stride(PS);
+  std::vector<float> planes(2 * W * ps2 + slack, 0.0f);
+  for (int y = 0; y < W; ++y)
+    for (int x = 0; x < PS; ++x) planes[(2 * y + x % 2) * ps2 + x / 2] = pre[y * PS + x];
+  auto same = [](float a, float b) { return std::memcmp(&a, &b, sizeof a) == 0; };
+  for (double r : {4.0, 9.0, 17.0, 30.0}) {
+    ip::RingTemplate t(40.0);
+    t.build(r, std::max(2.0, r / 4), W, PS);
+    const int n = 13;  // a block of 8 and a tail of 5
+    for (int cy : {70, 75})
+      for (int cx : {60, 61}) {  // both parities
+        float s1[n], s2[n], r2[n], planar[n];
+        t.score_span<1>(img.data() + cy * W + cx, n, s1);
+        t.score_span<2>(img.data() + cy * W + cx, n, s2);
+        t.score_runs_span<2>(pre.data() + cy * PS + cx, n, r2);
+        t.score_runs_planes(planes.data(), cx, cy, n, planar);
+        for (int i = 0; i < n; ++i) {
+          EXPECT_TRUE(same(s1[i], t.score(img.data() + cy * W + cx + i))) << r << " " << i;
+          EXPECT_TRUE(same(s2[i], t.score(img.data() + cy * W + cx + 2 * i))) << r << " " << i;
+          EXPECT_TRUE(same(r2[i], t.score_runs(pre.data() + cy * PS + cx + 2 * i))) << r << " " << i;
+          EXPECT_TRUE(same(planar[i], r2[i])) << r << " " << i;
+        }
+      }
   }
 }
