@@ -63,3 +63,23 @@ TEST(PerceptionAllocation, PipelinePushAllocatesNothing) {
   }
   EXPECT_GT(outputs, 100u);
 }
+
+// A ring growing from 10 to 15 px over 60 ms: the tracker's radius re-choice (every 10 ms) must
+// follow it, inside the pipeline's per-event push (EROS batches between ticks), allocating nothing.
+TEST(PerceptionAllocation, RadiusReChoiceInThePipelineAllocatesNothing) {
+  std::vector<ip::Event> ev;
+  ev.reserve(1 << 17);
+  for (int k = 0; k < 1200; ++k) ring(ev, 200 + 0.05 * k, 200, 10.0 + 5.0 * k / 1200.0, 1000 + k * 50);
+  ip::PipelineSettings ps;
+  ps.threaded = false;
+  ip::PuckEstimate last;
+  ip::PuckPipeline pipe(640, 480, {}, {}, ps, [&](const ip::TrackOutput& o) { last = o.estimate; });
+  imacatch::test::AllocationScope scope;
+  pipe.push(ev);
+  pipe.finish();
+  EXPECT_EQ(scope.count(), 0u);
+  EXPECT_TRUE(last.valid());
+  EXPECT_GT(last.radius_px, 12.0);  // re-chosen upwards from the detection's radius
+  EXPECT_NEAR(last.u, 260, 3.0);
+  EXPECT_NEAR(last.v, 200, 3.0);
+}
