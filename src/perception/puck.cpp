@@ -51,7 +51,6 @@ PuckTracker::PuckTracker(int sensor_width, int sensor_height, PuckSettings setti
   work_stride_ = side;
   const std::size_t slack = RingTemplate::kSpanSlack;  // span scores read past a window's last pixel
   work_.assign(static_cast<std::size_t>(side) * side + slack, 0.0f);
-  prefix_.assign(static_cast<std::size_t>(side) * (side + 1) + slack, 0.0f);
   planes_.assign(static_cast<std::size_t>(2 * side) * RingTemplate::plane_stride(side + 1) + slack, 0.0f);
   ages_.resize(static_cast<std::size_t>(std::max(side * side, 16)));
   row_scores_.assign(static_cast<std::size_t>(side), 0.0f);
@@ -411,32 +410,25 @@ void PuckTracker::clear_window(const SurfaceView& view, const PixelRect& w) noex
   for (int y = 0; y < w.h; ++y) std::fill_n(work_.data() + y * work_stride_, w.w, 0.0f);
 }
 
-// Row prefix sums of the first `side` rows and columns of work_ (for the run form of templates).
+// Row prefix sums P[y][x] (x = 0..side: the sum of the row's first x pixels) of the first `side`
+// rows and columns of work_, stored split by column parity (RingTemplate::score_runs_planes).
 void PuckTracker::build_prefix(int side) noexcept {
-  const std::ptrdiff_t ps = work_stride_ + 1, ps2 = RingTemplate::plane_stride(ps);
+  const std::ptrdiff_t ps2 = RingTemplate::plane_stride(work_stride_ + 1);
   constexpr int kRows = 4;  // rows at a time: independent running sums, each in column order
   for (int y0 = 0; y0 < side; y0 += kRows) {
     const int rows = std::min(kRows, side - y0);
     float acc[kRows] = {0.0f, 0.0f, 0.0f, 0.0f};
-    for (int r = 0; r < rows; ++r) prefix_[(y0 + r) * ps] = 0.0f;
-    for (int x = 0; x < side; ++x)
+    for (int r = 0; r < rows; ++r) planes_[2 * (y0 + r) * ps2] = 0.0f;  // P[y][0]
+    for (int x = 1; x <= side; ++x)
       for (int r = 0; r < rows; ++r)
-        prefix_[(y0 + r) * ps + x + 1] = acc[r] += work_[(y0 + r) * work_stride_ + x];
-  }
-  // The same sums split by column parity (RingTemplate::score_runs_planes).
-  for (int y = 0; y < side; ++y) {
-    const float* p = prefix_.data() + y * ps;
-    float* even = planes_.data() + 2 * y * ps2;
-    float* odd = even + ps2;
-    for (int j = 0; 2 * j <= side; ++j) even[j] = p[2 * j];
-    for (int j = 0; 2 * j + 1 <= side; ++j) odd[j] = p[2 * j + 1];
+        planes_[(2 * (y0 + r) + (x & 1)) * ps2 + (x >> 1)] = acc[r] += work_[(y0 + r) * work_stride_ + x - 1];
   }
 }
 
 // Template score centred at window pixel (wx, wy) of work_, in the form the template prefers.
 float PuckTracker::window_score(int wx, int wy) const noexcept {
   float v;  // the span form with one centre: the same sum, its terms in SIMD lanes, not serial
-  if (tmpl_.use_runs()) tmpl_.score_runs_span(prefix_.data() + wy * (work_stride_ + 1) + wx, 1, &v);
+  if (tmpl_.use_runs()) tmpl_.score_runs_planes(planes_.data(), wx, wy, 1, &v);
   else tmpl_.score_span(work_.data() + wy * work_stride_ + wx, 1, &v);
   return v;
 }
@@ -601,14 +593,16 @@ bool PuckTracker::ring_alive(const SurfaceView& view, int x, int y, double r, do
 }
 
 PuckTracker::Detection PuckTracker::detect_at(const SurfaceView& view, double tau) noexcept {
+  // full_'s margins are zero from construction on and fill_weighted writes every pixel of the
+  // region: only a region short of the sensor leaves old values to clear.
+  const PixelRect region = intersect(view.rect, {0, 0, W_, H_});
+  if (region.w != W_ || region.h != H_) std::fill(full_.begin(), full_.end(), 0.0f);
   // tmpl_'s score at one centre, in the span form (the same sum; images have the span's slack).
   auto score_at = [this](const float* center) noexcept {
     float v;
     tmpl_.score_span(center, 1, &v);
     return v;
   };
-  std::fill(full_.begin(), full_.end(), 0.0f);
-  const PixelRect region = intersect(view.rect, {0, 0, W_, H_});
   const FillStats fill =
       fill_weighted(view, region, tau, full_.data() + full_margin_ * full_stride_ + full_margin_, full_stride_, 0, 0);
   // Mean pooling 2x, 4x, 8x and integral images.

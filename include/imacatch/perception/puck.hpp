@@ -177,8 +177,8 @@ private:
   std::int64_t t_prev_ = 0, t_good_ = 0, t_radius_ = 0;
   // workspace
   RingTemplate tmpl_;
-  std::vector<float> work_, prefix_;
-  std::vector<float> planes_;  // prefix_ split by column parity (RingTemplate::score_runs_planes)
+  std::vector<float> work_;
+  std::vector<float> planes_;  // row prefix sums of work_, split by column parity (build_prefix)
   std::vector<float> row_scores_;  // one row of candidates' scores (window_scores)
   std::ptrdiff_t work_stride_ = 0;
   int work_margin_ = 0, max_search_ = 0;
