@@ -28,6 +28,7 @@ RingTemplate::RingTemplate(double max_radius) {
   // hypot(dx, dy) for |dx|, |dy| <= e, computed once (build() only compares).
   distance_side_ = e + 1;
   distance_.resize(static_cast<std::size_t>(distance_side_) * distance_side_);
+  quadrant_.resize(distance_.size());
   for (int dy = 0; dy <= e; ++dy)
     for (int dx = 0; dx <= e; ++dx)
       distance_[static_cast<std::size_t>(dy * distance_side_ + dx)] = std::hypot(static_cast<double>(dx), static_cast<double>(dy));
@@ -45,14 +46,22 @@ void RingTemplate::build(double r, double w, std::ptrdiff_t stride, std::ptrdiff
   while (static_cast<std::size_t>((2 * extent_ + 1) * (2 * extent_ + 1)) > capacity_ && extent_ > 1) --extent_;
   const int side = 2 * extent_ + 1;
   const double h = 0.5 * w;
+  // The class depends on |dx|, |dy| only: one quadrant, then mirrored; a quadrant cell stands for
+  // 1 (the centre), 2 (on an axis) or 4 cells.
   std::size_t counts[4] = {0, 0, 0, 0};
-  for (int dy = -extent_; dy <= extent_; ++dy)
-    for (int dx = -extent_; dx <= extent_; ++dx) {
-      const double d = distance_[static_cast<std::size_t>(std::abs(dy) * distance_side_ + std::abs(dx))];
+  const int qs = extent_ + 1;
+  for (int ady = 0; ady <= extent_; ++ady)
+    for (int adx = 0; adx <= extent_; ++adx) {
+      const double d = distance_[static_cast<std::size_t>(ady * distance_side_ + adx)];
       const std::uint8_t c = std::abs(d - r) <= h ? 1 : (d < r - h && d >= r - 3.0 * h) ? 2 : (d > r + h && d <= r + 3.0 * h) ? 3 : 0;
-      class_[static_cast<std::size_t>((dy + extent_) * side + dx + extent_)] = c;
-      ++counts[c];
+      quadrant_[static_cast<std::size_t>(ady * qs + adx)] = c;
+      counts[c] += static_cast<std::size_t>((ady ? 2 : 1) * (adx ? 2 : 1));
     }
+  for (int dy = -extent_; dy <= extent_; ++dy) {
+    const std::uint8_t* q = quadrant_.data() + std::abs(dy) * qs;
+    std::uint8_t* row = class_.data() + static_cast<std::size_t>((dy + extent_) * side + extent_);
+    for (int dx = -extent_; dx <= extent_; ++dx) row[dx] = q[std::abs(dx)];
+  }
   auto cls = [&](int dx, int dy) { return class_[static_cast<std::size_t>((dy + extent_) * side + dx + extent_)]; };
   const std::size_t npos = counts[1], nin = counts[2], nout = counts[3];
   const float wp = npos ? 1.0f / static_cast<float>(npos) : 0.0f;

@@ -123,6 +123,7 @@ private:
   std::vector<float> run_w_;
   std::vector<std::uint8_t> class_;  // scratch of build(): 0 none, 1 ring, 2 inside, 3 outside
   std::vector<double> distance_;     // hypot(dx, dy) for 0 <= dx, dy < distance_side_
+  std::vector<std::uint8_t> quadrant_;  // scratch of build(): the classes for dx, dy >= 0
   int distance_side_ = 0;
   std::ptrdiff_t stride_ = 0, prefix_stride_ = 0;
   bool built_ = false;
