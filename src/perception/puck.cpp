@@ -656,10 +656,19 @@ PuckTracker::Detection PuckTracker::detect_at(const SurfaceView& view, double ta
       for (int tx = x0; tx < x1; tx += kTile) {
         const int tx1 = std::min(x1, tx + kTile);
         if (box_mass(std::max(0, tx - e), ya, std::min(L.w, tx1 + e), yb) < 0.5 * min_mass) continue;
+        bool lit[kTile];
+        int n_lit = 0;
         for (int x = tx; x < tx1; ++x) {
           const int xa = std::max(0, x - e), xb = std::min(L.w, x + e + 1);
-          if (box_mass(xa, ya, xb, yb) < min_mass) continue;
-          const double sc = score_at(P + y * L.stride + x) * inv_norm;
+          n_lit += lit[x - tx] = box_mass(xa, ya, xb, yb) >= min_mass;
+        }
+        // Many candidates: the tile's scores at once (span form: each the same sum as alone).
+        float tile[kTile];
+        const bool span = n_lit >= 4;
+        if (span) tmpl_.score_span(P + y * L.stride + tx, tx1 - tx, tile);
+        for (int x = tx; x < tx1; ++x) {
+          if (!lit[x - tx]) continue;
+          const double sc = (span ? tile[x - tx] : score_at(P + y * L.stride + x)) * inv_norm;
           if (sc > level_best[l].score) level_best[l] = {sc, r, x, y};
         }
       }
