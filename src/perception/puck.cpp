@@ -113,14 +113,21 @@ double PuckTracker::tau_for_window(const SurfaceView& view, const PixelRect& r, 
     for (int x = 0; x < q.w; ++x) young += t[x] > kNever && now - t[x] < s_.tau_min_us;
   }
   if (young >= want) return static_cast<double>(s_.tau_min_us);
+  // The k-th smallest age of the fired pixels, clamped to [tau_min, tau_max]: only ages below
+  // tau_max can be it unclamped, so only they are selected among.
+  std::size_t below = 0;  // fired pixels younger than tau_max, their ages in ages_
   for (int y = q.y0; y < q.y0 + q.h; ++y) {
     const std::int64_t* t = view.times + (y - view.rect.y0) * view.tstride + (q.x0 - view.rect.x0);
-    for (int x = 0; x < q.w; ++x)
-      if (t[x] > kNever && count < ages_.size()) ages_[count++] = now - t[x];
+    for (int x = 0; x < q.w; ++x) {
+      if (t[x] <= kNever) continue;
+      ++count;
+      if (now - t[x] < s_.tau_max_us && below < ages_.size()) ages_[below++] = now - t[x];
+    }
   }
   if (count == 0) return static_cast<double>(s_.tau_max_us);
   const std::size_t k = std::min<std::size_t>(count, want) - 1;
-  std::nth_element(ages_.begin(), ages_.begin() + static_cast<std::ptrdiff_t>(k), ages_.begin() + static_cast<std::ptrdiff_t>(count));
+  if (below <= k) return static_cast<double>(s_.tau_max_us);  // the k-th is >= tau_max
+  std::nth_element(ages_.begin(), ages_.begin() + static_cast<std::ptrdiff_t>(k), ages_.begin() + static_cast<std::ptrdiff_t>(below));
   return std::clamp(static_cast<double>(ages_[k]), static_cast<double>(s_.tau_min_us), static_cast<double>(s_.tau_max_us));
 }
 
