@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <limits>
 #include <stdexcept>
 
 namespace imacatch::perception {
@@ -16,10 +18,18 @@ Eros::Eros(int width, int height, ErosSettings s)
   if (!(s.decay_param > 0.0 && s.decay_param < 1.0)) throw ConfigError("Eros.decay_param", "must be in (0, 1)");
   decay_ = std::pow(s.decay_param, 1.0 / k_);
   pad_ = half_ + 1;
-  stride_ = static_cast<std::size_t>(width_ + 2 * pad_ + 8);  // +8: room for 8-wide rows
+  // Row: pad_ | width_ | pad_, then room for the last block; rows start on a block boundary.
+  const std::size_t row = static_cast<std::size_t>(width_ + 2 * pad_ + kLanes * kMaxBlocks);
+  stride_ = (row + kLanes - 1) / kLanes * kLanes;
   surface_.assign(stride_ * static_cast<std::size_t>(height_ + 2 * pad_ + 1), 0.0f);
   times_.assign(static_cast<std::size_t>(width_) * height_, kNever);
   recent_.assign(kRecent, kNever);
+  const float d = static_cast<float>(decay_);
+  for (int a = 0; a < kLanes; ++a)
+    for (int i = 0; i < kMaxBlocks * kLanes; ++i) {
+      factor_[a][i] = i >= a && i < a + k_ ? d : 1.0f;
+      set_[a][i] = i == a + half_ ? 1.0f : 0.0f;
+    }
 }
 
 void Eros::clear() noexcept {
@@ -30,19 +40,87 @@ void Eros::clear() noexcept {
   latest_ = kNever;
 }
 
-void Eros::update(int x, int y, std::int64_t t) noexcept {
-  const float d = static_cast<float>(decay_);
-  float* row = surface_.data() + index(x - half_, y - half_);
-  if (k_ == 7) {
-    // 8 lanes per row; lane 7 is outside the patch and keeps its value (factor 1).
-    const float f[8] = {d, d, d, d, d, d, d, 1.0f};
-    for (int r = 0; r < 7; ++r, row += stride_)
-      for (int i = 0; i < 8; ++i) row[i] *= f[i];
-  } else {
-    for (int r = 0; r < k_; ++r, row += stride_)
-      for (int i = 0; i < k_; ++i) row[i] *= d;
+namespace {
+// A row of 4-float blocks: v = v * f, or max(v * f, m) on the event's row (exact: f is d or 1,
+// m is 1 at the event pixel and 0 elsewhere, and every value is in [0, 1]).
+using Block = float __attribute__((vector_size(16)));
+
+// The k x k patch around the event at (x, y) (sensor pixels), for a compile-time k: each row's
+// blocks multiplied by the row factors for the patch's first lane, the event's row maxed with
+// the set pattern. `surface` is the padded surface (rows `step` blocks apart, pad pixels).
+template <int K>
+[[gnu::always_inline]] inline void decay_patch(Block* surface, std::size_t step, int pad, const float* factor,
+                                               const float* set, std::size_t table_stride, int x, int y) noexcept {
+  constexpr int kLanes = 4;
+  constexpr int kBlocks = (K + kLanes - 1 + kLanes - 1) / kLanes;  // a patch starting at any lane
+  const std::size_t column = static_cast<std::size_t>(x + pad - K / 2);
+  Block f[kBlocks], m[kBlocks];
+  std::memcpy(f, factor + column % kLanes * table_stride, sizeof f);
+  std::memcpy(m, set + column % kLanes * table_stride, sizeof m);
+  Block* row = surface + static_cast<std::size_t>(y + pad - K / 2) * step + column / kLanes;
+  for (int r = 0; r < K; ++r, row += step)
+    for (int b = 0; b < kBlocks; ++b) {
+      const Block v = row[b] * f[b];
+      row[b] = r == K / 2 ? (v > m[b] ? v : m[b]) : v;
+    }
+}
+}  // namespace
+
+// The per-event loop for a compile-time k. The state is held in locals (the surface's stores
+// could alias the members).
+template <int K>
+std::size_t Eros::apply(std::span<const Event> events, std::int64_t t_stop) noexcept {
+  static_assert((K + 6) / kLanes <= kMaxBlocks);
+  const std::size_t step = stride_ / kLanes, w = static_cast<std::size_t>(width_);
+  const int width = width_, height = height_, pad = pad_;
+  Block* const surface = reinterpret_cast<Block*>(surface_.data());
+  const float* const factor = &factor_[0][0];
+  const float* const set = &set_[0][0];
+  std::int64_t* const times = times_.data();
+  std::int64_t* const recent = recent_.data();
+  std::uint64_t count = count_;
+  std::int64_t latest = latest_;
+  std::size_t i = 0;
+  for (; i < events.size(); ++i) {
+    const Event& e = events[i];
+    if (e.x >= width || e.y >= height) continue;
+    if (e.t >= t_stop) break;
+    decay_patch<K>(surface, step, pad, factor, set, kMaxBlocks * kLanes, e.x, e.y);
+    times[static_cast<std::size_t>(e.y) * w + e.x] = e.t;
+    recent[count & (kRecent - 1)] = e.t;
+    ++count;
+    latest = e.t;
   }
-  surface_[index(x, y)] = 1.0f;
+  count_ = count;
+  latest_ = latest;
+  return i;
+}
+
+std::size_t Eros::update_until(std::span<const Event> events, std::int64_t t_stop) noexcept {
+  switch (k_) {
+    case 3: return apply<3>(events, t_stop);
+    case 5: return apply<5>(events, t_stop);
+    case 7: return apply<7>(events, t_stop);
+    case 9: return apply<9>(events, t_stop);
+    case 11: return apply<11>(events, t_stop);
+    case 13: return apply<13>(events, t_stop);
+    default: return apply<15>(events, t_stop);
+  }
+}
+
+void Eros::update(int x, int y, std::int64_t t) noexcept {
+  Block* const surface = reinterpret_cast<Block*>(surface_.data());
+  const std::size_t step = stride_ / kLanes, ts = kMaxBlocks * kLanes;
+  const float *f = &factor_[0][0], *m = &set_[0][0];
+  switch (k_) {
+    case 3: decay_patch<3>(surface, step, pad_, f, m, ts, x, y); break;
+    case 5: decay_patch<5>(surface, step, pad_, f, m, ts, x, y); break;
+    case 7: decay_patch<7>(surface, step, pad_, f, m, ts, x, y); break;
+    case 9: decay_patch<9>(surface, step, pad_, f, m, ts, x, y); break;
+    case 11: decay_patch<11>(surface, step, pad_, f, m, ts, x, y); break;
+    case 13: decay_patch<13>(surface, step, pad_, f, m, ts, x, y); break;
+    default: decay_patch<15>(surface, step, pad_, f, m, ts, x, y); break;
+  }
   times_[static_cast<std::size_t>(y) * width_ + x] = t;
   recent_[count_ & (kRecent - 1)] = t;
   ++count_;

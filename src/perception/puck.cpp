@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <stdexcept>
 
@@ -48,13 +49,18 @@ PuckTracker::PuckTracker(int sensor_width, int sensor_height, PuckSettings setti
   work_margin_ = E;
   const int side = 2 * (max_search_ + E + 2) + 1;
   work_stride_ = side;
-  work_.assign(static_cast<std::size_t>(side) * side, 0.0f);
-  prefix_.assign(static_cast<std::size_t>(side) * (side + 1), 0.0f);
+  const std::size_t slack = RingTemplate::kSpanSlack;  // span scores read past a window's last pixel
+  work_.assign(static_cast<std::size_t>(side) * side + slack, 0.0f);
+  planes_.assign(static_cast<std::size_t>(2 * side) * RingTemplate::plane_stride(side + 1) + slack, 0.0f);
   ages_.resize(static_cast<std::size_t>(std::max(side * side, 16)));
   row_scores_.assign(static_cast<std::size_t>(side), 0.0f);
+  {  // the annulus box of any radius up to rmax: half-width ceil(r + 1.5 w + 1) <= E
+    annulus_capacity_ = E;
+    annulus_.on.assign(static_cast<std::size_t>(2 * E + 1) * (2 * E + 1), 0);
+  }
   full_margin_ = E;
   full_stride_ = W_ + 2 * E;
-  full_.assign(static_cast<std::size_t>(full_stride_) * (H_ + 2 * E), 0.0f);
+  full_.assign(static_cast<std::size_t>(full_stride_) * (H_ + 2 * E) + slack, 0.0f);
   pool_margin_ = E / 2 + 2;
   for (int l = 0; l < 3; ++l) {
     Level& L = levels_[l];
@@ -62,7 +68,7 @@ PuckTracker::PuckTracker(int sensor_width, int sensor_height, PuckSettings setti
     L.w = W_ / L.f;
     L.h = H_ / L.f;
     L.stride = L.w + 2 * pool_margin_;
-    L.img.assign(static_cast<std::size_t>(L.stride) * (L.h + 2 * pool_margin_), 0.0f);
+    L.img.assign(static_cast<std::size_t>(L.stride) * (L.h + 2 * pool_margin_) + slack, 0.0f);
     L.integral.assign(static_cast<std::size_t>(L.w + 1) * (L.h + 1), 0.0);
   }
   r_ = s_.radius_px > 0 ? s_.radius_px : s_.radius_min_px;
@@ -100,21 +106,28 @@ double PuckTracker::tau_for_window(const SurfaceView& view, const PixelRect& r, 
   const PixelRect q = intersect(r, view.rect);
   const std::size_t want = static_cast<std::size_t>(std::max(1.0, n));
   // Dense windows: when n pixels fired within tau_min, the clamped n-th age is tau_min (one
-  // counting pass instead of the selection).
+  // counting pass instead of the selection; it stops at the n-th).
   std::size_t young = 0, count = 0;
-  for (int y = q.y0; y < q.y0 + q.h; ++y) {
+  for (int y = q.y0; y < q.y0 + q.h && young < want; ++y) {
     const std::int64_t* t = view.times + (y - view.rect.y0) * view.tstride + (q.x0 - view.rect.x0);
     for (int x = 0; x < q.w; ++x) young += t[x] > kNever && now - t[x] < s_.tau_min_us;
   }
   if (young >= want) return static_cast<double>(s_.tau_min_us);
+  // The k-th smallest age of the fired pixels, clamped to [tau_min, tau_max]: only ages below
+  // tau_max can be it unclamped, so only they are selected among.
+  std::size_t below = 0;  // fired pixels younger than tau_max, their ages in ages_
   for (int y = q.y0; y < q.y0 + q.h; ++y) {
     const std::int64_t* t = view.times + (y - view.rect.y0) * view.tstride + (q.x0 - view.rect.x0);
-    for (int x = 0; x < q.w; ++x)
-      if (t[x] > kNever && count < ages_.size()) ages_[count++] = now - t[x];
+    for (int x = 0; x < q.w; ++x) {
+      if (t[x] <= kNever) continue;
+      ++count;
+      if (now - t[x] < s_.tau_max_us && below < ages_.size()) ages_[below++] = now - t[x];
+    }
   }
   if (count == 0) return static_cast<double>(s_.tau_max_us);
   const std::size_t k = std::min<std::size_t>(count, want) - 1;
-  std::nth_element(ages_.begin(), ages_.begin() + static_cast<std::ptrdiff_t>(k), ages_.begin() + static_cast<std::ptrdiff_t>(count));
+  if (below <= k) return static_cast<double>(s_.tau_max_us);  // the k-th is >= tau_max
+  std::nth_element(ages_.begin(), ages_.begin() + static_cast<std::ptrdiff_t>(k), ages_.begin() + static_cast<std::ptrdiff_t>(below));
   return std::clamp(static_cast<double>(ages_[k]), static_cast<double>(s_.tau_min_us), static_cast<double>(s_.tau_max_us));
 }
 
@@ -130,6 +143,58 @@ float PuckTracker::contrast_gamma(double tau) const noexcept {
   return static_cast<float>(std::clamp((tau - lo) / std::max(1.0, hi - lo), 0.0, 1.0));
 }
 
+namespace {
+// The smallest age (µs, >= 0) whose recency factor 1 - age * inv is <= 0 in float arithmetic: a
+// pixel at least that old has weight 0 whatever its EROS value. The factor does not increase
+// with the age, so bisection finds it.
+std::int64_t zero_weight_age(float inv) noexcept {
+  auto zero = [inv](std::int64_t a) noexcept { return 1.0f - static_cast<float>(a) * inv <= 0.0f; };
+  std::int64_t lo = 0, hi = std::int64_t{1} << 62;
+  if (!zero(hi)) return std::numeric_limits<std::int64_t>::max();  // (inv < 2^-62) never zero
+  while (hi - lo > 1) {
+    const std::int64_t mid = lo + (hi - lo) / 2;
+    (zero(mid) ? hi : lo) = mid;
+  }
+  return zero(lo) ? lo : hi;
+}
+
+// One row of fill_weighted: weights w = ev(e) * max(0, 1 - age * inv) into o and their sums
+// (w, w * age, w^2) in pixel order. Pixels at least zero_age old have w = 0 and add nothing
+// (adding +0 changes no sum), so the sums equal the plain loop's bit for bit. Runs of 8 such
+// pixels are found with one branch: the sign bits of (now - zero_age) - t, or-ed.
+template <class Contrast>
+void fill_row(const float* e, const std::int64_t* t, float* o, int n, std::int64_t now, float inv,
+              std::int64_t zero_age, Contrast ev, float& rw, float& rwa, float& rww) noexcept {
+  constexpr int kRun = 8;
+  const bool runs = zero_age < std::numeric_limits<std::int64_t>::max() / 2;
+  const std::int64_t old_limit = runs ? now - zero_age : 0;  // t <= old_limit: weight 0
+  for (int x0 = 0; x0 < n; x0 += kRun) {
+    const int x1 = std::min(n, x0 + kRun);
+    if (runs && x1 - x0 == kRun) {
+      std::uint64_t young = 0;
+      for (int x = x0; x < x1; ++x) young |= static_cast<std::uint64_t>(old_limit - t[x]);
+      if (!(young >> 63)) {
+        std::fill(o + x0, o + x1, 0.0f);
+        continue;
+      }
+    }
+    for (int x = x0; x < x1; ++x) {
+      const std::int64_t age_us = now - t[x];
+      if (age_us >= zero_age) {
+        o[x] = 0.0f;
+        continue;
+      }
+      const float age = static_cast<float>(age_us);
+      const float w = ev(e[x]) * std::max(0.0f, 1.0f - age * inv);
+      o[x] = w;
+      rw += w;
+      rwa += w * age;
+      rww += w * w;
+    }
+  }
+}
+}  // namespace
+
 PuckTracker::FillStats PuckTracker::fill_weighted(const SurfaceView& view, const PixelRect& r, double tau, float* out,
                                                   std::ptrdiff_t stride, int ox, int oy) const noexcept {
   const PixelRect q = intersect(r, view.rect);
@@ -137,28 +202,31 @@ PuckTracker::FillStats PuckTracker::fill_weighted(const SurfaceView& view, const
   const float inv = static_cast<float>(1.0 / span);
   const std::int64_t now = view.t_now;
   const float gamma = contrast_gamma(tau);
+  const std::int64_t zero_age = zero_weight_age(inv);
+  // EROS^gamma (fix 5) in its three forms: as is, binary, a power.
+  auto as_is = [](float v) noexcept { return v; };
+  auto binary = [](float v) noexcept { return v <= 0.0f ? v : 1.0f; };
+  auto power = [gamma](float v) noexcept { return v <= 0.0f ? v : std::pow(v, gamma); };
   double sw = 0.0, swa = 0.0, sww = 0.0;
   for (int y = q.y0; y < q.y0 + q.h; ++y) {
     const float* e = view.eros + (y - view.rect.y0) * view.stride + (q.x0 - view.rect.x0);
     const std::int64_t* t = view.times + (y - view.rect.y0) * view.tstride + (q.x0 - view.rect.x0);
     float* o = out + (y - oy) * stride + (q.x0 - ox);
     float rw = 0.0f, rwa = 0.0f, rww = 0.0f;
+    if (y + 4 < q.y0 + q.h)  // rows 4 ahead: the surfaces are larger than the cache
+      for (int x = 0; x < q.w; x += 8) __builtin_prefetch(t + 4 * view.tstride + x);
     if (!s_.recency) {
       for (int x = 0; x < q.w; ++x) {
         o[x] = e[x];
         rw += e[x];
         rww += e[x] * e[x];
       }
+    } else if (gamma >= 1.0f) {
+      fill_row(e, t, o, q.w, now, inv, zero_age, as_is, rw, rwa, rww);
+    } else if (gamma <= 0.0f) {
+      fill_row(e, t, o, q.w, now, inv, zero_age, binary, rw, rwa, rww);
     } else {
-      for (int x = 0; x < q.w; ++x) {
-        const float age = static_cast<float>(now - t[x]);
-        const float ev = gamma >= 1.0f || e[x] <= 0.0f ? e[x] : (gamma <= 0.0f ? 1.0f : std::pow(e[x], gamma));
-        const float w = ev * std::max(0.0f, 1.0f - age * inv);
-        o[x] = w;
-        rw += w;
-        rwa += w * age;
-        rww += w * w;
-      }
+      fill_row(e, t, o, q.w, now, inv, zero_age, power, rw, rwa, rww);
     }
     sw += rw;
     swa += rwa;
@@ -266,7 +334,7 @@ PuckEstimate PuckTracker::track(const SurfaceView& view) noexcept {
   const int half = s + std::min(ext, work_margin_) + 1;
   const int ox = cx - half, oy = cy - half;
   const int side = 2 * half + 1;
-  for (int y = 0; y < side; ++y) std::fill_n(work_.data() + y * work_stride_, side, 0.0f);
+  clear_window(view, around(cx, cy, half));
   const PixelRect roi = around(cx, cy, s + static_cast<int>(std::ceil(r_)) + 1);
   const double n = s_.recency_events > 0.0 ? s_.recency_events : 2.0 * std::numbers::pi * r_;
   const double tau = s_.recency ? tau_for_window(view, roi, n, now) : 1.0;
@@ -303,8 +371,8 @@ PuckEstimate PuckTracker::track(const SurfaceView& view) noexcept {
   const int ylo = std::max(0, cy - s), yhi = std::min(H_ - 1, cy + s);
   const int xlo = std::max(0, cx - s), xhi = std::min(W_ - 1, cx + s);
   for (int y = ylo; y <= yhi; y += 2) {  // the stride-2 grid, a row of scores at a time
-    const float* row = window_scores(xlo - ox, y - oy, xhi - xlo + 1);
-    for (int x = xlo; x <= xhi; x += 2) consider_raw(x, y, row[x - xlo]);
+    const float* row = window_scores(xlo - ox, y - oy, (xhi - xlo) / 2 + 1);
+    for (int x = xlo; x <= xhi; x += 2) consider_raw(x, y, row[(x - xlo) / 2]);
   }
   {
     const int qx = bx, qy = by;
@@ -341,29 +409,42 @@ PuckEstimate PuckTracker::track(const SurfaceView& view) noexcept {
   return estimate(now, mean_age);
 }
 
-// Row prefix sums of the first `side` rows and columns of work_ (for the run form of templates).
+// Zeroes the window `w` of work_ where fill_weighted will not write it: only needed where w
+// reaches past the view (fill_weighted writes every pixel of w inside it).
+void PuckTracker::clear_window(const SurfaceView& view, const PixelRect& w) noexcept {
+  const PixelRect inside = intersect(w, view.rect);
+  if (inside.w == w.w && inside.h == w.h) return;
+  for (int y = 0; y < w.h; ++y) std::fill_n(work_.data() + y * work_stride_, w.w, 0.0f);
+}
+
+// Row prefix sums P[y][x] (x = 0..side: the sum of the row's first x pixels) of the first `side`
+// rows and columns of work_, stored split by column parity (RingTemplate::score_runs_planes).
 void PuckTracker::build_prefix(int side) noexcept {
-  const std::ptrdiff_t ps = work_stride_ + 1;
-  for (int y = 0; y < side; ++y) {
-    const float* w = work_.data() + y * work_stride_;
-    float* p = prefix_.data() + y * ps;
-    float acc = 0.0f;
-    p[0] = 0.0f;
-    for (int x = 0; x < side; ++x) p[x + 1] = acc += w[x];
+  const std::ptrdiff_t ps2 = RingTemplate::plane_stride(work_stride_ + 1);
+  constexpr int kRows = 4;  // rows at a time: independent running sums, each in column order
+  for (int y0 = 0; y0 < side; y0 += kRows) {
+    const int rows = std::min(kRows, side - y0);
+    float acc[kRows] = {0.0f, 0.0f, 0.0f, 0.0f};
+    for (int r = 0; r < rows; ++r) planes_[2 * (y0 + r) * ps2] = 0.0f;  // P[y][0]
+    for (int x = 1; x <= side; ++x)
+      for (int r = 0; r < rows; ++r)
+        planes_[(2 * (y0 + r) + (x & 1)) * ps2 + (x >> 1)] = acc[r] += work_[(y0 + r) * work_stride_ + x - 1];
   }
 }
 
 // Template score centred at window pixel (wx, wy) of work_, in the form the template prefers.
 float PuckTracker::window_score(int wx, int wy) const noexcept {
-  return tmpl_.use_runs() ? tmpl_.score_runs(prefix_.data() + wy * (work_stride_ + 1) + wx)
-                          : tmpl_.score(work_.data() + wy * work_stride_ + wx);
+  float v;  // the span form with one centre: the same sum, its terms in SIMD lanes, not serial
+  if (tmpl_.use_runs()) tmpl_.score_runs_planes(planes_.data(), wx, wy, 1, &v);
+  else tmpl_.score_span(work_.data() + wy * work_stride_ + wx, 1, &v);
+  return v;
 }
 
 const float* PuckTracker::window_scores(int wx, int wy, int n) noexcept {
   float* out = row_scores_.data();
   n = std::min(n, static_cast<int>(row_scores_.size()));
-  if (tmpl_.use_runs()) tmpl_.score_runs_span(prefix_.data() + wy * (work_stride_ + 1) + wx, n, out);
-  else tmpl_.score_span(work_.data() + wy * work_stride_ + wx, n, out);
+  if (tmpl_.use_runs()) tmpl_.score_runs_planes(planes_.data(), wx, wy, n, out);
+  else tmpl_.score_span<2>(work_.data() + wy * work_stride_ + wx, n, out);
   return out;
 }
 
@@ -387,7 +468,7 @@ bool PuckTracker::choose_radius(const SurfaceView& view, int cx, int cy, int s, 
   const double tau = s_.recency ? tau_for_window(view, around(cx, cy, reach + static_cast<int>(std::ceil(r_top)) + 1),
                                                  2.0 * std::numbers::pi * r_top, now)
                                 : 1.0;
-  for (int y = 0; y < side; ++y) std::fill_n(work_.data() + y * work_stride_, side, 0.0f);
+  clear_window(view, around(cx, cy, half));
   fill_weighted(view, around(cx, cy, half), tau, work_.data(), work_stride_, ox, oy);
   build_prefix(side);  // every candidate radius, whichever form it uses
   auto raw_at = [&](int x, int y) noexcept { return window_score(x - ox, y - oy); };
@@ -404,9 +485,9 @@ bool PuckTracker::choose_radius(const SurfaceView& view, int cx, int cy, int s, 
     const int y0 = std::max(0, cy - lim), y1 = std::min(H_ - 1, cy + lim);
     float m = -1.0f;
     for (int y = y0; y <= y1; y += 2) {
-      const float* row = window_scores(x0 - ox, y - oy, x1 - x0 + 1);
+      const float* row = window_scores(x0 - ox, y - oy, (x1 - x0) / 2 + 1);
       for (int x = x0; x <= x1; x += 2)
-        if (const float q = row[x - x0]; q > m) m = q, b.x = x, b.y = y;
+        if (const float q = row[(x - x0) / 2]; q > m) m = q, b.x = x, b.y = y;
     }
     const int qx = b.x, qy = b.y;
     for (int y = std::max(y0, qy - 1); y <= std::min(y1, qy + 1); ++y)
@@ -458,18 +539,37 @@ bool PuckTracker::detect(const SurfaceView& view) noexcept {
   return false;
 }
 
-// Time of the newest event on the annulus |d - r| <= w / 2 + 1 around (x, y) (kNever if none).
-std::int64_t PuckTracker::newest_on_ring(const SurfaceView& view, int x, int y, double r, double w) const noexcept {
+// The annulus |d - r| <= w / 2 + 1 as a mask over the box of half-width ceil(hi + w) (the box of
+// ring_alive), d the distance of a pixel from the box's centre; rebuilt when r or w changes.
+const PuckTracker::AnnulusMask& PuckTracker::annulus(double r, double w) noexcept {
+  AnnulusMask& m = annulus_;
+  if (r == m.r && w == m.w) return m;
+  m.r = r;
+  m.w = w;
   const double lo = std::max(0.0, r - 0.5 * w - 1.0), hi = r + 0.5 * w + 1.0;
-  const PixelRect q = intersect(around(x, y, static_cast<int>(std::ceil(hi))), view.rect);
+  // (Boxes are clipped to the room reserved for radius_max: only a start() at a larger radius
+  // would need more, and its template is clipped the same way.)
+  m.half = std::min(static_cast<int>(std::ceil(hi + w)), annulus_capacity_);
+  m.ring_half = std::min(static_cast<int>(std::ceil(hi)), m.half);
+  const int side = 2 * m.half + 1;
+  for (int dy = -m.half; dy <= m.half; ++dy)
+    for (int dx = -m.half; dx <= m.half; ++dx) {
+      const double d2 = static_cast<double>(dx) * dx + static_cast<double>(dy) * dy;
+      m.on[static_cast<std::size_t>((dy + m.half) * side + dx + m.half)] = d2 >= lo * lo && d2 <= hi * hi;
+    }
+  return m;
+}
+
+// Time of the newest event on the annulus |d - r| <= w / 2 + 1 around (x, y) (kNever if none).
+std::int64_t PuckTracker::newest_on_ring(const SurfaceView& view, int x, int y, double r, double w) noexcept {
+  const AnnulusMask& m = annulus(r, w);
+  const int side = 2 * m.half + 1;
+  const PixelRect q = intersect(around(x, y, m.ring_half), view.rect);
   std::int64_t newest = kNever;
   for (int yy = q.y0; yy < q.y0 + q.h; ++yy) {
     const std::int64_t* t = view.times + (yy - view.rect.y0) * view.tstride + (q.x0 - view.rect.x0);
-    const double dy = yy - y;
-    for (int xx = 0; xx < q.w; ++xx) {
-      const double dx = q.x0 + xx - x, d2 = dx * dx + dy * dy;
-      if (t[xx] > newest && d2 >= lo * lo && d2 <= hi * hi) newest = t[xx];
-    }
+    const std::uint8_t* on = m.on.data() + (yy - y + m.half) * side + (q.x0 - x + m.half);
+    for (int xx = 0; xx < q.w; ++xx) newest = std::max(newest, on[xx] ? t[xx] : kNever);
   }
   return newest;
 }
@@ -479,26 +579,37 @@ std::int64_t PuckTracker::newest_on_ring(const SurfaceView& view, int x, int y, 
 // of the box (the ring's inside and a band of width w outside it): alive when the ring has at
 // least 3 and more than 3 times the density of the rest (a local signal-to-background test; the
 // box's background activity is the same per pixel).
-bool PuckTracker::ring_alive(const SurfaceView& view, int x, int y, double r, double w, std::int64_t since) const noexcept {
-  const double lo = std::max(0.0, r - 0.5 * w - 1.0), hi = r + 0.5 * w + 1.0;
-  const PixelRect q = intersect(around(x, y, static_cast<int>(std::ceil(hi + w))), view.rect);
-  double ring = 0, ring_px = 0, rest = 0, rest_px = 0;
+bool PuckTracker::ring_alive(const SurfaceView& view, int x, int y, double r, double w, std::int64_t since) noexcept {
+  const AnnulusMask& m = annulus(r, w);
+  const int side = 2 * m.half + 1;
+  const PixelRect q = intersect(around(x, y, m.half), view.rect);
+  long ring = 0, ring_px = 0, fired = 0;
   for (int yy = q.y0; yy < q.y0 + q.h; ++yy) {
     const std::int64_t* t = view.times + (yy - view.rect.y0) * view.tstride + (q.x0 - view.rect.x0);
-    const double dy = yy - y;
+    const std::uint8_t* on = m.on.data() + (yy - y + m.half) * side + (q.x0 - x + m.half);
     for (int xx = 0; xx < q.w; ++xx) {
-      const double dx = q.x0 + xx - x, d2 = dx * dx + dy * dy;
-      const bool on = d2 >= lo * lo && d2 <= hi * hi;
-      (on ? ring_px : rest_px) += 1.0;
-      if (t[xx] > since) (on ? ring : rest) += 1.0;
+      const long f = t[xx] > since;
+      ring_px += on[xx];
+      ring += on[xx] & f;
+      fired += f;
     }
   }
-  return ring >= 3.0 && ring * rest_px > 3.0 * (rest + 1.0) * ring_px;
+  const double rg = static_cast<double>(ring), rg_px = static_cast<double>(ring_px);
+  const double rest = static_cast<double>(fired - ring), rest_px = static_cast<double>(static_cast<long>(q.w) * q.h - ring_px);
+  return rg >= 3.0 && rg * rest_px > 3.0 * (rest + 1.0) * rg_px;
 }
 
 PuckTracker::Detection PuckTracker::detect_at(const SurfaceView& view, double tau) noexcept {
-  std::fill(full_.begin(), full_.end(), 0.0f);
+  // full_'s margins are zero from construction on and fill_weighted writes every pixel of the
+  // region: only a region short of the sensor leaves old values to clear.
   const PixelRect region = intersect(view.rect, {0, 0, W_, H_});
+  if (region.w != W_ || region.h != H_) std::fill(full_.begin(), full_.end(), 0.0f);
+  // tmpl_'s score at one centre, in the span form (the same sum; images have the span's slack).
+  auto score_at = [this](const float* center) noexcept {
+    float v;
+    tmpl_.score_span(center, 1, &v);
+    return v;
+  };
   const FillStats fill =
       fill_weighted(view, region, tau, full_.data() + full_margin_ * full_stride_ + full_margin_, full_stride_, 0, 0);
   // Mean pooling 2x, 4x, 8x and integral images.
@@ -539,15 +650,34 @@ PuckTracker::Detection PuckTracker::detect_at(const SurfaceView& view, double ta
     const int x0 = std::max(0, region.x0 / L.f), x1 = std::min(L.w, (region.x0 + region.w + L.f - 1) / L.f);
     const int y0 = std::max(0, region.y0 / L.f), y1 = std::min(L.h, (region.y0 + region.h + L.f - 1) / L.f);
     const float min_mass = 0.5f;  // at least half a lit coarse pixel around the candidate
+    auto box_mass = [&](int xa, int ya, int xb, int yb) noexcept {  // pixels [xa, xb) x [ya, yb)
+      return L.integral[yb * iw + xb] - L.integral[ya * iw + xb] - L.integral[yb * iw + xa] + L.integral[ya * iw + xa];
+    };
+    // Tiles of 16 candidates whose boxes together hold less than min_mass / 2 are skipped: each
+    // box is inside that union, and the integral's round-off (< 1e-4 even for 8192^2 pixels of
+    // value 1) cannot lift a box from below min_mass / 2 to min_mass.
+    constexpr int kTile = 16;
     for (int y = y0; y < y1; ++y) {
       const int ya = std::max(0, y - e), yb = std::min(L.h, y + e + 1);
-      for (int x = x0; x < x1; ++x) {
-        const int xa = std::max(0, x - e), xb = std::min(L.w, x + e + 1);
-        const double mass = L.integral[yb * iw + xb] - L.integral[ya * iw + xb] - L.integral[yb * iw + xa] +
-                            L.integral[ya * iw + xa];
-        if (mass < min_mass) continue;
-        const double sc = tmpl_.score(P + y * L.stride + x) * inv_norm;
-        if (sc > level_best[l].score) level_best[l] = {sc, r, x, y};
+      if (box_mass(0, ya, L.w, yb) < 0.5 * min_mass) continue;
+      for (int tx = x0; tx < x1; tx += kTile) {
+        const int tx1 = std::min(x1, tx + kTile);
+        if (box_mass(std::max(0, tx - e), ya, std::min(L.w, tx1 + e), yb) < 0.5 * min_mass) continue;
+        bool lit[kTile];
+        int n_lit = 0;
+        for (int x = tx; x < tx1; ++x) {
+          const int xa = std::max(0, x - e), xb = std::min(L.w, x + e + 1);
+          n_lit += lit[x - tx] = box_mass(xa, ya, xb, yb) >= min_mass;
+        }
+        // Many candidates: the tile's scores at once (span form: each the same sum as alone).
+        float tile[kTile];
+        const bool span = n_lit >= 4;
+        if (span) tmpl_.score_span(P + y * L.stride + tx, tx1 - tx, tile);
+        for (int x = tx; x < tx1; ++x) {
+          if (!lit[x - tx]) continue;
+          const double sc = (span ? tile[x - tx] : score_at(P + y * L.stride + x)) * inv_norm;
+          if (sc > level_best[l].score) level_best[l] = {sc, r, x, y};
+        }
       }
     }
   }
@@ -561,13 +691,15 @@ PuckTracker::Detection PuckTracker::detect_at(const SurfaceView& view, double ta
     const int ux = c.x * f + f / 2, uy = c.y * f + f / 2, h = f / 2 + 1;
     float fbest = -1.0f;
     int fx = ux, fy = uy;
-    for (int y = std::max(0, uy - h); y <= std::min(H_ - 1, uy + h); ++y)
-      for (int x = std::max(0, ux - h); x <= std::min(W_ - 1, ux + h); ++x) {
-        const float sc = tmpl_.score(f0 + y * full_stride_ + x);
-        if (sc > fbest) fbest = sc, fx = x, fy = y;
-      }
+    const int rx0 = std::max(0, ux - h), rx1 = std::min(W_ - 1, ux + h);
+    float row[16];  // 2 h + 1 <= 11 scores (f <= 8)
+    for (int y = std::max(0, uy - h); y <= std::min(H_ - 1, uy + h); ++y) {
+      tmpl_.score_span(f0 + y * full_stride_ + rx0, rx1 - rx0 + 1, row);
+      for (int x = rx0; x <= rx1; ++x)
+        if (const float sc = row[x - rx0]; sc > fbest) fbest = sc, fx = x, fy = y;
+    }
     auto at = [&](int x, int y) {
-      return (x < 0 || y < 0 || x >= W_ || y >= H_) ? 0.0f : tmpl_.score(f0 + y * full_stride_ + x);
+      return (x < 0 || y < 0 || x >= W_ || y >= H_) ? 0.0f : score_at(f0 + y * full_stride_ + x);
     };
     const double sig = fbest / std::sqrt(fill.variance * tmpl_.norm2());
     if (sig > best.sigma && newest_on_ring(view, fx, fy, c.r, ring_width(c.r)) >= view.t_now - s_.detect_fresh_us) {
