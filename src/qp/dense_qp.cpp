@@ -85,6 +85,19 @@ void invert_lower(const Eigen::Ref<const Eigen::MatrixXd>& L, Eigen::Ref<Eigen::
 
 enum Kind : std::uint8_t { kFree = 0, kInequality = 1, kEquality = 2, kIgnored = 3 };
 
+// A bound in scaled units: cleaned (|v| >= kInfinity is no bound), then times s > 0; NaN is kept
+// for validate() to report.
+double scaled_bound(double v, double s, bool lower) {
+  if (std::isnan(v)) return v;
+  return (lower ? clean_lower(v) : clean_upper(v)) * s;
+}
+
+// One Ruiz factor from an infinity norm: 1 / sqrt(norm), clamped to [1e-4, 1e4]; 1 for a zero norm.
+double ruiz_factor(double norm) {
+  if (!(norm > 0.0)) return 1.0;
+  return std::clamp(1.0 / std::sqrt(norm), 1e-4, 1e4);
+}
+
 }  // namespace
 
 DenseQp::DenseQp(int n, int m, const DenseQpSettings& settings) : settings_(settings) {
@@ -141,6 +154,24 @@ void DenseQp::resize(int n, int m) {
   perm_.assign(static_cast<std::size_t>(n), 0);
   ps_k_.assign(static_cast<std::size_t>(n + 1), 0);
   ps_side_.assign(static_cast<std::size_t>(n + 1), 0);
+  // Scaling workspace.
+  Hs_.setZero(n, n);
+  As_.setZero(m, n);
+  D_.setOnes(n);
+  E_.setOnes(m);
+  gs_.setZero(n);
+  lbs_.setZero(n);
+  ubs_.setZero(n);
+  bls_.setZero(m);
+  bus_.setZero(m);
+  norm0_.setOnes(n + m);
+  xu_.setZero(n);
+  hxu_.setZero(n);
+  ybu_.setZero(n);
+  yru_.setZero(m);
+  axu_.setZero(m);
+  scale_n_ = scale_m_ = -1;
+  core_scaled_ = false;
   h_dirty_ = true;
   a_dirty_ = true;
   norm_n_ = -1;
@@ -278,6 +309,13 @@ Status DenseQp::factorize(const QpView& p) noexcept {
   const bool ok = max_diag > 0.0 && cholesky_inverse(p.H, 0.0, settings_.pd_tol * max_diag) &&
                   h_cond_ * settings_.pd_tol < 1.0;
   if (!ok) {
+    // Scaled solve: the convexity rule is applied to the original H (a congruence keeps the
+    // inertia, not the relative size of a slightly negative eigenvalue).
+    if (orig_ != nullptr && !convex_by_rule(orig_->H)) {
+      nonconvex_unscaled_ = true;
+      fact_n_ = -1;
+      return Status::non_convex;
+    }
     eps_ = settings_.eps_reg * h_scale_;
     eps_floor_ = std::min(eps_, settings_.eps_min * h_scale_);
     if (!cholesky_inverse(p.H, eps_, 0.0)) {
@@ -311,6 +349,7 @@ Status DenseQp::prefactor(const Eigen::Ref<const Eigen::MatrixXd>& H) noexcept {
     return Status::invalid_input;
   }
   n_ = static_cast<int>(H.rows());
+  core_scaled_ = false;
   const Eigen::VectorXd& none = g_;  // factorize reads only H
   return factorize(QpView{H, none.head(n_), none.head(n_), none.head(n_), A_.topRows(0).leftCols(n_),
                           bl_.head(0), bu_.head(0)});
@@ -509,9 +548,7 @@ Status DenseQp::equality_phase(const QpView& p, bool reuse_equalities) noexcept 
       compute_step(q_);
       double gap = 0.0, w1 = 0.0;
       certificate(p, k, side, gap, w1);
-      if (gap > 0.0 && w1 * std::max(1.0, x_.head(n_).lpNorm<Eigen::Infinity>()) <= settings_.cert_tol * gap) {
-        return Status::infeasible;  // dependent and inconsistent equalities
-      }
+      if (certified(gap, w1)) return Status::infeasible;  // dependent, inconsistent equalities
       round_off_decisions_ = true;  // the final KKT check decides if the row stays out
       if (!force_add(p, k, +1, true)) continue;  // dependent to round-off, uncertified
       state_[static_cast<std::size_t>(k)] = Active::equality;
@@ -656,9 +693,7 @@ Status DenseQp::satisfy(const QpView& p, int pk, int pside, int& iters, int& ref
       // when the certificate shows pk implied by the working set (gap <= 0), skip pk.
       double gap = 0.0, w1 = 0.0;
       certificate(p, pk, pside, gap, w1);
-      if (gap > 0.0 && w1 * std::max(1.0, x_.head(n).lpNorm<Eigen::Infinity>()) <= settings_.cert_tol * gap) {
-        return Status::infeasible;
-      }
+      if (certified(gap, w1)) return Status::infeasible;
       round_off_decisions_ = true;
       for (int j = n_eq_; j < q_; ++j) {
         if (r_[j] > 0.0 && u_[j] / r_[j] < t1) {
@@ -740,15 +775,19 @@ Status DenseQp::gi_solve(const QpView& p, int& iters, bool reuse_equalities) noe
 // Farkas certificate of the dependent violated constraint pk: multipliers lambda_pk = 1 and
 // lambda_j = -r_j on the working set (r = R^{-1} J1ᵀ n_pk), inequality ones clipped at 0.
 // w = sum lambda_k n_k (should be 0), gap = sum lambda_k rhs_k (> 0 for infeasibility).
+// Scaled solve: w is formed with the original normals and the unscaled multipliers
+// (lambda E_i for row i, lambda / D_j for bound j), whose gap equals the scaled one.
 void DenseQp::certificate(const QpView& p, int pk, int pside, double& gap, double& w1) noexcept {
   const int n = n_;
+  const QpView& q = orig_ != nullptr ? *orig_ : p;
   auto add = [&](int k, int side, double lambda) {
+    gap += lambda * rhs(k, side);
+    if (orig_ != nullptr) lambda *= k < n ? 1.0 / D_[k] : E_[k - n];
     if (k < n) {
       w_[k] += side * lambda;
     } else {
-      w_.head(n) += (side * lambda) * p.A.row(k - n).transpose();
+      w_.head(n) += (side * lambda) * q.A.row(k - n).transpose();
     }
-    gap += lambda * rhs(k, side);
   };
   w_.head(n).setZero();
   gap = 0.0;
@@ -758,6 +797,16 @@ void DenseQp::certificate(const QpView& p, int pk, int pside, double& gap, doubl
     add(act_k_[static_cast<std::size_t>(j)], act_side_[static_cast<std::size_t>(j)], lambda);
   }
   w1 = w_.head(n).lpNorm<1>();
+}
+
+// The certificate test: gap > 0 and |w|_1 max(1, |x|_inf) <= cert_tol gap (unscaled x).
+bool DenseQp::certified(double gap, double w1) const noexcept {
+  return gap > 0.0 && w1 * std::max(1.0, x_inf_unscaled()) <= settings_.cert_tol * gap;
+}
+
+double DenseQp::x_inf_unscaled() const noexcept {
+  if (orig_ == nullptr) return x_.head(n_).lpNorm<Eigen::Infinity>();
+  return x_.head(n_).cwiseProduct(D_.head(n_)).lpNorm<Eigen::Infinity>();
 }
 
 // Iterative refinement on the working set: with residual e_j = b_j - n_jᵀ x of the active
@@ -1133,9 +1182,13 @@ Status DenseQp::proximal_solve(const QpView& p, int& iters) noexcept {
 // max(1, |x|_inf) / cert_tol) and d in the recession cone of every bound and row side within
 // cert_tol * |row|. (|H d|_inf in place of dᵀ H d failed on true rays: d from a proximal round
 // keeps a component of 1e-9 along curved directions, and max(1, |x|) grows along the ray.)
-bool DenseQp::unbounded_ray(const QpView& p) noexcept {
+// Scaled solve: the test runs on the original data with d = D d~.
+bool DenseQp::unbounded_ray(const QpView& ps) noexcept {
   const int n = n_;
   const int m = m_;
+  const QpView& p = orig_ != nullptr ? *orig_ : ps;
+  const Eigen::VectorXd& norms = orig_ != nullptr ? norm0_ : norm_;
+  if (orig_ != nullptr) dir_.head(n) = dir_.head(n).cwiseProduct(D_.head(n));
   const double dn = dir_.head(n).lpNorm<Eigen::Infinity>();
   if (!(dn > 0.0)) return false;
   dir_.head(n) /= dn;
@@ -1145,7 +1198,7 @@ bool DenseQp::unbounded_ray(const QpView& p) noexcept {
   // Curvature along d small against the slope: the minimum along the line (if any) lies
   // beyond 1/cert_tol times the size of x.
   w_.head(n).noalias() = p.H * dir_.head(n);
-  const double xscale = std::max(1.0, x_.head(n).lpNorm<Eigen::Infinity>());
+  const double xscale = std::max(1.0, x_inf_unscaled());
   if (dir_.head(n).dot(w_.head(n)) * xscale > tol * -slope) return false;
   if (m > 0) tmp_.head(m).noalias() = p.A * dir_.head(n);
   for (int k = 0; k < n + m; ++k) {
@@ -1153,7 +1206,7 @@ bool DenseQp::unbounded_ray(const QpView& p) noexcept {
       continue;
     }
     const double nd = k < n ? dir_[k] : tmp_[k - n];
-    if ((lo_[k] > -kInf && nd < -tol * norm_[k]) || (up_[k] < kInf && nd > tol * norm_[k])) {
+    if ((lo_[k] > -kInf && nd < -tol * norms[k]) || (up_[k] < kInf && nd > tol * norms[k])) {
       return false;
     }
   }
@@ -1163,30 +1216,52 @@ bool DenseQp::unbounded_ray(const QpView& p) noexcept {
 // Final check of the returned point: primal violation per unit row norm relative to max(1, |b|),
 // and the stationarity residual |H x + g + y_bounds + Aᵀ y_rows|_inf relative to the largest of
 // its terms (and 1); both must be below verify_tol (else the status is ill_conditioned). finish() has
-// left H x in tmp_.
+// left H x in tmp_. Scaled solve: x, y unscaled and checked on the original data.
 bool DenseQp::kkt_verified(const QpView& p) noexcept {
   const int n = n_;
   const int m = m_;
-  w_.head(n) = tmp_.head(n) + p.g + y_bounds_.head(n);
-  double scale = std::max({1.0, tmp_.head(n).lpNorm<Eigen::Infinity>(), p.g.lpNorm<Eigen::Infinity>(),
-                           y_bounds_.head(n).lpNorm<Eigen::Infinity>()});
+  if (orig_ == nullptr) {
+    kkt_residuals(p, x_.head(n), y_bounds_.head(n), y_rows_.head(m), tmp_.head(n), norm_);
+  } else {
+    xu_.head(n) = x_.head(n).cwiseProduct(D_.head(n));
+    ybu_.head(n) = y_bounds_.head(n).cwiseQuotient(D_.head(n));
+    yru_.head(m) = y_rows_.head(m).cwiseProduct(E_.head(m));
+    hxu_.head(n).noalias() = orig_->H * xu_.head(n);
+    kkt_residuals(*orig_, xu_.head(n), ybu_.head(n), yru_.head(m), hxu_.head(n), norm0_);
+  }
+  return info_.primal_residual <= settings_.verify_tol && info_.dual_residual <= settings_.verify_tol;
+}
+
+// Info::primal_residual and dual_residual of (x, y) on problem p (hx = H x, norms: row norms).
+void DenseQp::kkt_residuals(const QpView& p, const Eigen::Ref<const Eigen::VectorXd>& x,
+                            const Eigen::Ref<const Eigen::VectorXd>& yb,
+                            const Eigen::Ref<const Eigen::VectorXd>& yr,
+                            const Eigen::Ref<const Eigen::VectorXd>& hx,
+                            const Eigen::VectorXd& norms) noexcept {
+  const int n = n_;
+  const int m = m_;
+  w_.head(n) = hx + p.g + yb;
+  double scale = std::max({1.0, hx.lpNorm<Eigen::Infinity>(), p.g.lpNorm<Eigen::Infinity>(),
+                           yb.lpNorm<Eigen::Infinity>()});
   if (m > 0) {
-    dir_.head(n).noalias() = p.A.transpose() * y_rows_.head(m);
+    dir_.head(n).noalias() = p.A.transpose() * yr;
     w_.head(n) += dir_.head(n);
     scale = std::max(scale, dir_.head(n).lpNorm<Eigen::Infinity>());
-    tmp_.head(m).noalias() = p.A * x_.head(n);
+    axu_.head(m).noalias() = p.A * x;
   }
   info_.dual_residual = w_.head(n).lpNorm<Eigen::Infinity>() / scale;
   double primal = 0.0;
   for (int k = 0; k < n + m; ++k) {
     const auto kind = kind_[static_cast<std::size_t>(k)];
     if (kind == kFree || kind == kIgnored) continue;
-    const double v = k < n ? x_[k] : tmp_[k - n];
-    if (lo_[k] > -kInf) primal = std::max(primal, (lo_[k] - v) / norm_[k] / std::max(1.0, std::abs(lo_[k]) / norm_[k]));
-    if (up_[k] < kInf) primal = std::max(primal, (v - up_[k]) / norm_[k] / std::max(1.0, std::abs(up_[k]) / norm_[k]));
+    const double v = k < n ? x[k] : axu_[k - n];
+    const double lo = clean_lower(k < n ? p.lb[k] : p.bl[k - n]);
+    const double up = clean_upper(k < n ? p.ub[k] : p.bu[k - n]);
+    const double nk = norms[k];
+    if (lo > -kInf) primal = std::max(primal, (lo - v) / nk / std::max(1.0, std::abs(lo) / nk));
+    if (up < kInf) primal = std::max(primal, (v - up) / nk / std::max(1.0, std::abs(up) / nk));
   }
   info_.primal_residual = primal;
-  return primal <= settings_.verify_tol && info_.dual_residual <= settings_.verify_tol;
 }
 
 // After the iterations: refinement on the working set, results, the KKT check (see the header
@@ -1197,8 +1272,8 @@ Status DenseQp::conclude(const QpView& p, Status status) noexcept {
   info_.prox_weight = regularized_ ? eps_ / h_scale_ : 0.0;
   finish(p);
   info_.primal_residual = info_.dual_residual = -1.0;
-  const bool check = settings_.verify_always || round_off_decisions_ || h_cond_ > kVerifyCond ||
-                     polished_ || status != Status::optimal;
+  const bool check = settings_.verify_always || orig_ != nullptr || round_off_decisions_ ||
+                     h_cond_ > kVerifyCond || polished_ || status != Status::optimal;
   const bool verified = check ? kkt_verified(p) : true;
   if (!verified && status == Status::optimal) status = Status::ill_conditioned;
   const bool recoverable = status == Status::ill_conditioned || status == Status::iteration_limit;
@@ -1210,6 +1285,19 @@ Status DenseQp::conclude(const QpView& p, Status status) noexcept {
 }
 
 Status DenseQp::solve(const QpView& p, const Changes& changes) noexcept {
+  const bool scaled = settings_.scaling && !changes.H_is_leading_block && p.H.rows() >= 1 &&
+                      p.H.rows() <= n_cap_ && p.A.rows() <= m_cap_;
+  if (scaled) return solve_scaled(p, changes);
+  Changes c = changes;
+  if (core_scaled_) {  // the cached factorisation and row norms belong to the scaled data
+    c.H = c.A = true;
+    c.H_is_leading_block = false;
+    core_scaled_ = false;
+  }
+  return solve_core(p, c);
+}
+
+Status DenseQp::solve_core(const QpView& p, const Changes& changes) noexcept {
   const auto t0 = std::chrono::steady_clock::now();
   info_ = Info{};
   // H is checked for NaN whenever it will be (re)factorised or the caller says it changed.
@@ -1271,6 +1359,143 @@ Status DenseQp::solve(const QpView& p, const Changes& changes) noexcept {
   info_.solve_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return status;
+}
+
+// ---- Scaling (see the header) --------------------------------------------------------------
+
+// Scaled solve: equilibrate when H or A changed, solve the scaled problem, return unscaled results;
+// a solve without a verified verdict is repeated on the original data.
+Status DenseQp::solve_scaled(const QpView& p, const Changes& changes) noexcept {
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto n = static_cast<int>(p.H.rows());
+  const auto m = static_cast<int>(p.A.rows());
+  const bool shapes_ok = p.H.cols() == n && p.g.size() == n && p.lb.size() == n &&
+                         p.ub.size() == n && (m == 0 || p.A.cols() == n) && p.bl.size() == m &&
+                         p.bu.size() == m;
+  const bool rescale = changes.H || changes.A || !core_scaled_ || scale_n_ != n || scale_m_ != m;
+  if (!shapes_ok || (rescale && (!p.H.allFinite() || (m > 0 && !p.A.allFinite())))) {
+    Changes c;  // validate() reports the invalid input
+    core_scaled_ = false;
+    scale_n_ = -1;
+    return solve_core(p, c);
+  }
+  if (rescale) equilibrate(p);
+  scale_vectors(p);
+  if (have_x_ && warm_n_ == n) x_.head(n) = x_.head(n).cwiseQuotient(D_.head(n));
+  Changes c;
+  c.H = c.A = rescale;
+  core_scaled_ = true;
+  nonconvex_unscaled_ = false;
+  orig_ = &p;
+  const QpView s{Hs_.topLeftCorner(n, n), gs_.head(n), lbs_.head(n), ubs_.head(n),
+                 As_.topLeftCorner(m, n), bls_.head(m), bus_.head(m)};
+  Status status = solve_core(s, c);
+  orig_ = nullptr;
+  unscale_results(p);
+  info_.scaled = true;
+  info_.scaling_passes = rescale ? scaling_passes_ : 0;
+  const bool verdict = status == Status::optimal || status == Status::infeasible ||
+                       status == Status::unbounded || status == Status::invalid_input ||
+                       (status == Status::non_convex && nonconvex_unscaled_);
+  if (!verdict) {  // warm started from the scaled solve's working set (matched by index)
+    const int scaled_iters = info_.iterations;
+    const int scaled_polish = info_.polish_attempts;
+    Changes u;
+    core_scaled_ = false;
+    scale_n_ = -1;
+    status = solve_core(p, u);
+    info_.iterations += scaled_iters;
+    info_.polish_attempts += scaled_polish;
+    info_.unscaled_retry = true;
+  }
+  info_.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return status;
+}
+
+// Ruiz equilibration of K = [H Aᵀ; A 0] into Hs_ = D H D, As_ = E A D (D_, E_); the original
+// row norms for the verdicts into norm0_.
+void DenseQp::equilibrate(const QpView& p) noexcept {
+  const auto n = static_cast<int>(p.H.rows());
+  const auto m = static_cast<int>(p.A.rows());
+  auto H = Hs_.topLeftCorner(n, n);
+  auto A = As_.topLeftCorner(m, n);
+  auto D = D_.head(n);
+  auto E = E_.head(m);
+  auto col = xu_.head(n);   // scratch: column norms, then factors
+  auto row = yru_.head(m);  // scratch: row norms, then factors
+  H = p.H;
+  A = p.A;
+  D.setOnes();
+  E.setOnes();
+  scaling_passes_ = 0;
+  for (int pass = 0; pass < settings_.scaling_iter; ++pass) {
+    col = H.cwiseAbs().colwise().maxCoeff().transpose();
+    if (m > 0) {
+      col = col.cwiseMax(A.cwiseAbs().colwise().maxCoeff().transpose());
+      row = A.cwiseAbs().rowwise().maxCoeff();
+    }
+    double deviation = 0.0;
+    for (int j = 0; j < n; ++j) {
+      if (col[j] > 0.0) deviation = std::max(deviation, std::abs(1.0 - col[j]));
+    }
+    for (int i = 0; i < m; ++i) {
+      if (row[i] > 0.0) deviation = std::max(deviation, std::abs(1.0 - row[i]));
+    }
+    if (deviation <= settings_.scaling_tol) break;
+    col = col.unaryExpr([](double v) { return ruiz_factor(v); });
+    row = row.unaryExpr([](double v) { return ruiz_factor(v); });
+    H.array().colwise() *= col.array();
+    H.array().rowwise() *= col.transpose().array();
+    if (m > 0) {
+      A.array().colwise() *= row.array();
+      A.array().rowwise() *= col.transpose().array();
+    }
+    D = D.cwiseProduct(col);
+    E = E.cwiseProduct(row);
+    ++scaling_passes_;
+  }
+  norm0_.head(n).setOnes();
+  if (m > 0) norm0_.segment(n, m) = p.A.rowwise().norm();
+  scale_n_ = n;
+  scale_m_ = m;
+}
+
+// g~ = D g, bounds lb / D, ub / D, rows E bl, E bu.
+void DenseQp::scale_vectors(const QpView& p) noexcept {
+  const auto n = static_cast<int>(p.H.rows());
+  const auto m = static_cast<int>(p.A.rows());
+  gs_.head(n) = p.g.cwiseProduct(D_.head(n));
+  for (int j = 0; j < n; ++j) {
+    lbs_[j] = scaled_bound(p.lb[j], 1.0 / D_[j], true);
+    ubs_[j] = scaled_bound(p.ub[j], 1.0 / D_[j], false);
+  }
+  for (int i = 0; i < m; ++i) {
+    bls_[i] = scaled_bound(p.bl[i], E_[i], true);
+    bus_[i] = scaled_bound(p.bu[i], E_[i], false);
+  }
+}
+
+// x = D x~, y_bounds = y~_bounds / D, y_rows = E y~_rows; the objective on the original data.
+void DenseQp::unscale_results(const QpView& p) noexcept {
+  const auto n = static_cast<int>(p.H.rows());
+  const auto m = static_cast<int>(p.A.rows());
+  x_.head(n) = x_.head(n).cwiseProduct(D_.head(n));
+  y_bounds_.head(n) = y_bounds_.head(n).cwiseQuotient(D_.head(n));
+  y_rows_.head(m) = y_rows_.head(m).cwiseProduct(E_.head(m));
+  hxu_.head(n).noalias() = p.H * x_.head(n);
+  info_.objective = 0.5 * x_.head(n).dot(hxu_.head(n)) + p.g.dot(x_.head(n));
+}
+
+// The convexity rule on H itself: H + eps_reg max(1, max diag H) I positive definite (Cholesky
+// in the polish's Z_ scratch).
+bool DenseQp::convex_by_rule(const Eigen::Ref<const Eigen::MatrixXd>& H) noexcept {
+  const auto n = static_cast<int>(H.rows());
+  auto M = Z_.topLeftCorner(n, n);
+  M = H;
+  M.diagonal().array() += settings_.eps_reg * std::max(1.0, H.diagonal().maxCoeff());
+  Eigen::Ref<Eigen::MatrixXd> Mref(M);
+  Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> llt(Mref);
+  return llt.info() == Eigen::Success;
 }
 
 }  // namespace imacatch::qp

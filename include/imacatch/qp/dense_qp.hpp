@@ -82,6 +82,26 @@
 // restores dual feasibility, and the ordinary iteration continues. Any warm set is thus safe;
 // a good one saves iterations.
 //
+// Scaling (settings.scaling, default on). Before solving, the KKT matrix K = [H Aᵀ; A 0] is
+// equilibrated by Ruiz's iteration (D. Ruiz, "A scaling algorithm to equilibrate both rows and
+// columns norms in matrices", RAL-TR-2001-034; as in OSQP, Stellato et al. 2020, without its cost
+// scaling): every pass divides each row and column of K by the square root of its infinity norm
+// (zero ones left alone, one pass's factor clamped to [1e-4, 1e4]), until every such norm is
+// within scaling_tol of 1 or after scaling_iter passes. With D (variables) and E (rows) the solver
+// works on H~ = D H D, g~ = D g, A~ = E A D, bounds lb / D, ub / D, rows E bl, E bu (infinite ones
+// stay infinite), x = D x~, y_bounds = y~_bounds / D, y_rows = E y~_rows. The iteration's own
+// decisions (most violated constraint, ratio and dependency tests, proximal rounds, polish) are
+// taken on the scaled problem; every verdict is evaluated on the original data: the KKT check of
+// an optimal x always runs, on the unscaled x, y (Info residuals are unscaled); an infeasibility
+// certificate is tested with the unscaled multipliers (lambda_row E, lambda_bound / D, the same
+// gap) and normals; a ray of unboundedness is D d~ tested on the original data; non_convex is the
+// rule above applied to the original H. A scaled solve that ends without such a verified verdict
+// (ill_conditioned, iteration_limit, or a scaled H that fails the convexity rule while H passes)
+// is solved once more unscaled, warm started from its working set (Info::unscaled_retry). The
+// scaling is recomputed only when H or A change (O(passes (n^2 + n m))); solves that change only
+// g and bounds rescale those vectors. Not applied with Changes::H_is_leading_block (the nested
+// factors would not nest after scaling). Allocates nothing after resize().
+//
 // Multipliers use OSQP's sign convention: H x + g + y_bounds + Aᵀ y_rows = 0, with y > 0 where the
 // upper side is active, y < 0 where the lower side is active, 0 when inactive.
 //
@@ -127,6 +147,10 @@ struct DenseQpSettings {
   int polish_steps = -1;    // primal active-set corrections of the polish set per attempt;
                             // -1: automatic, max(10, n / 4)
   bool warm_start = true;
+  bool scaling = true;      // Ruiz equilibration before solving (see Scaling); off for the
+                            // real-time users (HQP levels, planner axes), whose data are scaled
+  int scaling_iter = 25;    // at most this many Ruiz passes
+  double scaling_tol = 1e-2;  // ... stop when every row / column infinity norm is within this of 1
 };
 
 // Read-only view of one problem; sizes n = H.rows(), m = A.rows() up to the capacity.
@@ -209,6 +233,19 @@ public:
   const Info& info() const { return info_; }
 
 private:
+  Status solve_core(const QpView& p, const Changes& changes) noexcept;
+  Status solve_scaled(const QpView& p, const Changes& changes) noexcept;
+  void equilibrate(const QpView& p) noexcept;
+  void scale_vectors(const QpView& p) noexcept;
+  void unscale_results(const QpView& p) noexcept;
+  bool convex_by_rule(const Eigen::Ref<const Eigen::MatrixXd>& H) noexcept;
+  double x_inf_unscaled() const noexcept;
+  bool certified(double gap, double w1) const noexcept;
+  void kkt_residuals(const QpView& p, const Eigen::Ref<const Eigen::VectorXd>& x,
+                     const Eigen::Ref<const Eigen::VectorXd>& yb,
+                     const Eigen::Ref<const Eigen::VectorXd>& yr,
+                     const Eigen::Ref<const Eigen::VectorXd>& hx,
+                     const Eigen::VectorXd& norms) noexcept;
   Status validate(const QpView& p, bool h_changed, bool a_changed) noexcept;
   Status factorize(const QpView& p) noexcept;
   bool cholesky_inverse(const Eigen::Ref<const Eigen::MatrixXd>& H, double shift,
@@ -273,6 +310,16 @@ private:
   double polish_sig_ = 0.0;
   double h_trace_ = 1.0;       // trace(H + eps I) ~ lambda_max, for the dependency test
   double noise_ = 0.0;         // round-off allowance of the current x (update_noise)
+
+  // Scaling (see the header): factors, scaled problem, unscaled row norms and results.
+  const QpView* orig_ = nullptr;  // the unscaled problem during a scaled solve, else null
+  bool core_scaled_ = false;      // the cached factorisation / row norms belong to scaled data
+  bool nonconvex_unscaled_ = false;  // the original H failed the convexity rule (this solve)
+  int scale_n_ = -1, scale_m_ = -1;  // size the scaling belongs to (-1: recompute)
+  int scaling_passes_ = 0;
+  Eigen::MatrixXd Hs_, As_;
+  Eigen::VectorXd D_, E_, gs_, lbs_, ubs_, bls_, bus_, norm0_;
+  Eigen::VectorXd xu_, hxu_, ybu_, yru_, axu_;
 
   // Owned problem.
   Eigen::MatrixXd H_, A_;

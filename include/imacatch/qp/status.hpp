@@ -40,6 +40,9 @@ struct Info {
   bool polished = false;    // x, y from the exact solve on the final working set (DenseQp)
   int polish_attempts = 0;  // exact working-set solves tried (DenseQp)
   int restarts = 0;         // fresh factorisations after a failed regularised solve (DenseQp)
+  bool scaled = false;      // solved on the Ruiz-equilibrated problem (DenseQp; residuals unscaled)
+  int scaling_passes = 0;   // Ruiz passes of that scaling (0 when reused or not scaled)
+  bool unscaled_retry = false;  // the scaled solve gave no verified verdict: solved again unscaled
   double prox_weight = 0.0; // final proximal weight eps relative to max(1, max diag H) (0: not regularised)
   double primal_residual = -1.0;  // final KKT check (DenseQp): worst violation, relative (-1: not run)
   double dual_residual = -1.0;    // final KKT check: |H x + g + Nᵀ y|_inf relative to its terms
