@@ -157,6 +157,90 @@ TEST(qpDenseHard, FreeVariablesWithBoundRowsMatchConstructedOptimum) {
   expect_solved(HardClass::free_bound_rows, {10, 30, 60, 100}, 4, 21);
 }
 
+// Rows and columns scaled over six decades: solved on the Ruiz-equilibrated problem (default).
+TEST(qpDenseHard, BadlyScaledMatchesConstructedOptimum) {
+  expect_solved(HardClass::badly_scaled, {10, 30, 60, 100}, 4, 22);
+}
+
+// The scaled solve reports residuals of the original problem: recomputed here from the returned
+// x, y on the original data (violation per unit row norm relative to max(1, |b| / |row|);
+// stationarity |H x + g + y_b + Aᵀ y_r|_inf relative to the largest of its terms and 1).
+TEST(qpDenseHard, ScaledSolveReportsUnscaledResiduals) {
+  std::mt19937 rng(23);
+  for (int n : {10, 30, 60}) {
+    for (int k = 0; k < 3; ++k) {
+      const Problem p = test::hard_problem(rng, HardClass::badly_scaled, n);
+      DenseQp qp;
+      test::load(qp, p);
+      ASSERT_EQ(qp.solve(), Status::optimal) << "n=" << n << " #" << k;
+      ASSERT_TRUE(qp.info().scaled);
+      const Eigen::VectorXd x = qp.x();
+      const Eigen::VectorXd hx = p.H * x;
+      const Eigen::VectorXd aty = p.A.transpose() * qp.y_rows();
+      const Eigen::VectorXd stat = hx + p.g + qp.y_bounds() + aty;
+      const double scale = std::max({1.0, hx.lpNorm<Eigen::Infinity>(), p.g.lpNorm<Eigen::Infinity>(),
+                                     qp.y_bounds().lpNorm<Eigen::Infinity>(), aty.lpNorm<Eigen::Infinity>()});
+      const double dual = stat.lpNorm<Eigen::Infinity>() / scale;
+      double primal = 0.0;
+      auto side = [&](double v, double lo, double up, double norm) {
+        if (std::isfinite(lo)) primal = std::max(primal, (lo - v) / norm / std::max(1.0, std::abs(lo) / norm));
+        if (std::isfinite(up)) primal = std::max(primal, (v - up) / norm / std::max(1.0, std::abs(up) / norm));
+      };
+      for (int j = 0; j < n; ++j) side(x(j), p.lb(j), p.ub(j), 1.0);
+      for (int i = 0; i < p.m(); ++i) {
+        const double norm = p.A.row(i).norm();
+        if (norm > 0.0) side(p.A.row(i).dot(x), p.bl(i), p.bu(i), norm);
+      }
+      EXPECT_NEAR(qp.info().dual_residual, dual, 1e-3 * dual + 1e-15) << "n=" << n << " #" << k;
+      EXPECT_NEAR(qp.info().primal_residual, primal, 1e-3 * primal + 1e-15) << "n=" << n << " #" << k;
+      EXPECT_LE(dual, qp.settings().verify_tol);
+      EXPECT_LE(primal, qp.settings().verify_tol);
+      EXPECT_NEAR(qp.info().objective, test::objective(p, x), 1e-12 * std::max(1.0, std::abs(p.f_star)));
+    }
+  }
+}
+
+// Scaling on and off agree on the optimum of well-scaled degenerate problems, and the unscaled
+// solve reports no scaling.
+TEST(qpDenseHard, ScalingOnAndOffAgree) {
+  std::mt19937 rng(24);
+  for (int n : {8, 20, 40}) {
+    for (int k = 0; k < 4; ++k) {
+      const Problem p = test::hard_problem(rng, HardClass::degenerate_lp, n);
+      DenseQp on, off;
+      off.settings().scaling = false;
+      test::load(on, p);
+      test::load(off, p);
+      ASSERT_EQ(on.solve(), Status::optimal) << "n=" << n << " #" << k;
+      ASSERT_EQ(off.solve(), Status::optimal) << "n=" << n << " #" << k;
+      EXPECT_TRUE(on.info().scaled);
+      EXPECT_FALSE(off.info().scaled);
+      EXPECT_LT(objective_error(p, on.info().objective), 1e-8);
+      EXPECT_LT(objective_error(p, off.info().objective), 1e-8);
+    }
+  }
+}
+
+// Rows parallel to 1e-7 (near_parallel): not yet solved reliably (see the README), but never a
+// false verdict: feasible and bounded, so never infeasible / unbounded / non_convex, and an
+// optimal status has the constructed objective.
+TEST(qpDenseHard, NearParallelRowsGiveNoFalseVerdict) {
+  std::mt19937 rng(25);
+  for (int n : {10, 20, 30}) {
+    for (int k = 0; k < 4; ++k) {
+      const Problem p = test::hard_problem(rng, HardClass::near_parallel, n);
+      DenseQp qp;
+      test::load(qp, p);
+      const Status s = qp.solve();
+      EXPECT_TRUE(s == Status::optimal || s == Status::ill_conditioned || s == Status::iteration_limit)
+          << "n=" << n << " #" << k << ": " << to_string(s);
+      if (s == Status::optimal) {
+        EXPECT_LT(objective_error(p, qp.info().objective), 1e-8) << "n=" << n << " #" << k;
+      }
+    }
+  }
+}
+
 // The case of issue 15: P = diag(1, 1e-12), q = (0, 1e-12) has x* = (0, -1). A fixed proximal
 // weight of 1e-6 moves x_2 by 1e-6 per round; the solver must not call such an x optimal.
 TEST(qpDenseHard, TinyCurvatureIsNotAWrongOptimum) {

@@ -1,5 +1,5 @@
 // Real-time shape: zero heap allocations across 10,000 warm solves of DenseQp (definite and
-// semidefinite H), of the 3-level HQP, and across receding-horizon AxisPlannerQp solves.
+// semidefinite H, with and without the Ruiz scaling, H touched every 100 solves), of the 3-level HQP, and across receding-horizon AxisPlannerQp solves.
 #include "alloc_counter.hpp"
 #include "imacatch/qp/axis_planner_qp.hpp"
 #include "imacatch/qp/hqp.hpp"
@@ -13,7 +13,7 @@
 namespace imacatch::qp {
 namespace {
 
-void dense_no_alloc(int rank) {
+void dense_no_alloc(int rank, bool scaling) {
   std::mt19937 rng(41);
   test::GenOptions o;
   o.n = 20;
@@ -21,8 +21,10 @@ void dense_no_alloc(int rank) {
   o.rank = rank;
   const test::Problem p = test::random_problem(rng, o);
   DenseQp qp;
+  qp.settings().scaling = scaling;
   test::load(qp, p);
   ASSERT_EQ(qp.solve(), Status::optimal);
+  ASSERT_EQ(qp.info().scaled, scaling);
   int not_optimal = 0;
   imacatch::test::AllocationScope scope;
   for (int it = 0; it < 10000; ++it) {
@@ -34,8 +36,10 @@ void dense_no_alloc(int rank) {
   EXPECT_EQ(not_optimal, 0);
 }
 
-TEST(qpAllocations, DenseQpWarmSolves) { dense_no_alloc(-1); }
-TEST(qpAllocations, DenseQpSemidefiniteWarmSolves) { dense_no_alloc(12); }
+TEST(qpAllocations, DenseQpWarmSolves) { dense_no_alloc(-1, false); }
+TEST(qpAllocations, DenseQpSemidefiniteWarmSolves) { dense_no_alloc(12, false); }
+TEST(qpAllocations, DenseQpScaledWarmSolves) { dense_no_alloc(-1, true); }
+TEST(qpAllocations, DenseQpScaledSemidefiniteWarmSolves) { dense_no_alloc(12, true); }
 
 TEST(qpAllocations, HqpWarmSolves) {
   const int n = 7;
