@@ -177,9 +177,11 @@ DenseProblem stacked_dense(int T, int axes) {
   return out;
 }
 
-void dense_bench(benchmark::State& state, int T, int axes, bool warm) {
+// scaling: DenseQp's Ruiz equilibration (off: as the planner axes solve it, AxisPlannerQp).
+void dense_bench(benchmark::State& state, int T, int axes, bool warm, bool scaling = false) {
   const DenseProblem d = stacked_dense(T, axes);
   DenseQp qp(static_cast<int>(d.H.rows()), static_cast<int>(d.A.rows()));
+  qp.settings().scaling = scaling;
   qp.H() = d.H;
   qp.g() = d.g;
   qp.lb() = d.lb;
@@ -208,6 +210,9 @@ void dense_bench(benchmark::State& state, int T, int axes, bool warm) {
   }
   state.counters["iterations"] = qp.info().iterations;
   state.counters["polish_attempts"] = qp.info().polish_attempts;
+  state.counters["scaling_passes"] = qp.info().scaling_passes;
+  state.counters["refinements"] = qp.info().refinements;
+  state.counters["unscaled_retry"] = qp.info().unscaled_retry ? 1 : 0;
   t.report(state);
 }
 
@@ -215,7 +220,11 @@ void BM_DenseQp100(benchmark::State& state) { dense_bench(state, 100, 1, false);
 void BM_DenseQp600(benchmark::State& state) { dense_bench(state, 100, 6, false); }
 void BM_DenseQp100Warm(benchmark::State& state) { dense_bench(state, 100, 1, true); }
 void BM_DenseQp600Warm(benchmark::State& state) { dense_bench(state, 100, 6, true); }
+void BM_DenseQp100Scaled(benchmark::State& state) { dense_bench(state, 100, 1, false, true); }
+void BM_DenseQp100ScaledWarm(benchmark::State& state) { dense_bench(state, 100, 1, true, true); }
 BENCHMARK(BM_DenseQp100)->UseManualTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_DenseQp100Scaled)->UseManualTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_DenseQp100ScaledWarm)->UseManualTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_DenseQp600)->UseManualTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_DenseQp100Warm)->UseManualTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_DenseQp600Warm)->UseManualTime()->Unit(benchmark::kMicrosecond);

@@ -1373,7 +1373,9 @@ Status DenseQp::solve_scaled(const QpView& p, const Changes& changes) noexcept {
                          p.ub.size() == n && (m == 0 || p.A.cols() == n) && p.bl.size() == m &&
                          p.bu.size() == m;
   const bool rescale = changes.H || changes.A || !core_scaled_ || scale_n_ != n || scale_m_ != m;
-  if (!shapes_ok || (rescale && (!p.H.allFinite() || (m > 0 && !p.A.allFinite())))) {
+  // NaN or inf in H or A: the scaled matrices keep them (Ruiz factors are clamped), and
+  // validate() reports them when it checks the rescaled data.
+  if (!shapes_ok) {
     Changes c;  // validate() reports the invalid input
     core_scaled_ = false;
     scale_n_ = -1;
@@ -1412,27 +1414,31 @@ Status DenseQp::solve_scaled(const QpView& p, const Changes& changes) noexcept {
   return status;
 }
 
-// Ruiz equilibration of K = [H Aᵀ; A 0] into Hs_ = D H D, As_ = E A D (D_, E_); the original
-// row norms for the verdicts into norm0_.
+// Ruiz equilibration of K = [H Aᵀ; A 0]: D_ (variables) and E_ (rows), then Hs_ = D H D and
+// As_ = E A D. Each pass reads the norms of the current scaled K from the original data
+// (|H_ij| D_i D_j, |A_ij| E_i D_j: one sweep over H and one over A) and writes the scaled
+// matrices once at the end. The original row norms for the verdicts go into norm0_.
 void DenseQp::equilibrate(const QpView& p) noexcept {
   const auto n = static_cast<int>(p.H.rows());
   const auto m = static_cast<int>(p.A.rows());
-  auto H = Hs_.topLeftCorner(n, n);
-  auto A = As_.topLeftCorner(m, n);
   auto D = D_.head(n);
   auto E = E_.head(m);
   auto col = xu_.head(n);   // scratch: column norms, then factors
   auto row = yru_.head(m);  // scratch: row norms, then factors
-  H = p.H;
-  A = p.A;
+  auto a = axu_.head(m);    // scratch: one column of |E A D|
   D.setOnes();
   E.setOnes();
   scaling_passes_ = 0;
   for (int pass = 0; pass < settings_.scaling_iter; ++pass) {
-    col = H.cwiseAbs().colwise().maxCoeff().transpose();
-    if (m > 0) {
-      col = col.cwiseMax(A.cwiseAbs().colwise().maxCoeff().transpose());
-      row = A.cwiseAbs().rowwise().maxCoeff();
+    row.setZero();
+    for (int j = 0; j < n; ++j) {
+      double c = p.H.col(j).cwiseAbs().cwiseProduct(D).maxCoeff() * D[j];
+      if (m > 0) {
+        a = p.A.col(j).cwiseAbs().cwiseProduct(E) * D[j];
+        c = std::max(c, a.maxCoeff());
+        row = row.cwiseMax(a);
+      }
+      col[j] = c;
     }
     double deviation = 0.0;
     for (int j = 0; j < n; ++j) {
@@ -1442,18 +1448,14 @@ void DenseQp::equilibrate(const QpView& p) noexcept {
       if (row[i] > 0.0) deviation = std::max(deviation, std::abs(1.0 - row[i]));
     }
     if (deviation <= settings_.scaling_tol) break;
-    col = col.unaryExpr([](double v) { return ruiz_factor(v); });
-    row = row.unaryExpr([](double v) { return ruiz_factor(v); });
-    H.array().colwise() *= col.array();
-    H.array().rowwise() *= col.transpose().array();
-    if (m > 0) {
-      A.array().colwise() *= row.array();
-      A.array().rowwise() *= col.transpose().array();
-    }
-    D = D.cwiseProduct(col);
-    E = E.cwiseProduct(row);
+    for (int j = 0; j < n; ++j) D[j] *= ruiz_factor(col[j]);
+    for (int i = 0; i < m; ++i) E[i] *= ruiz_factor(row[i]);
     ++scaling_passes_;
   }
+  auto H = Hs_.topLeftCorner(n, n);
+  auto A = As_.topLeftCorner(m, n);
+  H = D.asDiagonal() * p.H * D.asDiagonal();
+  if (m > 0) A = E.asDiagonal() * p.A * D.asDiagonal();
   norm0_.head(n).setOnes();
   if (m > 0) norm0_.segment(n, m) = p.A.rowwise().norm();
   scale_n_ = n;
