@@ -2,7 +2,7 @@
 // tests/qp/qp_generators.hpp at sizes up to the Maros-Meszaros range and prints, per class, the
 // status counts, worst objective error against the constructed optimum, worst KKT residual,
 // iterations (active-set changes), refinement rounds and solve times.
-//   qp_generator_report [problems_per_size=10] [max_n=300] [seed=1] [eps_min] [eps_start]
+//   qp_generator_report [problems_per_size=10] [max_n=300] [seed=1] [eps_min] [eps_start] [scaling=1]
 // QP_ONLY=class, class:n or class:n:k (comma-separated list) solves only those problems (the same
 // problems as in the full run: every problem is still generated).
 #include "imacatch/qp/dense_qp.hpp"
@@ -59,6 +59,7 @@ int main(int argc, char** argv) {
   settings.verify_always = true;  // residuals for every problem
   if (argc > 4) settings.eps_min = std::atof(argv[4]);
   if (argc > 5) settings.eps_start = std::atof(argv[5]);
+  if (argc > 6) settings.scaling = std::atoi(argv[6]) != 0;
   const std::vector<int> sizes{10, 30, 60, 100, 150, 200, 300, 400};
   const HardClass classes[] = {HardClass::degenerate_lp, HardClass::low_rank,
                                HardClass::ill_conditioned, HardClass::nearly_indefinite,
