@@ -87,7 +87,7 @@ inline DenseQpSettings hqp_settings() {
   DenseQpSettings s;
   s.eps_reg = 1e-7;
   // No Ruiz scaling: the task rows change every tick, so each solve would re-equilibrate
-  // (BM_Hqp7Dof3Levels 7.1 -> 17.5 us median with it on; the level QPs are well scaled).
+  // (BM_Hqp7Dof3Levels median 7.5 us off, 15.3 us on; the level QPs are well scaled).
   s.scaling = false;
   return s;
 }
