@@ -147,8 +147,9 @@ struct DenseQpSettings {
   int polish_steps = -1;    // primal active-set corrections of the polish set per attempt;
                             // -1: automatic, max(10, n / 4)
   bool warm_start = true;
-  bool scaling = true;      // Ruiz equilibration before solving (see Scaling); off for the
-                            // real-time users (HQP levels, planner axes), whose data are scaled
+  bool scaling = true;      // Ruiz equilibration before solving (see Scaling); hqp_settings()
+                            // turns it off, AxisPlannerQp's solves (H_is_leading_block) are never
+                            // scaled: the 1 kHz paths keep their cost
   int scaling_iter = 25;    // at most this many Ruiz passes
   double scaling_tol = 1e-2;  // ... stop when every row / column infinity norm is within this of 1
 };
