@@ -15,6 +15,10 @@
 // 16 seeded throws randomised like the paper's (DESIGN.md: the Kalman guess [p_z, pdot_z, p_y,
 // pdot_y] = [0.3, 1, -1.6, 2.5]; the throws rose to 0.84-0.98 m and travelled 1.02-1.12 m in y):
 // release at y in [-1.7, -1.5] m, z in [0.25, 0.45] m, apex and travel drawn in those ranges.
+// Throw3DFacing (issue 18): the same throws with a lateral velocity in +-0.44 m/s (throw-3d.yaml)
+// and the basket facing the ball (planning::to_facing_catch_target, tilt <= 45 degrees): the
+// orientation axes are planned too instead of resting at 0.
+#include "imacatch/planning/catch_target.hpp"
 #include "imacatch/planning/reference_interpolator.hpp"
 #include "imacatch/planning/velocity_matching_planner.hpp"
 
@@ -48,7 +52,7 @@ struct Flight {
   }
 };
 
-std::vector<Flight> paper_like_throws(int count, unsigned seed) {
+std::vector<Flight> paper_like_throws(int count, unsigned seed, double lateral_mps = 0.0) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> U(0.0, 1.0);
   std::vector<Flight> out;
@@ -58,12 +62,25 @@ std::vector<Flight> paper_like_throws(int count, unsigned seed) {
     Flight f{Eigen::Vector3d(0.45, -1.7 + 0.2 * U(rng), z0),
              Eigen::Vector3d(0.0, 0.0, std::sqrt(2 * kG * (apex - z0)))};
     f.v0.y() = travel / f.tc();
+    f.v0.x() = lateral_mps * (2.0 * U(rng) - 1.0);
     out.push_back(f);
   }
   return out;
 }
 
-void run(benchmark::State& state, const std::vector<Flight>& flights) {
+// The target the pipeline gives the planner: horizontal (the paper) or facing the ball.
+CatchTarget target_of(const Flight& f, double t, bool facing) {
+  const CatchTarget c = f.target(t);
+  if (!facing) return c;
+  imacatch::estimation::CatchPrediction p;
+  p.t_c = c.t_c;
+  p.position = c.position;
+  p.ball_position = c.position + Eigen::Vector3d(0, 0, 0.031);
+  p.velocity = c.velocity;
+  return to_facing_catch_target(p, 0.7854, 0.031);
+}
+
+void run(benchmark::State& state, const std::vector<Flight>& flights, bool facing = false) {
   const PlannerConfig cfg;
   VelocityMatchingPlanner vm(cfg);
   ReferenceInterpolator interp(cfg.T_max, cfg.limits.a_max);
@@ -85,7 +102,7 @@ void run(benchmark::State& state, const std::vector<Flight>& flights) {
     const Flight& f = flights[fi];
     const double t = k * cfg.dt_p;
     const ReferenceState now = interp.sample(t);
-    const CatchTarget c = f.target(t);
+    const CatchTarget c = target_of(f, t, facing);
     const auto t0 = std::chrono::steady_clock::now();
     const PlanStatus st = vm.plan(now, c);
     const auto t1 = std::chrono::steady_clock::now();
@@ -140,8 +157,12 @@ void BM_VmPlannerSolve_Throw2D(benchmark::State& state) {
 void BM_VmPlannerSolve_Throw2DRandom(benchmark::State& state) {
   run(state, paper_like_throws(16, 2024));
 }
+void BM_VmPlannerSolve_Throw3DFacing(benchmark::State& state) {
+  run(state, paper_like_throws(16, 2024, 0.44), /*facing=*/true);
+}
 BENCHMARK(BM_VmPlannerSolve_Drop1D)->UseManualTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_VmPlannerSolve_Throw2D)->UseManualTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_VmPlannerSolve_Throw2DRandom)->UseManualTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_VmPlannerSolve_Throw3DFacing)->UseManualTime()->Unit(benchmark::kMicrosecond);
 
 }  // namespace
