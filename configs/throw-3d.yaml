@@ -9,7 +9,7 @@
 # Every seed draws the release uniformly within the ranges below.
 scenario: throw-3d
 method: VM-VIC
-duration_s: 1.5
+duration_s: 2.5
 seed: 1
 
 catch:

@@ -46,7 +46,7 @@ HqpController::HqpController(const HqpControllerConfig& cfg, RobotModel& model, 
     : cfg_(validated(cfg, model, dim_scratch)),
       model_(&model),
       scratch_(dim_scratch),
-      clik_(cfg.velocity_feedforward),
+      clik_(cfg.velocity_feedforward, cfg.clik_linear_speed_max, cfg.clik_angular_speed_max),
       dim_(cfg.dim_task),
       limits_(cfg.limits),
       impedance_(cfg.impedance),
@@ -226,6 +226,7 @@ double integrate_conditionally(double x_old, double x_new, double measured, doub
 void HqpController::stage_integrate(const Vec7& q, const Vec7& dq) noexcept {
   q_star_ = q_prev_ + dq_star_ * cfg_.dt_s;
   diag_.box_limited = diag_.clik_residual > cfg_.box_limited_residual;
+  diag_.speed_capped = clik_.speed_capped();
   diag_.windup_limited = false;
   if (cfg_.anti_windup) {
     // Bounds of the header: the spring and the damper each within their share of tau_max.

@@ -3,7 +3,7 @@
 if(NOT TARGET imacatch_sim)
   return()
 endif()
-set(EXPERIMENT_SOURCES scenario.cpp yaml_reader.cpp object_sensor.cpp stereo_object_sensor.cpp trial_setup.cpp trial.cpp trial_document.cpp sweep.cpp)
+set(EXPERIMENT_SOURCES scenario.cpp yaml_reader.cpp object_sensor.cpp stereo_object_sensor.cpp thrower.cpp trial_setup.cpp trial.cpp trial_document.cpp sweep.cpp)
 set(EXPERIMENT_DEPS Eigen3::Eigen yaml-cpp nlohmann_json::nlohmann_json imacatch_catcher imacatch_metrics imacatch_sim
     imacatch_model_mujoco imacatch_perception Threads::Threads)
 if(TARGET imacatch_learning)

@@ -107,6 +107,7 @@ void read_controller(YamlReader& top, Scenario& s) {
   YamlReader c = top.child("controller");
   s.velocity_feedforward = c.number("velocity_feedforward", s.velocity_feedforward, 0.0, 2.0);
   s.redundancy_gain = c.number("redundancy_gain", s.redundancy_gain, 0.0, 1000.0);
+  s.cartesian_speed_fraction = c.number("cartesian_speed_fraction", s.cartesian_speed_fraction, 0.1, 1.0);
   c.finish();
 }
 
@@ -163,6 +164,21 @@ void read_robot(YamlReader& top, Scenario& s) {
 }
 
 // The scenario file's `ball:` section.
+// ball.throw (thrower.hpp): present = an aimed throw per seed.
+void read_thrower(YamlReader& b, ThrowerScenario& t) {
+  if (!b.has("throw")) return;
+  YamlReader r = b.child("throw");
+  t.enabled = true;
+  t.aim_m = r.vector("aim_m", v3(t.aim_m), -3.0, 3.0);
+  t.bearing_deg = r.number("bearing_deg", t.bearing_deg, -180.0, 180.0);
+  t.distance_m = r.vector("distance_m", Eigen::VectorXd(t.distance_m), 0.3, 10.0);
+  t.release_height_m = r.vector("release_height_m", Eigen::VectorXd(t.release_height_m), 0.0, 3.0);
+  t.apex_above_release_m = r.vector("apex_above_release_m", Eigen::VectorXd(t.apex_above_release_m), 0.0, 3.0);
+  t.lateral_m = r.number("lateral_m", t.lateral_m, 0.0, 1.0);
+  t.along_m = r.number("along_m", t.along_m, 0.0, 1.0);
+  r.finish();
+}
+
 void read_ball(YamlReader& top, Scenario& s) {
   YamlReader b = top.child("ball");
   auto& ball = s.ball;
@@ -179,6 +195,7 @@ void read_ball(YamlReader& top, Scenario& s) {
     ball.randomize_velocity_mps = r.vector("velocity_mps", v3(ball.randomize_velocity_mps), 0.0, 10.0);
     r.finish();
   }
+  read_thrower(b, ball.thrower);
   b.finish();
 }
 
@@ -230,6 +247,28 @@ void read_testbed(YamlReader& top, Scenario& s) {
 }
 
 // Constraints between keys of different sections.
+// ball.throw: ordered ranges, a release above the catching plane, no second release model.
+void check_thrower(const Scenario& s, const std::string& source) {
+  const ThrowerScenario& t = s.ball.thrower;
+  if (!t.enabled) return;
+  auto ordered = [&](const Eigen::Vector2d& r, const char* key) {
+    if (r(0) > r(1))
+      throw ConfigError(ErrorSite::in_file(source, std::string("ball.throw.") + key),
+                        "[" + std::to_string(r(0)) + ", " + std::to_string(r(1)) + "] must be [low, high] with low <= high");
+  };
+  ordered(t.distance_m, "distance_m");
+  ordered(t.release_height_m, "release_height_m");
+  ordered(t.apex_above_release_m, "apex_above_release_m");
+  if (t.release_height_m(0) <= t.aim_m.z() + s.ball.radius_m)
+    throw ConfigError(ErrorSite::in_file(source, "ball.throw.release_height_m"),
+                      "the lowest release (" + std::to_string(t.release_height_m(0)) +
+                          " m) must be above the catching plane (aim_m z + ball.radius_m = " +
+                          std::to_string(t.aim_m.z() + s.ball.radius_m) + " m)");
+  if (s.ball.release_over_basket || !s.ball.randomize_position_m.isZero() || !s.ball.randomize_velocity_mps.isZero())
+    throw ConfigError(ErrorSite::in_file(source, "ball.throw"),
+                      "replaces the release state: set ball.release_over_basket: false and remove ball.randomize");
+}
+
 void check_cross_fields(const Scenario& s, const std::string& source) {
   if (s.testbed.basket_half_size_m <= s.ball.radius_m) {
     throw ConfigError(ErrorSite::in_file(source, "testbed.basket_half_size_m"),
@@ -237,6 +276,7 @@ void check_cross_fields(const Scenario& s, const std::string& source) {
                           std::to_string(s.ball.radius_m) + ")");
   }
 
+  check_thrower(s, source);
   if (s.ball.release_time_s >= s.duration_s) {
     throw ConfigError(ErrorSite::in_file(source, "ball.release_time_s"),
                       std::to_string(s.ball.release_time_s) + " must be before the end of the trial (duration_s = " +

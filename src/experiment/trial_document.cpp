@@ -53,7 +53,9 @@ nlohmann::json trial_document(const TrialResult& result, const Scenario& scenari
                          {"joint_torque_ratio", p.joint_torque_ratio},
                          {"joint_torque_joint", p.joint_torque_joint},
                          {"joint_velocity_ratio", p.joint_velocity_ratio},
-                         {"link_torque_ratio", p.link_torque_ratio}};
+                         {"link_torque_ratio", p.link_torque_ratio},
+                         {"ee_speed_ratio", p.ee_speed_ratio},
+                         {"ee_angular_speed_ratio", p.ee_angular_speed_ratio}};
   if (const auto e = metrics::estimate_error_before_impact(result.log, 0.1))
     j["estimate_error_m"] = {{"lead_s", 0.1}, {"x", e->x()}, {"y", e->y()}, {"z", e->z()}};
   if (std::isfinite(result.catch_sigma_t_s))

@@ -82,6 +82,13 @@ sim::TestbedConfig testbed_config(const Scenario& sc) {
     const sim::Testbed probe(cfg);
     cfg.ball.position_m.head<2>() = probe.truth().catch_pos_m.head<2>();
   }
+  // An aimed throw (thrower.hpp), drawn from the seed.
+  if (sc.ball.thrower.enabled) {
+    constexpr double kGravity = 9.81;  // MuJoCo's default, the testbed's world
+    const ThrowRelease r = aimed_throw(sc.ball.thrower, draw_throw(sc.ball.thrower, sc.seed), sc.ball.radius_m, kGravity);
+    cfg.ball.position_m = r.position_m;
+    cfg.ball.velocity_mps = r.velocity_mps;
+  }
   // Randomised release, from the seed only (the same seed gives the same throw).
   if (!sc.ball.randomize_position_m.isZero() || !sc.ball.randomize_velocity_mps.isZero()) {
     std::mt19937_64 rng(sc.seed * 0x9e3779b97f4a7c15ull + 17);
@@ -99,6 +106,7 @@ FilterKind filter_kind(const Scenario& sc) {
   if (f == "1d") return FilterKind::z;
   if (f == "2d") return FilterKind::zy;
   if (f == "3d") return FilterKind::xyz;
+  if (sc.ball.thrower.enabled) return FilterKind::xyz;
   const Eigen::Vector3d& v = sc.ball.release_velocity_mps;
   const Eigen::Vector3d& r = sc.ball.randomize_velocity_mps;
   if (v.x() == 0.0 && r.x() == 0.0 && v.y() == 0.0 && r.y() == 0.0) return FilterKind::z;
@@ -128,10 +136,11 @@ TrialSetup make_trial_setup(const Scenario& sc) {
   // The drop's x, y (not estimated by the 1-D filter) and the throw's plane (not estimated by the
   // 2-D one) are the experiment's geometry: the nominal release point.
   Eigen::Vector3d nominal = s.testbed.ball.position_m;
-  if (!sc.ball.randomize_position_m.isZero() || !sc.ball.randomize_velocity_mps.isZero()) {
+  if (!sc.ball.randomize_position_m.isZero() || !sc.ball.randomize_velocity_mps.isZero() || sc.ball.thrower.enabled) {
     Scenario plain = sc;
     plain.ball.randomize_position_m.setZero();
     plain.ball.randomize_velocity_mps.setZero();
+    plain.ball.thrower.draw = false;  // the nominal throw: mid-ranges, no aim offsets
     nominal = testbed_config(plain).ball.position_m;
   }
   p.x0_position = nominal;
@@ -155,6 +164,20 @@ TrialSetup make_trial_setup(const Scenario& sc) {
   p.hqp.dim_task.gain = sc.redundancy_gain;
   p.orient_basket = sc.orient_basket;
   p.planner.limits.v_max.tail<3>().setConstant(sc.angular_speed_max_rps);
+  // Franka's EE speed reflex (1.7 m/s, 2.5 rad/s): the plan's box corner stays at
+  // controller.cartesian_speed_fraction of it. The linear axes that move are those of the
+  // filter (1-D: z, 2-D: z and y, 3-D: all three); the orientation axes move only when the basket
+  // is oriented, about a horizontal axis (two rotation-vector components).
+  const double v_cap = sc.cartesian_speed_fraction * s.testbed.safety.ee_lin_vel_max_mps;
+  const double w_cap = sc.cartesian_speed_fraction * s.testbed.safety.ee_ang_vel_max_radps;
+  const int moving_linear = p.filter == FilterKind::z ? 1 : p.filter == FilterKind::zy ? 2 : 3;
+  planning::cap_corner_speed(p.planner.limits, 0, moving_linear, v_cap);
+  if (sc.orient_basket) planning::cap_corner_speed(p.planner.limits, 3, 2, w_cap);
+  // The CLIK's angular twist is capped (a lagging tilt's catch-up crossed 2.5 rad/s). Its linear
+  // twist is not: braking and catch-up commands above v_cap are routine on the 1-D and 2-D
+  // catches, where the joint box already bounds what the arm does (capping them changed every
+  // throw-2d trial: VME median 2.544 -> 2.587 m/s).
+  p.hqp.clik_angular_speed_max = w_cap;
   p.max_tilt_rad = sc.max_tilt_deg * M_PI / 180.0;
   p.fp_profile = sc.fp_profile == "time_optimal" ? PipelineConfig::FpProfile::time_optimal : PipelineConfig::FpProfile::step;
   // Post-catch.

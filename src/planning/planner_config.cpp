@@ -34,6 +34,14 @@ void PlannerConfig::validate() const {
   }
 }
 
+void cap_corner_speed(PlannerLimits& limits, int first, int n, double norm_max) {
+  if (first < 0 || n < 0 || first + n > 6) throw ConfigError("cap_corner_speed.axes", "must lie within the 6 planner axes");
+  if (!(norm_max > 0.0) || !std::isfinite(norm_max)) throw ConfigError("cap_corner_speed.norm_max", "must be finite and > 0");
+  auto v = limits.v_max.segment(first, n);
+  const double corner = v.norm();
+  if (corner > norm_max) v *= norm_max / corner;
+}
+
 void make_braking_plan(const ReferenceState& now, const PlannerConfig& c, Plan& plan) noexcept {
   const double dt = c.dt_p;
   int T = 1;

@@ -506,6 +506,9 @@ void Testbed::record_peaks(const Vec7& tau_thr, const Eigen::Matrix<double, 6, 1
     peaks_.joint_velocity_ratio = std::max(peaks_.joint_velocity_ratio, std::abs(meas_.dq(i)) / s.dq_max_radps(i));
     peaks_.link_torque_ratio = std::max(peaks_.link_torque_ratio, std::abs(meas_.tau_J(i)) / s.tau_max_Nm(i));
   }
+  const control::Vec6& v = robot_->catch_velocity();
+  peaks_.ee_speed_ratio = std::max(peaks_.ee_speed_ratio, v.head<3>().norm() / s.ee_lin_vel_max_mps);
+  peaks_.ee_angular_speed_ratio = std::max(peaks_.ee_angular_speed_ratio, v.tail<3>().norm() / s.ee_ang_vel_max_radps);
 }
 
 void Testbed::check_measured_limits() noexcept {

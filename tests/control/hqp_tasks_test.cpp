@@ -9,7 +9,9 @@
 #include <Eigen/Dense>
 #include <gtest/gtest.h>
 
+#include "imacatch/control/clik_task.hpp"
 #include "imacatch/control/dim_task.hpp"
+#include "imacatch/error.hpp"
 #include "imacatch/control/hqp_controller.hpp"
 #include "imacatch/control/joint_limits.hpp"
 #include "imacatch/control/orientation.hpp"
@@ -356,4 +358,49 @@ TEST_F(DimTest, ReflectedMassAnalyticGradientMatchesCentralDifferences) {
     }
   }
   std::printf("[rmm] analytic vs central-difference gradient of 1/m_u: worst relative error %.2e\n", worst);
+}
+
+namespace {
+// The CLIK rhs of eq:min_kyn_clik computed here from the model's measured state (independent of
+// ClikTask's own formula): K_v (xdot_d - xdot_a) + K_p (x_d - x_a) + f xdot_d, orientation error
+// from rotation_log.
+Vec6 clik_rhs_by_hand(const RobotModel& m, const CartesianReference& r, double f) {
+  Vec6 e;
+  e.head<3>() = r.x_d - m.catch_position();
+  e.tail<3>() = rotation_log(r.R_d * m.catch_rotation().transpose());
+  return r.K_v.cwiseProduct(r.xdot_d - m.catch_velocity()) + r.K_p.cwiseProduct(e) + f * r.xdot_d;
+}
+}  // namespace
+
+TEST_F(DimTest, ClikSpeedCapsScaleEachTwistPartToItsCapKeepingItsDirection) {
+  model_->update(kQ0, Vec7::Zero());
+  CartesianReference ref;
+  ref.x_d = model_->catch_position() + Eigen::Vector3d(0.01, -0.02, 0.005);  // 45 * 0.023 = 1.0 m/s
+  ref.R_d = Eigen::AngleAxisd(0.08, Eigen::Vector3d(1, 1, 0).normalized()) * model_->catch_rotation();  // 3.6 rad/s
+  ref.xdot_d << 0.3, 0.0, -0.4, 0.0, 0.0, 0.0;
+  const Vec6 raw = clik_rhs_by_hand(*model_, ref, 1.0);
+  ASSERT_GT(raw.tail<3>().norm(), 3.0);
+  ASSERT_LT(raw.head<3>().norm(), 2.0);
+  Eigen::MatrixXd A(6, 7);
+  Eigen::VectorXd b(6);
+  ClikTask uncapped(1.0);
+  uncapped.fill_level(*model_, ref, A, b);
+  EXPECT_LT((b - raw).norm(), 1e-12);
+  EXPECT_FALSE(uncapped.speed_capped());
+  // Angular cap 2.25 rad/s: the angular part is scaled to 2.25 along its own direction; the
+  // linear part (below its 2 m/s cap) is untouched.
+  ClikTask capped(1.0, 2.0, 2.25);
+  capped.fill_level(*model_, ref, A, b);
+  EXPECT_TRUE(capped.speed_capped());
+  EXPECT_NEAR(b.tail<3>().norm(), 2.25, 1e-12);
+  EXPECT_LT((b.tail<3>().normalized() - raw.tail<3>().normalized()).norm(), 1e-12);
+  EXPECT_LT((b.head<3>() - raw.head<3>()).norm(), 1e-12);
+  // Linear cap below the linear part: scaled the same way.
+  ClikTask lin(1.0, 0.5, 10.0);
+  lin.fill_level(*model_, ref, A, b);
+  EXPECT_NEAR(b.head<3>().norm(), 0.5, 1e-12);
+  EXPECT_LT((b.head<3>().normalized() - raw.head<3>().normalized()).norm(), 1e-12);
+  EXPECT_LT((b.tail<3>() - raw.tail<3>()).norm(), 1e-12);
+  EXPECT_THROW(ClikTask(0.0, 0.0, 1.0), imacatch::ConfigError);
+  EXPECT_THROW(ClikTask(0.0, 1.0, -2.0), imacatch::ConfigError);
 }

@@ -214,8 +214,31 @@ TEST(Scenario, StereoAndRedundancyKeysParseAndValidate) {
   EXPECT_NE(e.find("planner.max_tilt_deg: 90 is out of range"), std::string::npos) << e;
   e = error_of("controller:\n  redundancy_gain: -1\n");
   EXPECT_NE(e.find("controller.redundancy_gain: -1 is out of range"), std::string::npos) << e;
+  EXPECT_DOUBLE_EQ(d.cartesian_speed_fraction, 0.9);
+  e = error_of("controller:\n  cartesian_speed_fraction: 1.2\n");
+  EXPECT_NE(e.find("controller.cartesian_speed_fraction: 1.2 is out of range"), std::string::npos) << e;
   const Scenario t = load_scenario((imacatch::test::config_dir() / "throw-3d.yaml").string());
   EXPECT_EQ(t.perception.cameras, 2);
   EXPECT_EQ(t.estimator.filter, "3d");
   EXPECT_DOUBLE_EQ(t.ball.randomize_velocity_mps.x(), 0.44);
+  EXPECT_FALSE(t.ball.thrower.enabled);
+  const Scenario th = load_scenario((imacatch::test::config_dir() / "throw-3d-thrower.yaml").string());
+  ASSERT_TRUE(th.ball.thrower.enabled);
+  EXPECT_DOUBLE_EQ(th.ball.thrower.distance_m(0), 1.5);
+  EXPECT_DOUBLE_EQ(th.ball.thrower.distance_m(1), 2.5);
+  EXPECT_DOUBLE_EQ(th.ball.thrower.lateral_m, 0.3);
+  EXPECT_TRUE(th.ball.randomize_velocity_mps.isZero());
+  // ball.throw: ordered ranges, a release above the catching plane, one release model.
+  const std::string thr = "ball:\n  release_over_basket: false\n  throw:\n";
+  e = error_of(thr + "    distance_m: [2.5, 1.5]\n");
+  EXPECT_NE(e.find("ball.throw.distance_m"), std::string::npos) << e;
+  EXPECT_NE(e.find("low <= high"), std::string::npos) << e;
+  e = error_of(thr + "    release_height_m: [0.3, 1.0]\n");
+  EXPECT_NE(e.find("ball.throw.release_height_m"), std::string::npos) << e;
+  EXPECT_NE(e.find("above the catching plane"), std::string::npos) << e;
+  e = error_of("ball:\n  throw:\n    lateral_m: 0.2\n");
+  EXPECT_NE(e.find("ball.throw: replaces the release state"), std::string::npos) << e;
+  e = error_of(thr + "    distance_m: [1.5]\n");
+  EXPECT_NE(e.find("ball.throw.distance_m"), std::string::npos) << e;
+  EXPECT_EQ(error_of(thr + "    distance_m: [1.0, 1.2]\n"), "");
 }

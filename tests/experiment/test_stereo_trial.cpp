@@ -17,7 +17,10 @@ namespace {
 
 using namespace imacatch;
 
+// throw-3d with overrides; 1.5 s of its 2.5 s (the contact is at ~0.75 s, and the lock these
+// tests guard against came at ~0.9 s) keeps the tests short.
 experiment::Scenario throw3d(std::vector<std::pair<std::string, std::string>> ov) {
+  ov.insert(ov.begin(), {"duration_s", "1.5"});
   return experiment::load_scenario((test::config_dir() / "throw-3d.yaml").string(), ov);
 }
 
@@ -68,4 +71,11 @@ TEST(StereoTrial, TheBasketFacesTheBallWhenOriented) {
   ASSERT_TRUE(flat_deg && facing_deg);
   EXPECT_GT(*flat_deg, 20.0);
   EXPECT_LT(*facing_deg, 5.0);
+  // The tilt's catch-up twist used to cross Franka's 2.5 rad/s during the level-out (lock at
+  // 2.513 rad/s, 0.17 s after the contact). With the plan's corner and the CLIK's angular twist
+  // at controller.cartesian_speed_fraction (0.9) of the limits, the measured EE speeds (testbed
+  // truth) stay 10 % clear of them and nothing locks.
+  EXPECT_FALSE(facing.log.safety_lock) << facing.log.lock_reason;
+  EXPECT_LT(facing.safety_peaks.ee_angular_speed_ratio, 0.9);
+  EXPECT_LT(facing.safety_peaks.ee_speed_ratio, 0.9);
 }

@@ -1,11 +1,13 @@
 // The basket facing the ball (issue 18): the target orientation's normal is anti-parallel to the
 // incoming velocity (or tilted at most max_tilt towards it), and the catching point keeps the
 // ball's centre one radius above the tilted basket; the planner's orientation axes reach it.
+#include "imacatch/error.hpp"
 #include "imacatch/planning/catch_target.hpp"
 #include "imacatch/planning/velocity_matching_planner.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace ip = imacatch::planning;
@@ -73,4 +75,42 @@ TEST(FacingTarget, ThePlannerReachesTheOrientationAtTheCatch) {
   // 1e-5 * 25 rad/s^2 * 0.01 s = 2.5e-6 rad/s.
   const double pull = planner.config().rho * planner.config().limits.a_max(3) * planner.config().dt_p;
   for (int a = 0; a < 3; ++a) EXPECT_NEAR(p.v(3 + a, p.T - 1), 0.0, 2.0 * pull) << "axis " << a;
+}
+
+// The per-axis box's corner against Franka's 1.7 m/s: three linear axes at 1 m/s reach sqrt(3) =
+// 1.73 m/s; cap_corner_speed scales them to a corner of 0.9 * 1.7 = 1.53 m/s (0.883 m/s each), and
+// a plan with those limits never exceeds 1.53 m/s in norm, while one or two axes are unchanged.
+TEST(FacingTarget, CornerSpeedCapBoundsThePlansSpeedNorm) {
+  ip::PlannerLimits one, two, three;
+  ip::cap_corner_speed(one, 2, 1, 1.53);
+  EXPECT_EQ(one.v_max(2), 1.0);
+  ip::cap_corner_speed(two, 1, 2, 1.53);
+  EXPECT_EQ(two.v_max(1), 1.0);
+  EXPECT_EQ(two.v_max(2), 1.0);
+  ip::cap_corner_speed(three, 0, 3, 1.53);
+  for (int a = 0; a < 3; ++a) EXPECT_NEAR(three.v_max(a), 1.53 / std::sqrt(3.0), 1e-15);
+  EXPECT_EQ(three.v_max(3), 2.5);  // the orientation axes are not touched
+  EXPECT_THROW(ip::cap_corner_speed(three, 4, 3, 1.0), imacatch::ConfigError);
+  EXPECT_THROW(ip::cap_corner_speed(three, 0, 3, 0.0), imacatch::ConfigError);
+
+  // A lateral throw that needs speed on all three axes: uncapped, the plan's speed passes 1.7 m/s.
+  auto peak_speed = [](const ip::PlannerLimits& limits) {
+    ip::PlannerConfig c;
+    c.limits = limits;
+    ip::VelocityMatchingPlanner planner(c);
+    ip::ReferenceState now;
+    now.t = 0.0;
+    now.x.head<3>() = Eigen::Vector3d(0.45, -0.45, 0.47);
+    ie::CatchPrediction p = prediction({-2.5, 2.5, -2.5});
+    p.t_c = 0.45;
+    p.position = Eigen::Vector3d(0.15, -0.15, 0.30);
+    const ip::CatchTarget t = ip::to_catch_target(p);
+    EXPECT_NE(planner.plan(now, t), ip::PlanStatus::infeasible);
+    const ip::Plan& plan = planner.current_plan();
+    double peak = 0.0;
+    for (int i = 0; i < plan.T; ++i) peak = std::max(peak, plan.v.col(i).head<3>().norm());
+    return peak;
+  };
+  EXPECT_GT(peak_speed(ip::PlannerLimits{}), 1.7);
+  EXPECT_LE(peak_speed(three), 1.53 + 1e-9);
 }

@@ -63,6 +63,9 @@ struct HqpControllerConfig {
   JointImpedanceConfig impedance{};    // libfranka example joint stiffness, critically damped
   double regularisation_weight = 1.0;  // last level |w qdot|^2 (its scale does not matter alone)
   double velocity_feedforward = 0.0;   // ClikTask: 0 = eq:min_kyn_clik as written
+  // ClikTask speed caps on the level-1 twist (m/s, rad/s); infinity = none (eq:min_kyn_clik).
+  double clik_linear_speed_max = ClikTask::kNoCap;
+  double clik_angular_speed_max = ClikTask::kNoCap;
   qp::DenseQpSettings qp = qp::hqp_settings();
   // Anti-windup (header). Torque limits: PANDA.md tau_max.
   Vec7 tau_max_Nm = (Vec7() << 87, 87, 87, 87, 12, 12, 12).finished();
@@ -107,6 +110,7 @@ struct ControllerDiagnostics {
   bool box_limited = false;            // CLIK residual above box_limited_residual
   bool torque_saturated = false;       // |tau_i| > tau_max_i before the clamp
   bool windup_limited = false;         // an anti-windup bound moved q* or qdot*_prev this tick
+  bool speed_capped = false;           // the CLIK twist was scaled to a speed cap this tick
   Vec7 tau_unclamped = Vec7::Zero();   // the impedance torque before the clamp
 };
 

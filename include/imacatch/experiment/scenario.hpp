@@ -3,6 +3,7 @@
 // validated at the boundary; the blocks receive plain values.
 #include "imacatch/error.hpp"
 #include "imacatch/control/dim_task.hpp"
+#include "imacatch/experiment/thrower.hpp"
 #include <Eigen/Core>
 
 #include <cstdint>
@@ -29,6 +30,8 @@ struct BallScenario {
   // state, drawn from the scenario's seed. Zero = deterministic release.
   Eigen::Vector3d randomize_position_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d randomize_velocity_mps = Eigen::Vector3d::Zero();
+  // ball.throw: an aimed throw drawn per seed (thrower.hpp); replaces the release state above.
+  ThrowerScenario thrower;
 };
 
 // How the pipeline sees the ball.
@@ -145,6 +148,11 @@ struct Scenario {
   // controller.redundancy_gain: the -DIM/-RMM level's null-space gradient gain (rad^2/s,
   // control::DimTaskConfig::gain; 0 = the paper's pure row, bang-bang).
   double redundancy_gain = control::DimTaskConfig{}.gain;
+  // controller.cartesian_speed_fraction: the share of Franka's EE speed reflex limits (1.7 m/s,
+  // 2.5 rad/s, PANDA.md) that the CLIK twist and the plan's per-axis box corner may use (ours).
+  // 0.9 keeps a commanded speed 10 % from the reflex (the project's knife-edge band); 1-D and
+  // 2-D plans (corner 1 and 1.41 m/s) are below it and unchanged.
+  double cartesian_speed_fraction = 0.9;
   // planner.orient_basket: the basket normal against the predicted incoming velocity at t_c
   // (issue 18), tilted at most planner.max_tilt_deg; false: horizontal (the paper).
   bool orient_basket = false;

@@ -52,6 +52,13 @@ struct PlannerLimits {
   Vec6 x_max = (Vec6() << 0.75, 0.65, 0.85, 3.2, 3.2, 3.2).finished();
 };
 
+// The planner plans each axis on its own, so a plan's speed can reach the corner of the per-axis
+// box, sqrt(sum v_max_i^2) over the axes that move (sqrt(3) m/s for three linear axes at 1 m/s,
+// above Franka's 1.7 m/s). Scales v_max of the n axes starting at `first` down by one common
+// factor so that this corner is at most norm_max; unchanged if it already is (one axis at 1 m/s,
+// two at sqrt(2) m/s). Throws ConfigError on a bad range or a norm_max that is not > 0.
+void cap_corner_speed(PlannerLimits& limits, int first, int n, double norm_max);
+
 struct PlannerConfig {
   double dt_p = 0.01;  // Delta t_p (sec:exp:robotparams)
   PlannerLimits limits;

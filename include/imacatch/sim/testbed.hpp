@@ -213,6 +213,8 @@ struct SafetyPeaks {
   int joint_torque_joint = -1;         // 1-based
   double joint_velocity_ratio = 0.0;   // max_i |dq_i| / dq_max_i
   double link_torque_ratio = 0.0;      // max_i |tau_J_i| / tau_max_i
+  double ee_speed_ratio = 0.0;         // |v_EE| / ee_lin_vel_max_mps
+  double ee_angular_speed_ratio = 0.0; // |omega_EE| / ee_ang_vel_max_radps
 };
 
 struct SafetyState {

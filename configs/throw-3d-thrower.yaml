@@ -1,0 +1,77 @@
+# Catching in 3-D (issue 18): a thrower 1.5-2.5 m away aims at the catching point; every seed
+# draws the distance, the release height, the apex above the release and the aim's offsets
+# (lateral +-0.30 m across the throw, +-0.05 m along it) uniformly in the ranges of `ball.throw`
+# (experiment/thrower.hpp), and the release velocity follows: the ball's centre crosses the
+# catching plane (0.35 m + radius) exactly at the offset aim point. The thrower stands along the
+# radial direction through the aim point (bearing -31 deg), so the lateral spread is tangential
+# to the robot (joint 1 covers it) and the along-throw spread radial, where the Panda's speed
+# capacity falls off fast (imacatch pose-capacity --search: score >= 0.73 for x 0.35-0.65 m at
+# y = -0.3 m, none beyond 0.75 m). Any ballistic throw from 1.5-2.5 m arrives fast (README "3-D
+# catching": the physics of the arrival speed).
+# Perception: direct (noisy 3-D positions at 500 Hz into the 3-D Kalman filter). With events the
+# stereo placement for a 2.5 m path is open: the two placements tried (cameras 2.2-2.7 m from
+# the path, 90 deg apart) gave 6-20 mm (median over 5 seeds) 100 ms before the catch, against
+# 1.2 mm on throw-3d.yaml's shorter path (README "3-D catching").
+scenario: throw-3d-thrower
+method: VM-VIC
+duration_s: 2.5
+seed: 1
+
+catch:
+  height_m: 0.35
+
+ball:
+  mass_kg: 0.1
+  radius_m: 0.031
+  release_over_basket: false
+  release_time_s: 0.1
+  throw:
+    aim_m: [0.5, -0.3, 0.35]          # nominal catching point (imacatch pose-capacity --search --y -0.3)
+    bearing_deg: -31.0                # aim -> thrower: radial, away from the robot's base
+    distance_m: [1.5, 2.5]
+    release_height_m: [0.9, 1.1]
+    apex_above_release_m: [0.1, 0.4]
+    lateral_m: 0.3
+    along_m: 0.05
+
+ft_sensor:
+  noise_force_N: 0.0
+  noise_torque_Nm: 0.0
+  bandwidth_hz: 0.0
+
+poc:                    # paper sec:exp:robotparams, multi-axis values
+  t_poc_s: 0.15
+  d_lim_m: 0.09
+  force_threshold_N: 3.0
+  stiffness_model: ""
+
+robot:
+  safety: true
+  q0_rad: [0.633045, 1.107664, -1.344527, -2.003017, -1.924175, 1.192441, -1.498597]  # (0.5, -0.3, 0.47): pose-capacity --search --y -0.3
+
+controller:             # the HQP catching controller (sec:method_hqp)
+  # CLIK rhs += f * xdot_d. eq:min_kyn_clik as printed (f = 0) lags a moving reference by
+  # xdot_d / K_p (22 mm at 1 m/s with K_H = 45); f = 1 tracks it (README: both tables).
+  velocity_feedforward: 1.0
+
+planner:
+  interpolation: linear   # 100 Hz plan -> 1 kHz reference: linear (default) | euler
+  fp_profile: step        # FP: the reference steps to the predicted point (paper) | time_optimal
+
+perception:
+  mode: direct
+  camera: drop_cam
+  cameras: 2              # A across the throw, B behind the thrower (90 deg apart), both 2.7 m from mid-path
+  stereo_a_position_m: [2.9, 1.4, 1.2]
+  stereo_b_position_m: [3.8, -2.3, 1.3]
+  stereo_target_m: [1.5, -0.9, 0.9]
+  event_scene: full # events: full = robot, basket, ball and floor in the event stream; ball = the ball alone (faster)
+  rate_hz: 500
+  noise_m: 0.002
+  latency_s: 0.0
+  dropout: 0.0
+
+estimator:
+  filter: 3d            # [p, pdot] per axis, gravity input on z
+  accel_noise_psd: 0.001
+  measurement_sigma_m: 0.002
