@@ -49,6 +49,7 @@ struct MethodRun {
   double wall_s = 0.0;
   bool moves_in_y = false;
   double y_lo = INFINITY, y_hi = -INFINITY, z_lo = INFINITY, z_hi = -INFINITY;  // ball and basket
+  double x_lo = INFINITY, x_hi = -INFINITY;
 };
 
 bool ends_with(const std::string& m, const char* suffix) {
@@ -196,45 +197,65 @@ std::string plot_dim_polar(const fs::path& dir, const std::vector<MethodRun>& ru
   return app::run_gnuplot(dir / "dim_polar.gp", dir / "dim_polar.png", gp.str());
 }
 
-std::string plot_paths(const fs::path& dir, const std::vector<MethodRun>& runs) {
-  std::ostringstream gp;
-  gp << "set terminal pngcairo size 1000,700 font 'sans,10'\n"
-     << "set datafile separator ','\nset datafile missing ''\nset grid\nset key outside right\n";
-  double y_lo = INFINITY, y_hi = -INFINITY, z_lo = INFINITY, z_hi = -INFINITY;
-  for (const auto& r : runs) {
-    y_lo = std::min(y_lo, r.y_lo), y_hi = std::max(y_hi, r.y_hi);
-    z_lo = std::min(z_lo, r.z_lo), z_hi = std::max(z_hi, r.z_hi);
-  }
-  // Equal axes when the motion is really 2-D; a mostly vertical drop (y moving a few cm while z
-  // falls half a metre) would be a thin sliver at equal scale, so y gets its own scale then.
-  if (y_hi - y_lo >= 0.25 * (z_hi - z_lo)) {
-    gp << "set size ratio -1\nset title 'y-z paths: ball (dashed) and basket (solid)'\n";
-  } else if (std::isfinite(y_lo)) {
-    const double mid = 0.5 * (y_lo + y_hi), half = std::max(0.6 * (y_hi - y_lo), 0.02);
-    gp << "set xrange [" << mid - half << ":" << mid + half << "]\n"
-       << "set title 'y-z paths: ball (dashed) and basket (solid); y axis stretched (mostly vertical motion)'\n";
-  }
-  gp << "set xlabel 'y [m]'\nset ylabel 'z [m]'\nplot ";
+// One plot command: each run's ball (dashed) and basket (solid) path in the (a, b) plane, with
+// the basket at the contact instant marked.
+void plot_path_pairs(std::ostringstream& gp, const fs::path& dir, const std::vector<MethodRun>& runs, const std::string& a,
+                     const std::string& b) {
+  gp << "plot ";
   bool first = true;
   int colour = 1;
   for (const auto& r : runs) {
     if (!r.error.empty()) continue;
     const fs::path log = dir / r.method / "log.csv";
     const auto col = app::log_columns(log);
-    gp << (first ? "" : ", ") << gp_str(log.string()) << " every ::1 using " << col.at("ball_y_m") << ":"
-       << col.at("ball_z_m") << " w l dt 2 lc " << colour << " t " << gp_str(r.method + " ball") << ", '' every ::1 using "
-       << col.at("y_m") << ":" << col.at("z_m") << " w l lw 2 lc " << colour << " t " << gp_str(r.method + " basket");
+    gp << (first ? "" : ", ") << gp_str(log.string()) << " every ::1 using " << col.at("ball_" + a + "_m") << ":"
+       << col.at("ball_" + b + "_m") << " w l dt 2 lc " << colour << " t " << gp_str(r.method + " ball")
+       << ", '' every ::1 using " << col.at(a + "_m") << ":" << col.at(b + "_m") << " w l lw 2 lc " << colour << " t "
+       << gp_str(r.method + " basket");
     if (r.metrics["t_contact_s"].is_number()) {
-      // The basket at the contact instant.
       gp << ", '' every ::1 using ($" << col.at("t_s") << " >= " << r.metrics["t_contact_s"].get<double>() << " && $"
-         << col.at("t_s") << " < " << r.metrics["t_contact_s"].get<double>() + 0.0005 << " ? $" << col.at("y_m")
-         << " : NaN):" << col.at("z_m") << " w p pt 7 ps 1.5 lc " << colour << " notitle";
+         << col.at("t_s") << " < " << r.metrics["t_contact_s"].get<double>() + 0.0005 << " ? $" << col.at(a + "_m")
+         << " : NaN):" << col.at(b + "_m") << " w p pt 7 ps 1.5 lc " << colour << " notitle";
     }
     first = false;
     ++colour;
   }
   if (first) gp << "NaN t 'no trial ran'";
   gp << "\n";
+}
+
+std::string plot_paths(const fs::path& dir, const std::vector<MethodRun>& runs) {
+  std::ostringstream gp;
+  gp << "set terminal pngcairo size 1000,700 font 'sans,10'\n"
+     << "set datafile separator ','\nset datafile missing ''\nset grid\nset key outside right\n";
+  double y_lo = INFINITY, y_hi = -INFINITY, z_lo = INFINITY, z_hi = -INFINITY, x_lo = INFINITY, x_hi = -INFINITY;
+  for (const auto& r : runs) {
+    y_lo = std::min(y_lo, r.y_lo), y_hi = std::max(y_hi, r.y_hi);
+    z_lo = std::min(z_lo, r.z_lo), z_hi = std::max(z_hi, r.z_hi);
+    x_lo = std::min(x_lo, r.x_lo), x_hi = std::max(x_hi, r.x_hi);
+  }
+  // 3-D trials (x moving more than 2 cm): the side view y-z and a top view x-y, side by side.
+  const bool three_d = x_hi - x_lo > 0.02;
+  if (three_d) gp << "set terminal pngcairo size 1400,650 font 'sans,10'\nset key inside top left font ',8'\nset multiplot layout 1,2\n";
+  // Equal axes when the motion is really 2-D; a mostly vertical drop (y moving a few cm while z
+  // falls half a metre) would be a thin sliver at equal scale, so y gets its own scale then.
+  if (three_d) {
+    gp << "set title 'y-z paths (side view): ball (dashed) and basket (solid)'\n";
+  } else if (y_hi - y_lo >= 0.25 * (z_hi - z_lo)) {
+    gp << "set size ratio -1\nset title 'y-z paths: ball (dashed) and basket (solid)'\n";
+  } else if (std::isfinite(y_lo)) {
+    const double mid = 0.5 * (y_lo + y_hi), half = std::max(0.6 * (y_hi - y_lo), 0.02);
+    gp << "set xrange [" << mid - half << ":" << mid + half << "]\n"
+       << "set title 'y-z paths: ball (dashed) and basket (solid); y axis stretched (mostly vertical motion)'\n";
+  }
+  gp << "set xlabel 'y [m]'\nset ylabel 'z [m]'\n";
+  plot_path_pairs(gp, dir, runs, "y", "z");
+  if (three_d) {
+    gp << "set size noratio\nset autoscale x\nset title 'x-y paths (top view, axes not to scale): ball (dashed) and basket (solid)'\n"
+       << "set xlabel 'x [m]'\nset ylabel 'y [m]'\n";
+    plot_path_pairs(gp, dir, runs, "x", "y");
+    gp << "unset multiplot\n";
+  }
   return app::run_gnuplot(dir / "paths.gp", dir / "paths.png", gp.str());
 }
 
@@ -282,6 +303,7 @@ void setup_compare(CLI::App& sub) {
           lo = std::min(lo, row.ball_x_m.y());
           hi = std::max(hi, row.ball_x_m.y());
           for (const Eigen::Vector3d& p : {row.ball_x_m, row.x_m}) {
+            r.x_lo = std::min(r.x_lo, p.x()), r.x_hi = std::max(r.x_hi, p.x());
             r.y_lo = std::min(r.y_lo, p.y()), r.y_hi = std::max(r.y_hi, p.y());
             r.z_lo = std::min(r.z_lo, p.z()), r.z_hi = std::max(r.z_hi, p.z());
           }

@@ -104,6 +104,12 @@ std::string write_report_png(const fs::path& dir, const nlohmann::json& metrics,
     y_max = std::max(y_max, r.ball_x_m.y());
   }
   const bool moves_in_y = y_max - y_min > 0.01;
+  double x_min = INFINITY, x_max = -INFINITY;
+  for (const auto& r : log.rows) {
+    x_min = std::min(x_min, r.ball_x_m.x());
+    x_max = std::max(x_max, r.ball_x_m.x());
+  }
+  const bool moves_in_x = x_max - x_min > 0.01;  // a 3-D trial
   const bool have_kp = any_finite([](const metrics::LogRow& r) { return r.Kp_z; });
   const bool have_kd = any_finite([](const metrics::LogRow& r) { return r.Kd_z; });
   const double f_w = log.ball_mass_kg * 9.81;
@@ -149,6 +155,11 @@ std::string write_report_png(const fs::path& dir, const nlohmann::json& metrics,
        << series(false, t, c("yd_m"), "w l dt 2 lc rgb '#2ca02c'", "y_d") << ", "
        << series(false, t, c("ball_y_m"), "w l lc rgb '#d62728'", "y_O (ball)");
   }
+  if (moves_in_x) {
+    gp << ", " << series(false, t, c("x_m"), "w l lw 2 lc rgb '#8c564b'", "x") << ", "
+       << series(false, t, c("xd_m"), "w l dt 2 lc rgb '#8c564b'", "x_d") << ", "
+       << series(false, t, c("ball_x_m"), "w l lc rgb '#e377c2'", "x_O (ball)");
+  }
   gp << "\n";
   // 2. velocities
   gp << "set title 'velocity'\nset ylabel '[m/s]'\nplot " << series(true, t, c("vz_mps"), "w l lw 2 lc rgb '#1f77b4'", "dz/dt")
@@ -157,10 +168,20 @@ std::string write_report_png(const fs::path& dir, const nlohmann::json& metrics,
     gp << ", " << series(false, t, c("vy_mps"), "w l lw 2 lc rgb '#2ca02c'", "dy/dt") << ", "
        << series(false, t, c("ball_vy_mps"), "w l lc rgb '#d62728'", "dy_O/dt (ball)");
   }
+  if (moves_in_x) {
+    gp << ", " << series(false, t, c("vx_mps"), "w l lw 2 lc rgb '#8c564b'", "dx/dt") << ", "
+       << series(false, t, c("ball_vx_mps"), "w l lc rgb '#e377c2'", "dx_O/dt (ball)");
+  }
   gp << "\n";
   // 3. force
-  gp << "set title 'F/T force z (tared, world frame)'\nset ylabel 'F_z [N]'\nplot " << series(true, t, c("Fz_N"), "w l lc rgb '#1f77b4'", "F_z")
-     << ", " << f_w << " w l dt 2 lc rgb 'black' t 'W_O'\n";
+  gp << (moves_in_x ? "set title 'F/T force (tared, world frame)'\nset ylabel 'F [N]'\nplot "
+                     : "set title 'F/T force z (tared, world frame)'\nset ylabel 'F_z [N]'\nplot ")
+     << series(true, t, c("Fz_N"), "w l lc rgb '#1f77b4'", "F_z");
+  if (moves_in_x) {  // a tilted basket takes the impact in x and y too
+    gp << ", " << series(false, t, c("Fx_N"), "w l lc rgb '#8c564b'", "F_x") << ", "
+       << series(false, t, c("Fy_N"), "w l lc rgb '#2ca02c'", "F_y");
+  }
+  gp << ", " << f_w << " w l dt 2 lc rgb 'black' t 'W_O'\n";
   // 4. stiffness
   gp << "set title 'stiffness z'\nset ylabel 'K'\n";
   if (have_kp || have_kd) {

@@ -404,6 +404,27 @@ TEST(Issue15Cli, Case10HelpProgressAndPaths) {
   const std::string gp = read(d / "cmp" / "paths.gp");
   EXPECT_EQ(gp.find("set size ratio -1"), std::string::npos) << gp;
   EXPECT_NE(gp.find("y axis stretched"), std::string::npos) << gp;
+  EXPECT_EQ(gp.find("top view"), std::string::npos) << gp;  // a drop has no x motion to show
+}
+
+// 3-D trials (issue 18): the report plots x beside y and z, and all three force components;
+// compare's paths.png adds a top view (x-y) beside the side view (y-z).
+TEST(Issue15Cli, Case10bThreeDimensionalReportAndPaths) {
+  const fs::path d = scratch("c10b");
+  const std::string t3 = (imacatch::test::config_dir() / "throw-3d.yaml").string();
+  const std::string fast = " --set perception.mode=direct --set duration_s=0.8 --set seed=3";
+  const Result run = imacatch("run " + t3 + fast + " --out " + q(d / "run"));
+  ASSERT_TRUE(fs::exists(d / "run" / "report.gp")) << run.out;
+  const std::string report = read(d / "run" / "report.gp");
+  for (const char* s : {"x_O (ball)", "dx_O/dt (ball)", "'F_x'", "'F_y'", "y_O (ball)"})
+    EXPECT_NE(report.find(s), std::string::npos) << s << "\n" << report;
+  EXPECT_TRUE(fs::exists(d / "run" / "report.png"));
+  const Result cmp = imacatch("compare " + t3 + fast + " --methods VM-VIC --jobs 1 --out " + q(d / "cmp"));
+  ASSERT_TRUE(fs::exists(d / "cmp" / "paths.gp")) << cmp.out;
+  const std::string gp = read(d / "cmp" / "paths.gp");
+  EXPECT_NE(gp.find("x-y paths (top view"), std::string::npos) << gp;
+  EXPECT_NE(gp.find("set multiplot layout 1,2"), std::string::npos) << gp;
+  EXPECT_TRUE(fs::exists(d / "cmp" / "paths.png"));
 }
 
 }  // namespace
