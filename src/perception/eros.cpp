@@ -22,7 +22,7 @@ Eros::Eros(int width, int height, ErosSettings s)
   const std::size_t row = static_cast<std::size_t>(width_ + 2 * pad_ + kLanes * kMaxBlocks);
   stride_ = (row + kLanes - 1) / kLanes * kLanes;
   surface_.assign(stride_ * static_cast<std::size_t>(height_ + 2 * pad_ + 1), 0.0f);
-  times_.assign(static_cast<std::size_t>(width_) * height_, kNever);
+  stamps_.assign(static_cast<std::size_t>(width_) * height_, kStampNever);
   recent_.assign(kRecent, kNever);
   const float d = static_cast<float>(decay_);
   for (int a = 0; a < kLanes; ++a)
@@ -34,10 +34,36 @@ Eros::Eros(int width, int height, ErosSettings s)
 
 void Eros::clear() noexcept {
   std::fill(surface_.begin(), surface_.end(), 0.0f);
-  std::fill(times_.begin(), times_.end(), kNever);
+  std::fill(stamps_.begin(), stamps_.end(), kStampNever);
   std::fill(recent_.begin(), recent_.end(), kNever);
   count_ = 0;
   latest_ = kNever;
+  epoch_ = kNever;
+}
+
+namespace {
+constexpr std::int64_t kStampMax = std::numeric_limits<std::int32_t>::max();
+
+// The stamp of an event at epoch + rel (rel <= kStampMax): rel, or kStampAncient for an event at
+// or before epoch + 1.
+std::int32_t stamp_of(std::int64_t rel) noexcept {
+  return static_cast<std::int32_t>(std::max<std::int64_t>(rel, kStampAncient));
+}
+}  // namespace
+
+// Moves the epoch to t - kTimeHorizonUs (an event at t would not fit): every stamp keeps its
+// time exactly or, kTimeHorizonUs or more before t, becomes kStampAncient.
+void Eros::move_epoch(std::int64_t t) noexcept {
+  const std::int64_t epoch = t - kTimeHorizonUs, shift = epoch - epoch_;
+  epoch_ = epoch;
+  if (count_ == 0) return;  // no stamp yet
+  for (std::int32_t& s : stamps_)
+    if (s != kStampNever) s = stamp_of(s - shift);
+}
+
+std::int64_t Eros::last_time(int x, int y) const noexcept {
+  const std::int32_t s = stamps_[static_cast<std::size_t>(y) * width_ + x];
+  return s == kStampNever ? kNever : epoch_ + s;
 }
 
 namespace {
@@ -76,17 +102,22 @@ std::size_t Eros::apply(std::span<const Event> events, std::int64_t t_stop) noex
   Block* const surface = reinterpret_cast<Block*>(surface_.data());
   const float* const factor = &factor_[0][0];
   const float* const set = &set_[0][0];
-  std::int64_t* const times = times_.data();
+  std::int32_t* const stamps = stamps_.data();
   std::int64_t* const recent = recent_.data();
   std::uint64_t count = count_;
-  std::int64_t latest = latest_;
+  std::int64_t latest = latest_, epoch = epoch_;
   std::size_t i = 0;
   for (; i < events.size(); ++i) {
     const Event& e = events[i];
     if (e.x >= width || e.y >= height) continue;
     if (e.t >= t_stop) break;
     decay_patch<K>(surface, step, pad, factor, set, kMaxBlocks * kLanes, e.x, e.y);
-    times[static_cast<std::size_t>(e.y) * w + e.x] = e.t;
+    if (e.t - epoch > kStampMax) [[unlikely]] {
+      count_ = count;
+      move_epoch(e.t);
+      epoch = epoch_;
+    }
+    stamps[static_cast<std::size_t>(e.y) * w + e.x] = stamp_of(e.t - epoch);
     recent[count & (kRecent - 1)] = e.t;
     ++count;
     latest = e.t;
@@ -121,7 +152,9 @@ void Eros::update(int x, int y, std::int64_t t) noexcept {
     case 13: decay_patch<13>(surface, step, pad_, f, m, ts, x, y); break;
     default: decay_patch<15>(surface, step, pad_, f, m, ts, x, y); break;
   }
-  times_[static_cast<std::size_t>(y) * width_ + x] = t;
+  if (t - epoch_ > kStampMax) [[unlikely]]
+    move_epoch(t);
+  stamps_[static_cast<std::size_t>(y) * width_ + x] = stamp_of(t - epoch_);
   recent_[count_ & (kRecent - 1)] = t;
   ++count_;
   latest_ = t;
@@ -136,7 +169,8 @@ std::int64_t Eros::recent_time(int n) const noexcept {
 SurfaceView Eros::view(int recent_n) const noexcept {
   SurfaceView v;
   v.eros = surface_.data() + index(0, 0);
-  v.times = times_.data();
+  v.stamps = stamps_.data();
+  v.epoch = epoch_;
   v.stride = static_cast<std::ptrdiff_t>(stride_);
   v.tstride = width_;
   v.rect = {0, 0, width_, height_};

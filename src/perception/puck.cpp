@@ -41,6 +41,15 @@ PuckTracker::PuckTracker(int sensor_width, int sensor_height, PuckSettings setti
   if (s_.roi_px < 1 || s_.roi_px > 200) throw ConfigError("PuckTracker.roi_px", "must be 1..200");
   if (!(s_.sigma_px > 0.0) || !(s_.recency_span > 0.0) || s_.tau_min_us <= 0 || s_.tau_max_us < s_.tau_min_us || s_.velocity_tau_us <= 0)
     throw ConfigError("PuckTracker", "sigma_px, recency_span, tau_min_us must be positive, tau_max >= tau_min");
+  // The ages PUCK compares stay below half the time surface's horizon (surface_view.hpp): then
+  // the 32-bit stamps give the same answers as the event times.
+  constexpr std::int64_t kAgeMax = kTimeHorizonUs / 2;
+  if (s_.tau_max_us > kAgeMax || s_.detect_fresh_us > kAgeMax || s_.lost_after_us / 2 > kAgeMax)
+    throw ConfigError("PuckTracker", "tau_max_us, detect_fresh_us and lost_after_us / 2 must be <= 536870912 us");
+  const double longest_tau = static_cast<double>(std::max({s_.tau_max_us, s_.detect_tau_min_us, s_.detect_fast_tau_us}));
+  if (s_.recency_span * longest_tau > static_cast<double>(kAgeMax))
+    throw ConfigError("PuckTracker.recency_span",
+                      "recency_span x max(tau_max_us, detect_tau_min_us, detect_fast_tau_us) must be <= 536870912 us");
   const double rmax = std::max(s_.radius_max_px, s_.radius_px) + 2.0;
   if (s_.ring_width_px > 0.0 && s_.ring_width_px > std::max(2.0, rmax / 4.0))
     throw ConfigError("PuckTracker.ring_width_px", "must be <= max(2, radius_max_px / 4)");
@@ -107,21 +116,24 @@ double PuckTracker::tau_for_window(const SurfaceView& view, const PixelRect& r, 
   const std::size_t want = static_cast<std::size_t>(std::max(1.0, n));
   // Dense windows: when n pixels fired within tau_min, the clamped n-th age is tau_min (one
   // counting pass instead of the selection; it stops at the n-th).
+  const std::int32_t young_after = view.stamp_after(now - s_.tau_min_us);  // age < tau_min
   std::size_t young = 0, count = 0;
   for (int y = q.y0; y < q.y0 + q.h && young < want; ++y) {
-    const std::int64_t* t = view.times + (y - view.rect.y0) * view.tstride + (q.x0 - view.rect.x0);
-    for (int x = 0; x < q.w; ++x) young += t[x] > kNever && now - t[x] < s_.tau_min_us;
+    const std::int32_t* t = view.stamp_row(q.x0, y);
+    for (int x = 0; x < q.w; ++x) young += t[x] > young_after;
   }
   if (young >= want) return static_cast<double>(s_.tau_min_us);
   // The k-th smallest age of the fired pixels, clamped to [tau_min, tau_max]: only ages below
   // tau_max can be it unclamped, so only they are selected among.
+  const std::int32_t below_after = view.stamp_after(now - s_.tau_max_us);  // age < tau_max
+  const std::int64_t now_rel = now - view.epoch;                          // age = now_rel - stamp
   std::size_t below = 0;  // fired pixels younger than tau_max, their ages in ages_
   for (int y = q.y0; y < q.y0 + q.h; ++y) {
-    const std::int64_t* t = view.times + (y - view.rect.y0) * view.tstride + (q.x0 - view.rect.x0);
+    const std::int32_t* t = view.stamp_row(q.x0, y);
     for (int x = 0; x < q.w; ++x) {
-      if (t[x] <= kNever) continue;
+      if (t[x] == kStampNever) continue;
       ++count;
-      if (now - t[x] < s_.tau_max_us && below < ages_.size()) ages_[below++] = now - t[x];
+      if (t[x] > below_after && below < ages_.size()) ages_[below++] = now_rel - t[x];
     }
   }
   if (count == 0) return static_cast<double>(s_.tau_max_us);
@@ -159,32 +171,30 @@ std::int64_t zero_weight_age(float inv) noexcept {
 }
 
 // One row of fill_weighted: weights w = ev(e) * max(0, 1 - age * inv) into o and their sums
-// (w, w * age, w^2) in pixel order. Pixels at least zero_age old have w = 0 and add nothing
-// (adding +0 changes no sum), so the sums equal the plain loop's bit for bit. Runs of 8 such
-// pixels are found with one branch: the sign bits of (now - zero_age) - t, or-ed.
+// (w, w * age, w^2) in pixel order; age = now_rel - stamp. Pixels with stamp <= young_after
+// (at least zero_weight_age old, or without event) have w = 0 and add nothing (adding +0
+// changes no sum), so the sums equal the plain loop's bit for bit. Runs of 8 such pixels are
+// found with one branch.
 template <class Contrast>
-void fill_row(const float* e, const std::int64_t* t, float* o, int n, std::int64_t now, float inv,
-              std::int64_t zero_age, Contrast ev, float& rw, float& rwa, float& rww) noexcept {
+void fill_row(const float* e, const std::int32_t* t, float* o, int n, std::int64_t now_rel, float inv,
+              std::int32_t young_after, Contrast ev, float& rw, float& rwa, float& rww) noexcept {
   constexpr int kRun = 8;
-  const bool runs = zero_age < std::numeric_limits<std::int64_t>::max() / 2;
-  const std::int64_t old_limit = runs ? now - zero_age : 0;  // t <= old_limit: weight 0
   for (int x0 = 0; x0 < n; x0 += kRun) {
     const int x1 = std::min(n, x0 + kRun);
-    if (runs && x1 - x0 == kRun) {
-      std::uint64_t young = 0;
-      for (int x = x0; x < x1; ++x) young |= static_cast<std::uint64_t>(old_limit - t[x]);
-      if (!(young >> 63)) {
+    if (x1 - x0 == kRun) {
+      int young = 0;
+      for (int x = x0; x < x1; ++x) young |= t[x] > young_after;
+      if (!young) {
         std::fill(o + x0, o + x1, 0.0f);
         continue;
       }
     }
     for (int x = x0; x < x1; ++x) {
-      const std::int64_t age_us = now - t[x];
-      if (age_us >= zero_age) {
+      if (t[x] <= young_after) {
         o[x] = 0.0f;
         continue;
       }
-      const float age = static_cast<float>(age_us);
+      const float age = static_cast<float>(now_rel - t[x]);
       const float w = ev(e[x]) * std::max(0.0f, 1.0f - age * inv);
       o[x] = w;
       rw += w;
@@ -202,7 +212,10 @@ PuckTracker::FillStats PuckTracker::fill_weighted(const SurfaceView& view, const
   const float inv = static_cast<float>(1.0 / span);
   const std::int64_t now = view.t_now;
   const float gamma = contrast_gamma(tau);
-  const std::int64_t zero_age = zero_weight_age(inv);
+  // Pixels at least zero_age old have weight 0 (the constructor bounds zero_age below
+  // kTimeHorizonUs, so the stamps tell their ages exactly).
+  const std::int32_t young_after = view.stamp_after(now - std::min(zero_weight_age(inv), kTimeHorizonUs));
+  const std::int64_t now_rel = now - view.epoch;
   // EROS^gamma (fix 5) in its three forms: as is, binary, a power.
   auto as_is = [](float v) noexcept { return v; };
   auto binary = [](float v) noexcept { return v <= 0.0f ? v : 1.0f; };
@@ -210,11 +223,11 @@ PuckTracker::FillStats PuckTracker::fill_weighted(const SurfaceView& view, const
   double sw = 0.0, swa = 0.0, sww = 0.0;
   for (int y = q.y0; y < q.y0 + q.h; ++y) {
     const float* e = view.eros + (y - view.rect.y0) * view.stride + (q.x0 - view.rect.x0);
-    const std::int64_t* t = view.times + (y - view.rect.y0) * view.tstride + (q.x0 - view.rect.x0);
+    const std::int32_t* t = view.stamp_row(q.x0, y);
     float* o = out + (y - oy) * stride + (q.x0 - ox);
     float rw = 0.0f, rwa = 0.0f, rww = 0.0f;
     if (y + 4 < q.y0 + q.h)  // rows 4 ahead: the surfaces are larger than the cache
-      for (int x = 0; x < q.w; x += 8) __builtin_prefetch(t + 4 * view.tstride + x);
+      for (int x = 0; x < q.w; x += 16) __builtin_prefetch(t + 4 * view.tstride + x);
     if (!s_.recency) {
       for (int x = 0; x < q.w; ++x) {
         o[x] = e[x];
@@ -222,11 +235,11 @@ PuckTracker::FillStats PuckTracker::fill_weighted(const SurfaceView& view, const
         rww += e[x] * e[x];
       }
     } else if (gamma >= 1.0f) {
-      fill_row(e, t, o, q.w, now, inv, zero_age, as_is, rw, rwa, rww);
+      fill_row(e, t, o, q.w, now_rel, inv, young_after, as_is, rw, rwa, rww);
     } else if (gamma <= 0.0f) {
-      fill_row(e, t, o, q.w, now, inv, zero_age, binary, rw, rwa, rww);
+      fill_row(e, t, o, q.w, now_rel, inv, young_after, binary, rw, rwa, rww);
     } else {
-      fill_row(e, t, o, q.w, now, inv, zero_age, power, rw, rwa, rww);
+      fill_row(e, t, o, q.w, now_rel, inv, young_after, power, rw, rwa, rww);
     }
     sw += rw;
     swa += rwa;
@@ -565,13 +578,13 @@ std::int64_t PuckTracker::newest_on_ring(const SurfaceView& view, int x, int y, 
   const AnnulusMask& m = annulus(r, w);
   const int side = 2 * m.half + 1;
   const PixelRect q = intersect(around(x, y, m.ring_half), view.rect);
-  std::int64_t newest = kNever;
+  std::int32_t newest = kStampNever;
   for (int yy = q.y0; yy < q.y0 + q.h; ++yy) {
-    const std::int64_t* t = view.times + (yy - view.rect.y0) * view.tstride + (q.x0 - view.rect.x0);
+    const std::int32_t* t = view.stamp_row(q.x0, yy);
     const std::uint8_t* on = m.on.data() + (yy - y + m.half) * side + (q.x0 - x + m.half);
-    for (int xx = 0; xx < q.w; ++xx) newest = std::max(newest, on[xx] ? t[xx] : kNever);
+    for (int xx = 0; xx < q.w; ++xx) newest = std::max(newest, on[xx] ? t[xx] : kStampNever);
   }
-  return newest;
+  return view.time_of(newest);
 }
 
 // Is the ring at (x, y) still making events, rather than background activity falling on an old
@@ -583,12 +596,13 @@ bool PuckTracker::ring_alive(const SurfaceView& view, int x, int y, double r, do
   const AnnulusMask& m = annulus(r, w);
   const int side = 2 * m.half + 1;
   const PixelRect q = intersect(around(x, y, m.half), view.rect);
+  const std::int32_t after = view.stamp_after(since);
   long ring = 0, ring_px = 0, fired = 0;
   for (int yy = q.y0; yy < q.y0 + q.h; ++yy) {
-    const std::int64_t* t = view.times + (yy - view.rect.y0) * view.tstride + (q.x0 - view.rect.x0);
+    const std::int32_t* t = view.stamp_row(q.x0, yy);
     const std::uint8_t* on = m.on.data() + (yy - y + m.half) * side + (q.x0 - x + m.half);
     for (int xx = 0; xx < q.w; ++xx) {
-      const long f = t[xx] > since;
+      const long f = t[xx] > after;
       ring_px += on[xx];
       ring += on[xx] & f;
       fired += f;

@@ -12,7 +12,7 @@ PuckPipeline::PuckPipeline(int width, int height, ErosSettings eros, PuckSetting
   if (ps_.period_us <= 0) throw ConfigError("PuckPipeline.period_us", "must be positive");
   if (!ps_.threaded) return;  // one thread: the tracker reads the live surfaces
   snap_eros_.assign(static_cast<std::size_t>(width) * height, 0.0f);
-  snap_times_.assign(static_cast<std::size_t>(width) * height, kNever);
+  snap_stamps_.assign(static_cast<std::size_t>(width) * height, kStampNever);
   thread_ = std::thread([this] { worker(); });
 }
 
@@ -65,19 +65,20 @@ void PuckPipeline::take_snapshot(std::int64_t t) noexcept {
     for (int y = r.y0; y < r.y0 + r.h; ++y) {
       std::memcpy(snap_eros_.data() + static_cast<std::size_t>(y) * W + r.x0, live.eros + y * live.stride + r.x0,
                   sizeof(float) * static_cast<std::size_t>(r.w));
-      std::memcpy(snap_times_.data() + static_cast<std::size_t>(y) * W + r.x0, live.times + y * live.tstride + r.x0,
-                  sizeof(std::int64_t) * static_cast<std::size_t>(r.w));
+      std::memcpy(snap_stamps_.data() + static_cast<std::size_t>(y) * W + r.x0, live.stamps + y * live.tstride + r.x0,
+                  sizeof(std::int32_t) * static_cast<std::size_t>(r.w));
     }
     snap_.eros = snap_eros_.data() + static_cast<std::size_t>(r.y0) * W + r.x0;
-    snap_.times = snap_times_.data() + static_cast<std::size_t>(r.y0) * W + r.x0;
+    snap_.stamps = snap_stamps_.data() + static_cast<std::size_t>(r.y0) * W + r.x0;
     snap_.stride = W;
     snap_.tstride = W;
   } else {
     snap_.eros = live.eros + r.y0 * live.stride + r.x0;
-    snap_.times = live.times + r.y0 * live.tstride + r.x0;
+    snap_.stamps = live.stamps + r.y0 * live.tstride + r.x0;
     snap_.stride = live.stride;
     snap_.tstride = live.tstride;
   }
+  snap_.epoch = live.epoch;
   snap_.rect = r;
   snap_.sensor_width = W;
   snap_.sensor_height = eros_.height();

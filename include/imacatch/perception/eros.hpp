@@ -8,6 +8,13 @@
 // the times of the last 4096 events, which PUCK uses to weight the surface by recency.
 // update() does not allocate, throw or log.
 //
+// Time surface: 32-bit stamps relative to an epoch (surface_view.hpp), t = epoch + stamp, with
+// t_now - epoch >= kTimeHorizonUs. An event whose stamp would not fit in 31 bits (2^31 µs =
+// 35.8 min after the epoch) first moves the epoch to t - kTimeHorizonUs and shifts every stamp
+// by the difference, exactly; events that fall kTimeHorizonUs or more behind become
+// kStampAncient. So the epoch moves once per 2^31 - kTimeHorizonUs µs (17.9 min) of event time
+// (one pass over the surface), and any recording length works.
+//
 // Layout: each update multiplies the 4-float-aligned blocks that hold the patch's row by a
 // per-lane factor (d inside the patch, 1 outside: exact) and sets the event pixel by a max with
 // 1 (every value is <= 1). So consecutive, overlapping patches are read back with the same
@@ -41,7 +48,9 @@ public:
   int width() const noexcept { return width_; }
   int height() const noexcept { return height_; }
   float at(int x, int y) const noexcept { return surface_[index(x, y)]; }
-  std::int64_t last_time(int x, int y) const noexcept { return times_[static_cast<std::size_t>(y) * width_ + x]; }
+  // kNever without event; epoch() + 1 for an event more than kTimeHorizonUs before latest_time().
+  std::int64_t last_time(int x, int y) const noexcept;
+  std::int64_t epoch() const noexcept { return epoch_; }
   std::int64_t latest_time() const noexcept { return latest_; }
   // Time of the n-th most recent event (n in 1..4096; older than all when fewer events came).
   std::int64_t recent_time(int n) const noexcept;
@@ -53,6 +62,7 @@ public:
 private:
   template <int K>
   std::size_t apply(std::span<const Event> events, std::int64_t t_stop) noexcept;
+  void move_epoch(std::int64_t t) noexcept;
   std::size_t index(int x, int y) const noexcept {
     return static_cast<std::size_t>(y + pad_) * stride_ + static_cast<std::size_t>(x + pad_);
   }
@@ -67,7 +77,8 @@ private:
   alignas(16) float factor_[kLanes][kMaxBlocks * kLanes];
   alignas(16) float set_[kLanes][kMaxBlocks * kLanes];
   std::vector<float> surface_;     // padded: pad_ pixels on every side
-  std::vector<std::int64_t> times_;  // width x height, kNever where no event yet
+  std::vector<std::int32_t> stamps_;  // width x height, kStampNever where no event yet
+  std::int64_t epoch_ = kNever;      // the first event moves it
   static constexpr int kRecent = 4096;
   std::vector<std::int64_t> recent_;
   std::uint64_t count_ = 0;

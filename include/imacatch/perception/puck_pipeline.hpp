@@ -60,7 +60,7 @@ private:
   PipelineSettings ps_;
   Sink sink_;
   std::vector<float> snap_eros_;
-  std::vector<std::int64_t> snap_times_;
+  std::vector<std::int32_t> snap_stamps_;
   SurfaceView snap_;
   std::chrono::steady_clock::time_point snap_wall_;
   std::int64_t next_tick_ = 0, last_detect_ = 0;
