@@ -6,7 +6,7 @@ imacatch_add_test(test_perception_scene_tracking SOURCES test_scene_tracking.cpp
 imacatch_add_test(test_perception_calibration SOURCES test_calibration.cpp DEPS imacatch_perception TIMEOUT 60)
 imacatch_add_test(test_perception_stereo SOURCES test_stereo_fusion.cpp DEPS imacatch_perception TIMEOUT 60)
 imacatch_add_test(test_perception_camera_model SOURCES test_camera_model.cpp test_scene_render.cpp DEPS imacatch_perception TIMEOUT 60)
-imacatch_add_test(test_perception_puck SOURCES test_ring_template.cpp test_eros.cpp DEPS imacatch_perception TIMEOUT 60)
+imacatch_add_test(test_perception_puck SOURCES test_ring_template.cpp test_eros.cpp test_time_surface.cpp DEPS imacatch_perception TIMEOUT 60)
 imacatch_add_test(test_perception_alloc SOURCES test_alloc.cpp DEPS imacatch_perception ALLOC_COUNTER TIMEOUT 60)
 if(TARGET imacatch)
   imacatch_add_test(test_perception_cli SOURCES test_cli.cpp DEPS imacatch_perception TIMEOUT 120)

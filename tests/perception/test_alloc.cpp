@@ -47,6 +47,21 @@ TEST(PerceptionAllocation, ErosUpdateAndPuckStepAllocateNothing) {
   EXPECT_NEAR(est.v, 200, 3.0);
 }
 
+// Moving the time surface's epoch (an event 2^31 µs after it) is part of the per-event update.
+TEST(PerceptionAllocation, ErosEpochMoveAllocatesNothing) {
+  ip::Eros eros(640, 480);
+  std::vector<ip::Event> ev;
+  ring(ev, 100, 200, 10, 1000);
+  ring(ev, 100, 200, 10, 1000 + 3 * ip::kTimeHorizonUs);
+  const std::int64_t first_epoch = 1000 - ip::kTimeHorizonUs;
+  imacatch::test::AllocationScope scope;
+  eros.update_until(std::span<const ip::Event>(ev).first(64), 2000);
+  EXPECT_EQ(eros.epoch(), first_epoch);
+  for (std::size_t i = 64; i < ev.size(); ++i) eros.update(ev[i]);
+  EXPECT_EQ(scope.count(), 0u);
+  EXPECT_EQ(eros.epoch(), 1000 + 2 * ip::kTimeHorizonUs);
+}
+
 TEST(PerceptionAllocation, PipelinePushAllocatesNothing) {
   std::vector<ip::Event> ev;
   ev.reserve(1 << 16);
