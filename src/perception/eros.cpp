@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <limits>
 #include <stdexcept>
 
@@ -80,9 +79,11 @@ template <int K>
   constexpr int kLanes = 4;
   constexpr int kBlocks = (K + kLanes - 1 + kLanes - 1) / kLanes;  // a patch starting at any lane
   const std::size_t column = static_cast<std::size_t>(x + pad - K / 2);
+  // (Loaded as values, not copied into arrays with memcpy: those went through the stack.)
+  const Block* const fa = reinterpret_cast<const Block*>(factor + column % kLanes * table_stride);
+  const Block* const ma = reinterpret_cast<const Block*>(set + column % kLanes * table_stride);
   Block f[kBlocks], m[kBlocks];
-  std::memcpy(f, factor + column % kLanes * table_stride, sizeof f);
-  std::memcpy(m, set + column % kLanes * table_stride, sizeof m);
+  for (int b = 0; b < kBlocks; ++b) f[b] = fa[b], m[b] = ma[b];
   Block* row = surface + static_cast<std::size_t>(y + pad - K / 2) * step + column / kLanes;
   for (int r = 0; r < K; ++r, row += step)
     for (int b = 0; b < kBlocks; ++b) {

@@ -170,38 +170,45 @@ std::int64_t zero_weight_age(float inv) noexcept {
   return zero(lo) ? lo : hi;
 }
 
-// One row of fill_weighted: weights w = ev(e) * max(0, 1 - age * inv) into o and their sums
-// (w, w * age, w^2) in pixel order; age = now_rel - stamp. Pixels with stamp <= young_after
-// (at least zero_weight_age old, or without event) have w = 0 and add nothing (adding +0
-// changes no sum), so the sums equal the plain loop's bit for bit. Runs of 8 such pixels are
-// found with one branch.
+// m <= 8 pixels of a row of fill_weighted, some of them young (stamp > young_after): weights
+// w = ev(e) * max(0, 1 - age * inv) into o, 0 for the others, and the sums (w, w * age, w^2) in
+// pixel order. A zero adds nothing to a sum (each is +0 or a nonzero; w, age finite), so adding
+// every pixel's term gives the sums of the young pixels alone bit for bit, without a branch per
+// pixel. Ages are 32-bit differences (exact for the young: below kTimeHorizonUs).
+template <class Contrast>
+[[gnu::always_inline]] inline void fill_run(const float* e, const std::int32_t* t, float* o, int m, std::uint32_t now32,
+                                            float inv, std::int32_t young_after, Contrast ev, float& rw, float& rwa,
+                                            float& rww) noexcept {
+  float age[8];
+  for (int i = 0; i < m; ++i) {
+    age[i] = static_cast<float>(static_cast<std::int32_t>(now32 - static_cast<std::uint32_t>(t[i])));
+    o[i] = t[i] > young_after ? ev(e[i]) * std::max(0.0f, 1.0f - age[i] * inv) : 0.0f;
+  }
+  for (int i = 0; i < m; ++i) {
+    rw += o[i];
+    rwa += o[i] * age[i];
+    rww += o[i] * o[i];
+  }
+}
+
+// One row of fill_weighted (n pixels, age = now_rel - stamp): runs of 8 pixels without a young
+// one (found with one branch) are zeroed, the others go through fill_run.
 template <class Contrast>
 void fill_row(const float* e, const std::int32_t* t, float* o, int n, std::int64_t now_rel, float inv,
               std::int32_t young_after, Contrast ev, float& rw, float& rwa, float& rww) noexcept {
   constexpr int kRun = 8;
-  for (int x0 = 0; x0 < n; x0 += kRun) {
-    const int x1 = std::min(n, x0 + kRun);
-    if (x1 - x0 == kRun) {
-      int young = 0;
-      for (int x = x0; x < x1; ++x) young |= t[x] > young_after;
-      if (!young) {
-        std::fill(o + x0, o + x1, 0.0f);
-        continue;
-      }
-    }
-    for (int x = x0; x < x1; ++x) {
-      if (t[x] <= young_after) {
-        o[x] = 0.0f;
-        continue;
-      }
-      const float age = static_cast<float>(now_rel - t[x]);
-      const float w = ev(e[x]) * std::max(0.0f, 1.0f - age * inv);
-      o[x] = w;
-      rw += w;
-      rwa += w * age;
-      rww += w * w;
-    }
-  }
+  const auto now32 = static_cast<std::uint32_t>(now_rel);  // (modulo 2^32)
+  auto run = [&](int x0, int m) [[gnu::always_inline]] {  // (m = kRun: unrolled, one vector compare)
+    int young = 0;
+    for (int x = x0; x < x0 + m; ++x) young |= t[x] > young_after;
+    if (!young)
+      std::fill(o + x0, o + x0 + m, 0.0f);
+    else
+      fill_run(e + x0, t + x0, o + x0, m, now32, inv, young_after, ev, rw, rwa, rww);
+  };
+  int x0 = 0;
+  for (; x0 + kRun <= n; x0 += kRun) run(x0, kRun);
+  if (x0 < n) run(x0, n - x0);
 }
 }  // namespace
 
@@ -434,10 +441,10 @@ void PuckTracker::clear_window(const SurfaceView& view, const PixelRect& w) noex
 // rows and columns of work_, stored split by column parity (RingTemplate::score_runs_planes).
 void PuckTracker::build_prefix(int side) noexcept {
   const std::ptrdiff_t ps2 = RingTemplate::plane_stride(work_stride_ + 1);
-  constexpr int kRows = 4;  // rows at a time: independent running sums, each in column order
+  constexpr int kRows = 8;  // rows at a time: independent running sums, each in column order
   for (int y0 = 0; y0 < side; y0 += kRows) {
     const int rows = std::min(kRows, side - y0);
-    float acc[kRows] = {0.0f, 0.0f, 0.0f, 0.0f};
+    float acc[kRows] = {};
     for (int r = 0; r < rows; ++r) planes_[2 * (y0 + r) * ps2] = 0.0f;  // P[y][0]
     for (int x = 1; x <= side; ++x)
       for (int r = 0; r < rows; ++r)

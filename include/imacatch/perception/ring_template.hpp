@@ -36,7 +36,7 @@ public:
     return s;
   }
   // The scores at center + Step * i for i in [0, n) (Step 1 or 2), each the same sum in the same
-  // order as score() / score_runs() at that centre (bit-identical), 8 centres at a time in
+  // order as score() / score_runs() at that centre (bit-identical), up to 16 centres at a time in
   // registers. Reads up to kSpanSlack floats past the last centre's entries (the image buffer
   // must extend that far).
   template <int Step = 1>
@@ -94,7 +94,7 @@ private:
       return __builtin_shufflevector(lo, hi, 0, 2, 4, 6);
     }
   }
-  // Blocks of 8 centres (4 for a last block of up to 4), computed whole and stored in part.
+  // Blocks of 4 centres, computed whole and stored in part.
   template <int Step, int Blocks, class TermAt>
   static void block_scores(int i, int count, float* out, std::size_t entries, TermAt term) noexcept {
     Lanes acc[Blocks] = {};
@@ -108,10 +108,14 @@ private:
     __builtin_memcpy(block, acc, sizeof acc);
     std::copy_n(block, std::min(4 * Blocks, count), out + i);
   }
+  // Up to 16 centres a pass: each block's sum is a dependency chain, so more blocks in flight
+  // hide the latency of the adds (a tracker's row of candidates takes one pass).
   template <int Step, class TermAt>
   static void span_scores(int n, float* out, std::size_t entries, TermAt term) noexcept {
-    for (int i = 0; i < n; i += 8) {
-      if (n - i > 4) block_scores<Step, 2>(i, n - i, out, entries, term);
+    for (int i = 0; i < n; i += 16) {
+      if (n - i > 12) block_scores<Step, 4>(i, n - i, out, entries, term);
+      else if (n - i > 8) block_scores<Step, 3>(i, n - i, out, entries, term);
+      else if (n - i > 4) block_scores<Step, 2>(i, n - i, out, entries, term);
       else block_scores<Step, 1>(i, n - i, out, entries, term);
     }
   }
