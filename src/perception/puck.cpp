@@ -8,6 +8,7 @@
 #include <limits>
 #include <numbers>
 #include <stdexcept>
+#include <type_traits>
 
 namespace imacatch::perception {
 
@@ -441,15 +442,21 @@ void PuckTracker::clear_window(const SurfaceView& view, const PixelRect& w) noex
 // rows and columns of work_, stored split by column parity (RingTemplate::score_runs_planes).
 void PuckTracker::build_prefix(int side) noexcept {
   const std::ptrdiff_t ps2 = RingTemplate::plane_stride(work_stride_ + 1);
-  constexpr int kRows = 8;  // rows at a time: independent running sums, each in column order
-  for (int y0 = 0; y0 < side; y0 += kRows) {
-    const int rows = std::min(kRows, side - y0);
-    float acc[kRows] = {};
-    for (int r = 0; r < rows; ++r) planes_[2 * (y0 + r) * ps2] = 0.0f;  // P[y][0]
+  float* const planes = planes_.data();
+  const float* const work = work_.data();
+  // `rows` rows from y0 at a time: independent running sums (in registers for a compile-time
+  // count), each in column order.
+  auto rows_from = [&](int y0, auto rows) [[gnu::always_inline]] {
+    float acc[rows] = {};
+    for (int r = 0; r < rows; ++r) planes[2 * (y0 + r) * ps2] = 0.0f;  // P[y][0]
     for (int x = 1; x <= side; ++x)
       for (int r = 0; r < rows; ++r)
-        planes_[(2 * (y0 + r) + (x & 1)) * ps2 + (x >> 1)] = acc[r] += work_[(y0 + r) * work_stride_ + x - 1];
-  }
+        planes[(2 * (y0 + r) + (x & 1)) * ps2 + (x >> 1)] = acc[r] += work[(y0 + r) * work_stride_ + x - 1];
+  };
+  constexpr int kRows = 8;
+  int y0 = 0;
+  for (; y0 + kRows <= side; y0 += kRows) rows_from(y0, std::integral_constant<int, kRows>{});
+  for (; y0 < side; ++y0) rows_from(y0, std::integral_constant<int, 1>{});
 }
 
 // Template score centred at window pixel (wx, wy) of work_, in the form the template prefers.
@@ -588,8 +595,9 @@ std::int64_t PuckTracker::newest_on_ring(const SurfaceView& view, int x, int y, 
   std::int32_t newest = kStampNever;
   for (int yy = q.y0; yy < q.y0 + q.h; ++yy) {
     const std::int32_t* t = view.stamp_row(q.x0, yy);
-    const std::uint8_t* on = m.on.data() + (yy - y + m.half) * side + (q.x0 - x + m.half);
-    for (int xx = 0; xx < q.w; ++xx) newest = std::max(newest, on[xx] ? t[xx] : kStampNever);
+    const std::int32_t* on = m.on.data() + (yy - y + m.half) * side + (q.x0 - x + m.half);
+    static_assert(kStampNever == 0);  // and stamps are >= 0: t & -on is the stamp on the annulus, else kStampNever
+    for (int xx = 0; xx < q.w; ++xx) newest = std::max(newest, t[xx] & -on[xx]);
   }
   return view.time_of(newest);
 }
@@ -604,19 +612,19 @@ bool PuckTracker::ring_alive(const SurfaceView& view, int x, int y, double r, do
   const int side = 2 * m.half + 1;
   const PixelRect q = intersect(around(x, y, m.half), view.rect);
   const std::int32_t after = view.stamp_after(since);
-  long ring = 0, ring_px = 0, fired = 0;
+  int ring = 0, ring_px = 0, fired = 0;  // (at most the box's (2 half + 1)^2 pixels)
   for (int yy = q.y0; yy < q.y0 + q.h; ++yy) {
     const std::int32_t* t = view.stamp_row(q.x0, yy);
-    const std::uint8_t* on = m.on.data() + (yy - y + m.half) * side + (q.x0 - x + m.half);
+    const std::int32_t* on = m.on.data() + (yy - y + m.half) * side + (q.x0 - x + m.half);
     for (int xx = 0; xx < q.w; ++xx) {
-      const long f = t[xx] > after;
+      const std::int32_t f = t[xx] > after;
       ring_px += on[xx];
       ring += on[xx] & f;
       fired += f;
     }
   }
   const double rg = static_cast<double>(ring), rg_px = static_cast<double>(ring_px);
-  const double rest = static_cast<double>(fired - ring), rest_px = static_cast<double>(static_cast<long>(q.w) * q.h - ring_px);
+  const double rest = static_cast<double>(fired - ring), rest_px = static_cast<double>(q.w * q.h - ring_px);
   return rg >= 3.0 && rg * rest_px > 3.0 * (rest + 1.0) * rg_px;
 }
 

@@ -153,7 +153,7 @@ private:
   struct AnnulusMask {
     double r = -1.0, w = -1.0;
     int half = 0, ring_half = 0;    // box half-widths: ceil(hi + w) (the mask), ceil(hi)
-    std::vector<std::uint8_t> on;   // (2 half + 1)^2, 1 on the annulus
+    std::vector<std::int32_t> on;   // (2 half + 1)^2, 1 on the annulus (32 bits: the stamps' width)
   };
   const AnnulusMask& annulus(double r, double w) noexcept;
   bool ring_alive(const SurfaceView& view, int x, int y, double r, double w, std::int64_t since) noexcept;
