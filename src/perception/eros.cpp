@@ -26,8 +26,10 @@ Eros::Eros(int width, int height, ErosSettings s)
   const float d = static_cast<float>(decay_);
   for (int a = 0; a < kLanes; ++a)
     for (int i = 0; i < kMaxBlocks * kLanes; ++i) {
-      factor_[a][i] = i >= a && i < a + k_ ? d : 1.0f;
-      set_[a][i] = i == a + half_ ? 1.0f : 0.0f;
+      const bool event = i == a + half_;
+      tables_[a][0][i] = i >= a && i < a + k_ ? d : 1.0f;  // factor
+      tables_[a][1][i] = event ? 0.0f : tables_[a][0][i];  // centre
+      tables_[a][2][i] = event ? 1.0f : 0.0f;              // set
     }
 }
 
@@ -66,29 +68,38 @@ std::int64_t Eros::last_time(int x, int y) const noexcept {
 }
 
 namespace {
-// A row of 4-float blocks: v = v * f, or max(v * f, m) on the event's row (exact: f is d or 1,
-// m is 1 at the event pixel and 0 elsewhere, and every value is in [0, 1]).
+// A row of 4-float blocks: v = v * f, or (v * c) | m on the event's row (exact: f is d or 1; c is
+// f with 0 at the event pixel, where v * 0 = +0 as every value is in [0, 1], and m holds the bits
+// of 1 there and 0 elsewhere). The or sets the pixel one operation after the product (a max
+// would take a second multiply's latency on the chain through overlapping patches).
 using Block = float __attribute__((vector_size(16)));
+using Bits = std::int32_t __attribute__((vector_size(16)));
 
 // The k x k patch around the event at (x, y) (sensor pixels), for a compile-time k: each row's
-// blocks multiplied by the row factors for the patch's first lane, the event's row maxed with
-// the set pattern. `surface` is the padded surface (rows `step` blocks apart, pad pixels).
+// blocks multiplied by the row factors for the patch's first lane, the event's row by the centre
+// factors and or-ed with the set pattern. `surface` is the padded surface (rows `step` blocks
+// apart, pad pixels); `tables` holds factor, centre and set rows for each first lane.
 template <int K>
-[[gnu::always_inline]] inline void decay_patch(Block* surface, std::size_t step, int pad, const float* factor,
-                                               const float* set, std::size_t table_stride, int x, int y) noexcept {
+[[gnu::always_inline]] inline void decay_patch(Block* surface, std::size_t step, int pad, const float* tables,
+                                               std::size_t table_stride, int x, int y) noexcept {
   constexpr int kLanes = 4;
   constexpr int kBlocks = (K + kLanes - 1 + kLanes - 1) / kLanes;  // a patch starting at any lane
   const std::size_t column = static_cast<std::size_t>(x + pad - K / 2);
   // (Loaded as values, not copied into arrays with memcpy: those went through the stack.)
-  const Block* const fa = reinterpret_cast<const Block*>(factor + column % kLanes * table_stride);
-  const Block* const ma = reinterpret_cast<const Block*>(set + column % kLanes * table_stride);
-  Block f[kBlocks], m[kBlocks];
-  for (int b = 0; b < kBlocks; ++b) f[b] = fa[b], m[b] = ma[b];
+  const Block* const ta = reinterpret_cast<const Block*>(tables + column % kLanes * 3 * table_stride);
+  const std::size_t tb = table_stride / kLanes;  // blocks between the tables
+  Block f[kBlocks], c[kBlocks];
+  Bits m[kBlocks];
+  for (int b = 0; b < kBlocks; ++b) f[b] = ta[b], c[b] = ta[tb + b], m[b] = reinterpret_cast<const Bits&>(ta[2 * tb + b]);
   Block* row = surface + static_cast<std::size_t>(y + pad - K / 2) * step + column / kLanes;
   for (int r = 0; r < K; ++r, row += step)
     for (int b = 0; b < kBlocks; ++b) {
-      const Block v = row[b] * f[b];
-      row[b] = r == K / 2 ? (v > m[b] ? v : m[b]) : v;
+      if (r == K / 2) {
+        const Bits v = reinterpret_cast<Bits>(row[b] * c[b]);
+        row[b] = reinterpret_cast<Block>(v | m[b]);
+      } else {
+        row[b] = row[b] * f[b];
+      }
     }
 }
 }  // namespace
@@ -101,8 +112,7 @@ std::size_t Eros::apply(std::span<const Event> events, std::int64_t t_stop) noex
   const std::size_t step = stride_ / kLanes, w = static_cast<std::size_t>(width_);
   const int width = width_, height = height_, pad = pad_;
   Block* const surface = reinterpret_cast<Block*>(surface_.data());
-  const float* const factor = &factor_[0][0];
-  const float* const set = &set_[0][0];
+  const float* const tables = &tables_[0][0][0];
   std::int32_t* const stamps = stamps_.data();
   std::int64_t* const recent = recent_.data();
   std::uint64_t count = count_;
@@ -112,7 +122,7 @@ std::size_t Eros::apply(std::span<const Event> events, std::int64_t t_stop) noex
     const Event& e = events[i];
     if (e.x >= width || e.y >= height) continue;
     if (e.t >= t_stop) break;
-    decay_patch<K>(surface, step, pad, factor, set, kMaxBlocks * kLanes, e.x, e.y);
+    decay_patch<K>(surface, step, pad, tables, kMaxBlocks * kLanes, e.x, e.y);
     if (e.t - epoch > kStampMax) [[unlikely]] {
       count_ = count;
       move_epoch(e.t);
@@ -143,15 +153,15 @@ std::size_t Eros::update_until(std::span<const Event> events, std::int64_t t_sto
 void Eros::update(int x, int y, std::int64_t t) noexcept {
   Block* const surface = reinterpret_cast<Block*>(surface_.data());
   const std::size_t step = stride_ / kLanes, ts = kMaxBlocks * kLanes;
-  const float *f = &factor_[0][0], *m = &set_[0][0];
+  const float* tb = &tables_[0][0][0];
   switch (k_) {
-    case 3: decay_patch<3>(surface, step, pad_, f, m, ts, x, y); break;
-    case 5: decay_patch<5>(surface, step, pad_, f, m, ts, x, y); break;
-    case 7: decay_patch<7>(surface, step, pad_, f, m, ts, x, y); break;
-    case 9: decay_patch<9>(surface, step, pad_, f, m, ts, x, y); break;
-    case 11: decay_patch<11>(surface, step, pad_, f, m, ts, x, y); break;
-    case 13: decay_patch<13>(surface, step, pad_, f, m, ts, x, y); break;
-    default: decay_patch<15>(surface, step, pad_, f, m, ts, x, y); break;
+    case 3: decay_patch<3>(surface, step, pad_, tb, ts, x, y); break;
+    case 5: decay_patch<5>(surface, step, pad_, tb, ts, x, y); break;
+    case 7: decay_patch<7>(surface, step, pad_, tb, ts, x, y); break;
+    case 9: decay_patch<9>(surface, step, pad_, tb, ts, x, y); break;
+    case 11: decay_patch<11>(surface, step, pad_, tb, ts, x, y); break;
+    case 13: decay_patch<13>(surface, step, pad_, tb, ts, x, y); break;
+    default: decay_patch<15>(surface, step, pad_, tb, ts, x, y); break;
   }
   if (t - epoch_ > kStampMax) [[unlikely]]
     move_epoch(t);

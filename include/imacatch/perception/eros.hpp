@@ -16,8 +16,8 @@
 // (one pass over the surface), and any recording length works.
 //
 // Layout: each update multiplies the 4-float-aligned blocks that hold the patch's row by a
-// per-lane factor (d inside the patch, 1 outside: exact) and sets the event pixel by a max with
-// 1 (every value is <= 1). So consecutive, overlapping patches are read back with the same
+// per-lane factor (d inside the patch, 1 outside: exact) and sets the event pixel by a factor 0
+// and an or with the bits of 1 (every value is in [0, 1]). So consecutive, overlapping patches are read back with the same
 // aligned 16-byte accesses they were written with (no store-forwarding stalls); the values are
 // bit-identical to decaying the k x k pixels one by one.
 #include "imacatch/perception/event.hpp"
@@ -72,10 +72,10 @@ private:
   int width_, height_, k_, half_, pad_;
   std::size_t stride_;  // a multiple of kLanes
   double decay_;
-  // factor_[a] / set_[a]: lanes of a row's blocks when the patch starts at lane a of its first
-  // block: d inside the patch, else 1 / 1 at the event pixel, else 0.
-  alignas(16) float factor_[kLanes][kMaxBlocks * kLanes];
-  alignas(16) float set_[kLanes][kMaxBlocks * kLanes];
+  // tables_[a]: lanes of a row's blocks when the patch starts at lane a of its first block:
+  // factor (d inside the patch, else 1), centre (the factor, 0 at the event pixel) and set (1 at
+  // the event pixel, else 0).
+  alignas(16) float tables_[kLanes][3][kMaxBlocks * kLanes];
   std::vector<float> surface_;     // padded: pad_ pixels on every side
   std::vector<std::int32_t> stamps_;  // width x height, kStampNever where no event yet
   std::int64_t epoch_ = kNever;      // the first event moves it
