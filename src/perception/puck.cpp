@@ -388,21 +388,24 @@ PuckEstimate PuckTracker::track(const SurfaceView& view) noexcept {
       by = y;
     }
   };
-  auto consider = [&](int x, int y) { consider_raw(x, y, raw_at(x, y)); };
   const int ylo = std::max(0, cy - s), yhi = std::min(H_ - 1, cy + s);
   const int xlo = std::max(0, cx - s), xhi = std::min(W_ - 1, cx + s);
   for (int y = ylo; y <= yhi; y += 2) {  // the stride-2 grid, a row of scores at a time
     const float* row = window_scores(xlo - ox, y - oy, (xhi - xlo) / 2 + 1);
     for (int x = xlo; x <= xhi; x += 2) consider_raw(x, y, row[(x - xlo) / 2]);
   }
-  {
-    const int qx = bx, qy = by;
-    for (int y = std::max(ylo, qy - 1); y <= std::min(yhi, qy + 1); ++y)
-      for (int x = std::max(xlo, qx - 1); x <= std::min(xhi, qx + 1); ++x)
-        if (((x - xlo) | (y - ylo)) & 1) consider(x, y);
-  }
-  const double du = parabola(weighted_at(bx - 1, by), best, weighted_at(bx + 1, by));
-  const double dv = parabola(weighted_at(bx, by - 1), best, weighted_at(bx, by + 1));
+  // Stride 1 around the grid's best (its 8 neighbours are off the grid), kept for the parabola.
+  const Neighbours nb = neighbour_scores(bx, by, {xlo, ylo, xhi - xlo + 1, yhi - ylo + 1}, ox, oy);
+  for (int j = 0; j < 3; ++j)
+    for (int i = 0; i < 3; ++i)
+      if (nb.have[j][i]) consider_raw(nb.qx + i - 1, nb.qy + j - 1, nb.raw[j][i]);
+  auto weighted_near = [&](int x, int y) -> float {  // weighted_at, from nb where it has the pixel
+    const int i = x - nb.qx + 1, j = y - nb.qy + 1;
+    if (i < 0 || j < 0 || i > 2 || j > 2 || !nb.have[j][i]) return weighted_at(x, y);
+    return std::max(nb.raw[j][i], 0.0f) * gx[x - cx + s] * gy[y - cy + s];
+  };
+  const double du = parabola(weighted_near(bx - 1, by), best, weighted_near(bx + 1, by));
+  const double dv = parabola(weighted_near(bx, by - 1), best, weighted_near(bx, by + 1));
   const double sig = best_raw / std::sqrt(fill.variance * tmpl_.norm2());
   // New events on the ring at the estimate since the previous tick? (Anywhere in the ROI is not
   // enough: background activity would keep the footprint of a vanished ball alive.)
@@ -467,6 +470,35 @@ float PuckTracker::window_score(int wx, int wy) const noexcept {
   return v;
 }
 
+// The scores of the 8 neighbours of (qx, qy) inside `range` (pixels; window origin ox, oy):
+// each row's pair (qx - 1, qx + 1) in one span of the stride-2 form (the same sums as alone).
+PuckTracker::Neighbours PuckTracker::neighbour_scores(int qx, int qy, const PixelRect& range, int ox, int oy) noexcept {
+  Neighbours nb;
+  nb.qx = qx;
+  nb.qy = qy;
+  const bool left = qx - 1 >= range.x0, right = qx + 1 < range.x0 + range.w;
+  for (int j = 0; j < 3; ++j) {
+    const int y = qy + j - 1;
+    if (y < range.y0 || y >= range.y0 + range.h) continue;
+    if (left && right) {
+      const float* pair = window_scores(qx - 1 - ox, y - oy, 2);
+      nb.raw[j][0] = pair[0];
+      nb.raw[j][2] = pair[1];
+    } else if (left) {
+      nb.raw[j][0] = window_score(qx - 1 - ox, y - oy);
+    } else if (right) {
+      nb.raw[j][2] = window_score(qx + 1 - ox, y - oy);
+    }
+    nb.have[j][0] = left;
+    nb.have[j][2] = right;
+    if (j != 1) {
+      nb.raw[j][1] = window_score(qx - ox, y - oy);
+      nb.have[j][1] = true;
+    }
+  }
+  return nb;
+}
+
 const float* PuckTracker::window_scores(int wx, int wy, int n) noexcept {
   float* out = row_scores_.data();
   n = std::min(n, static_cast<int>(row_scores_.size()));
@@ -498,7 +530,6 @@ bool PuckTracker::choose_radius(const SurfaceView& view, int cx, int cy, int s, 
   clear_window(view, around(cx, cy, half));
   fill_weighted(view, around(cx, cy, half), tau, work_.data(), work_stride_, ox, oy);
   build_prefix(side);  // every candidate radius, whichever form it uses
-  auto raw_at = [&](int x, int y) noexcept { return window_score(x - ox, y - oy); };
   struct Best {
     double n = -1.0;
     int x = 0, y = 0;
@@ -516,10 +547,10 @@ bool PuckTracker::choose_radius(const SurfaceView& view, int cx, int cy, int s, 
       for (int x = x0; x <= x1; x += 2)
         if (const float q = row[(x - x0) / 2]; q > m) m = q, b.x = x, b.y = y;
     }
-    const int qx = b.x, qy = b.y;
-    for (int y = std::max(y0, qy - 1); y <= std::min(y1, qy + 1); ++y)
-      for (int x = std::max(x0, qx - 1); x <= std::min(x1, qx + 1); ++x)
-        if (const float q = raw_at(x, y); q > m) m = q, b.x = x, b.y = y;
+    const Neighbours nb = neighbour_scores(b.x, b.y, {x0, y0, x1 - x0 + 1, y1 - y0 + 1}, ox, oy);
+    for (int j = 0; j < 3; ++j)
+      for (int i = 0; i < 3; ++i)
+        if (const float q = nb.raw[j][i]; nb.have[j][i] && q > m) m = q, b.x = nb.qx + i - 1, b.y = nb.qy + j - 1;
     b.n = m / std::sqrt(tmpl_.norm2());
     return b;
   };

@@ -162,6 +162,12 @@ private:
   // window_score at (wx + 2 i, wy) for i in [0, n) into row_scores_ (n <= its size): a row of
   // the stride-2 grid of candidates.
   const float* window_scores(int wx, int wy, int n) noexcept;
+  struct Neighbours {  // raw scores at (qx + i - 1, qy + j - 1) where have[j][i] (never the centre)
+    int qx = 0, qy = 0;
+    float raw[3][3] = {};
+    bool have[3][3] = {};
+  };
+  Neighbours neighbour_scores(int qx, int qy, const PixelRect& range, int ox, int oy) noexcept;
   bool choose_radius(const SurfaceView& view, int cx, int cy, int s, double track_tau, double& u, double& v) noexcept;
   struct Detection {
     double score = -1.0, sigma = -1.0, r = 0.0, u = 0.0, v = 0.0;
