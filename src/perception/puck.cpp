@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <numbers>
 #include <stdexcept>
@@ -171,19 +172,67 @@ std::int64_t zero_weight_age(float inv) noexcept {
   return zero(lo) ? lo : hi;
 }
 
-// m <= 8 pixels of a row of fill_weighted, some of them young (stamp > young_after): weights
-// w = ev(e) * max(0, 1 - age * inv) into o, 0 for the others, and the sums (w, w * age, w^2) in
-// pixel order. A zero adds nothing to a sum (each is +0 or a nonzero; w, age finite), so adding
-// every pixel's term gives the sums of the young pixels alone bit for bit, without a branch per
-// pixel. Ages are 32-bit differences (exact for the young: below kTimeHorizonUs).
+using Lanes = float __attribute__((vector_size(16)));
+using Ints = std::int32_t __attribute__((vector_size(16)));
+using Uints = std::uint32_t __attribute__((vector_size(16)));
+
+// EROS^gamma (fix 5) in its three forms, per value and per 4 lanes (the same operations): as
+// is, binary, a power.
+struct AsIs {
+  float operator()(float v) const noexcept { return v; }
+  Lanes operator()(Lanes v) const noexcept { return v; }
+};
+struct Binary {
+  float operator()(float v) const noexcept { return v <= 0.0f ? v : 1.0f; }
+  Lanes operator()(Lanes v) const noexcept { return v <= 0.0f ? v : Lanes{1.0f, 1.0f, 1.0f, 1.0f}; }
+};
+struct Power {
+  float gamma;
+  float operator()(float v) const noexcept { return v <= 0.0f ? v : std::pow(v, gamma); }
+  Lanes operator()(Lanes v) const noexcept {
+    for (int i = 0; i < 4; ++i) v[i] = (*this)(v[i]);
+    return v;
+  }
+};
+
+// The weight of pixel i of a run, w = ev(e) * max(0, 1 - age * inv) if young (stamp >
+// young_after), else 0, with its age: scalar, and 4 lanes at a time (the same operations lane
+// by lane). Ages are 32-bit differences (exact for the young: below kTimeHorizonUs).
+template <class Contrast>
+[[gnu::always_inline]] inline void weight1(const float* e, const std::int32_t* t, float* o, float* age,
+                                           std::uint32_t now32, float inv, std::int32_t young_after, Contrast ev) noexcept {
+  *age = static_cast<float>(static_cast<std::int32_t>(now32 - static_cast<std::uint32_t>(*t)));
+  *o = *t > young_after ? ev(*e) * std::max(0.0f, 1.0f - *age * inv) : 0.0f;
+}
+template <class Contrast>
+[[gnu::always_inline]] inline void weight4(const float* e, const std::int32_t* t, float* o, float* age,
+                                           std::uint32_t now32, float inv, std::int32_t young_after, Contrast ev) noexcept {
+  Ints ti;
+  Lanes ei;
+  std::memcpy(&ti, t, sizeof ti);
+  std::memcpy(&ei, e, sizeof ei);
+  const Lanes a = __builtin_convertvector(reinterpret_cast<Ints>(now32 - reinterpret_cast<Uints>(ti)), Lanes);
+  const Lanes lin = 1.0f - a * inv, zero = {};
+  const Lanes w = ev(ei) * (zero < lin ? lin : zero);  // std::max(0, lin)
+  const Lanes out = ti > young_after ? w : zero;
+  std::memcpy(o, &out, sizeof out);
+  std::memcpy(age, &a, sizeof a);
+}
+
+// m <= 8 pixels of a row of fill_weighted, some of them young: their weights into o and the
+// sums (w, w * age, w^2) in pixel order. A zero adds nothing to a sum (each is +0 or a nonzero;
+// w, age finite), so adding every pixel's term gives the sums of the young pixels alone bit for
+// bit, without a branch per pixel.
 template <class Contrast>
 [[gnu::always_inline]] inline void fill_run(const float* e, const std::int32_t* t, float* o, int m, std::uint32_t now32,
                                             float inv, std::int32_t young_after, Contrast ev, float& rw, float& rwa,
                                             float& rww) noexcept {
   float age[8];
-  for (int i = 0; i < m; ++i) {
-    age[i] = static_cast<float>(static_cast<std::int32_t>(now32 - static_cast<std::uint32_t>(t[i])));
-    o[i] = t[i] > young_after ? ev(e[i]) * std::max(0.0f, 1.0f - age[i] * inv) : 0.0f;
+  if (m == 8) {
+    weight4(e, t, o, age, now32, inv, young_after, ev);
+    weight4(e + 4, t + 4, o + 4, age + 4, now32, inv, young_after, ev);
+  } else {
+    for (int i = 0; i < m; ++i) weight1(e + i, t + i, o + i, age + i, now32, inv, young_after, ev);
   }
   for (int i = 0; i < m; ++i) {
     rw += o[i];
@@ -224,10 +273,6 @@ PuckTracker::FillStats PuckTracker::fill_weighted(const SurfaceView& view, const
   // kTimeHorizonUs, so the stamps tell their ages exactly).
   const std::int32_t young_after = view.stamp_after(now - std::min(zero_weight_age(inv), kTimeHorizonUs));
   const std::int64_t now_rel = now - view.epoch;
-  // EROS^gamma (fix 5) in its three forms: as is, binary, a power.
-  auto as_is = [](float v) noexcept { return v; };
-  auto binary = [](float v) noexcept { return v <= 0.0f ? v : 1.0f; };
-  auto power = [gamma](float v) noexcept { return v <= 0.0f ? v : std::pow(v, gamma); };
   double sw = 0.0, swa = 0.0, sww = 0.0;
   for (int y = q.y0; y < q.y0 + q.h; ++y) {
     const float* e = view.eros + (y - view.rect.y0) * view.stride + (q.x0 - view.rect.x0);
@@ -243,11 +288,11 @@ PuckTracker::FillStats PuckTracker::fill_weighted(const SurfaceView& view, const
         rww += e[x] * e[x];
       }
     } else if (gamma >= 1.0f) {
-      fill_row(e, t, o, q.w, now_rel, inv, young_after, as_is, rw, rwa, rww);
+      fill_row(e, t, o, q.w, now_rel, inv, young_after, AsIs{}, rw, rwa, rww);
     } else if (gamma <= 0.0f) {
-      fill_row(e, t, o, q.w, now_rel, inv, young_after, binary, rw, rwa, rww);
+      fill_row(e, t, o, q.w, now_rel, inv, young_after, Binary{}, rw, rwa, rww);
     } else {
-      fill_row(e, t, o, q.w, now_rel, inv, young_after, power, rw, rwa, rww);
+      fill_row(e, t, o, q.w, now_rel, inv, young_after, Power{gamma}, rw, rwa, rww);
     }
     sw += rw;
     swa += rwa;
