@@ -90,7 +90,7 @@ template <int K>
   const std::size_t tb = table_stride / kLanes;  // blocks between the tables
   Block f[kBlocks], c[kBlocks];
   Bits m[kBlocks];
-  for (int b = 0; b < kBlocks; ++b) f[b] = ta[b], c[b] = ta[tb + b], m[b] = reinterpret_cast<const Bits&>(ta[2 * tb + b]);
+  for (int b = 0; b < kBlocks; ++b) f[b] = ta[b], c[b] = ta[tb + b], m[b] = reinterpret_cast<Bits>(ta[2 * tb + b]);
   Block* row = surface + static_cast<std::size_t>(y + pad - K / 2) * step + column / kLanes;
   for (int r = 0; r < K; ++r, row += step)
     for (int b = 0; b < kBlocks; ++b) {
