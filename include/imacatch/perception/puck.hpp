@@ -107,7 +107,13 @@ struct PuckEstimate {
 
 class PuckTracker {
 public:
-  PuckTracker(int sensor_width, int sensor_height, PuckSettings settings = {});  // throws ConfigError
+  // Throws ConfigError for bad settings, also when an age PUCK compares could exceed half the
+  // time surface's horizon (surface_view.hpp): tau_max_us, detect_fresh_us, lost_after_us / 2
+  // and recency_span x max(tau_max_us, detect_tau_min_us, detect_fast_tau_us) are at most
+  // kTimeHorizonUs / 2 (8.9 min), so the 32-bit stamps answer as exact times would. (Only a tick
+  // more than kTimeHorizonUs after the previous one, e.g. after an event gap that long, may see
+  // a ring's events from before the horizon as new.)
+  PuckTracker(int sensor_width, int sensor_height, PuckSettings settings = {});
 
   // One tracker tick on a view that covers requested_rect(): detects while searching, tracks
   // otherwise. Never allocates or throws.
