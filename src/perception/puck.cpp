@@ -5,9 +5,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <numbers>
 #include <stdexcept>
+#include <type_traits>
 
 namespace imacatch::perception {
 
@@ -41,6 +43,15 @@ PuckTracker::PuckTracker(int sensor_width, int sensor_height, PuckSettings setti
   if (s_.roi_px < 1 || s_.roi_px > 200) throw ConfigError("PuckTracker.roi_px", "must be 1..200");
   if (!(s_.sigma_px > 0.0) || !(s_.recency_span > 0.0) || s_.tau_min_us <= 0 || s_.tau_max_us < s_.tau_min_us || s_.velocity_tau_us <= 0)
     throw ConfigError("PuckTracker", "sigma_px, recency_span, tau_min_us must be positive, tau_max >= tau_min");
+  // The ages PUCK compares stay below half the time surface's horizon (surface_view.hpp): then
+  // the 32-bit stamps give the same answers as the event times.
+  constexpr std::int64_t kAgeMax = kTimeHorizonUs / 2;
+  if (s_.tau_max_us > kAgeMax || s_.detect_fresh_us > kAgeMax || s_.lost_after_us / 2 > kAgeMax)
+    throw ConfigError("PuckTracker", "tau_max_us, detect_fresh_us and lost_after_us / 2 must be <= 536870912 us");
+  const double longest_tau = static_cast<double>(std::max({s_.tau_max_us, s_.detect_tau_min_us, s_.detect_fast_tau_us}));
+  if (s_.recency_span * longest_tau > static_cast<double>(kAgeMax))
+    throw ConfigError("PuckTracker.recency_span",
+                      "recency_span x max(tau_max_us, detect_tau_min_us, detect_fast_tau_us) must be <= 536870912 us");
   const double rmax = std::max(s_.radius_max_px, s_.radius_px) + 2.0;
   if (s_.ring_width_px > 0.0 && s_.ring_width_px > std::max(2.0, rmax / 4.0))
     throw ConfigError("PuckTracker.ring_width_px", "must be <= max(2, radius_max_px / 4)");
@@ -107,21 +118,24 @@ double PuckTracker::tau_for_window(const SurfaceView& view, const PixelRect& r, 
   const std::size_t want = static_cast<std::size_t>(std::max(1.0, n));
   // Dense windows: when n pixels fired within tau_min, the clamped n-th age is tau_min (one
   // counting pass instead of the selection; it stops at the n-th).
+  const std::int32_t young_after = view.stamp_after(now - s_.tau_min_us);  // age < tau_min
   std::size_t young = 0, count = 0;
   for (int y = q.y0; y < q.y0 + q.h && young < want; ++y) {
-    const std::int64_t* t = view.times + (y - view.rect.y0) * view.tstride + (q.x0 - view.rect.x0);
-    for (int x = 0; x < q.w; ++x) young += t[x] > kNever && now - t[x] < s_.tau_min_us;
+    const std::int32_t* t = view.stamp_row(q.x0, y);
+    for (int x = 0; x < q.w; ++x) young += t[x] > young_after;
   }
   if (young >= want) return static_cast<double>(s_.tau_min_us);
   // The k-th smallest age of the fired pixels, clamped to [tau_min, tau_max]: only ages below
   // tau_max can be it unclamped, so only they are selected among.
+  const std::int32_t below_after = view.stamp_after(now - s_.tau_max_us);  // age < tau_max
+  const std::int64_t now_rel = now - view.epoch;                          // age = now_rel - stamp
   std::size_t below = 0;  // fired pixels younger than tau_max, their ages in ages_
   for (int y = q.y0; y < q.y0 + q.h; ++y) {
-    const std::int64_t* t = view.times + (y - view.rect.y0) * view.tstride + (q.x0 - view.rect.x0);
+    const std::int32_t* t = view.stamp_row(q.x0, y);
     for (int x = 0; x < q.w; ++x) {
-      if (t[x] <= kNever) continue;
+      if (t[x] == kStampNever) continue;
       ++count;
-      if (now - t[x] < s_.tau_max_us && below < ages_.size()) ages_[below++] = now - t[x];
+      if (t[x] > below_after && below < ages_.size()) ages_[below++] = now_rel - t[x];
     }
   }
   if (count == 0) return static_cast<double>(s_.tau_max_us);
@@ -158,40 +172,93 @@ std::int64_t zero_weight_age(float inv) noexcept {
   return zero(lo) ? lo : hi;
 }
 
-// One row of fill_weighted: weights w = ev(e) * max(0, 1 - age * inv) into o and their sums
-// (w, w * age, w^2) in pixel order. Pixels at least zero_age old have w = 0 and add nothing
-// (adding +0 changes no sum), so the sums equal the plain loop's bit for bit. Runs of 8 such
-// pixels are found with one branch: the sign bits of (now - zero_age) - t, or-ed.
-template <class Contrast>
-void fill_row(const float* e, const std::int64_t* t, float* o, int n, std::int64_t now, float inv,
-              std::int64_t zero_age, Contrast ev, float& rw, float& rwa, float& rww) noexcept {
-  constexpr int kRun = 8;
-  const bool runs = zero_age < std::numeric_limits<std::int64_t>::max() / 2;
-  const std::int64_t old_limit = runs ? now - zero_age : 0;  // t <= old_limit: weight 0
-  for (int x0 = 0; x0 < n; x0 += kRun) {
-    const int x1 = std::min(n, x0 + kRun);
-    if (runs && x1 - x0 == kRun) {
-      std::uint64_t young = 0;
-      for (int x = x0; x < x1; ++x) young |= static_cast<std::uint64_t>(old_limit - t[x]);
-      if (!(young >> 63)) {
-        std::fill(o + x0, o + x1, 0.0f);
-        continue;
-      }
-    }
-    for (int x = x0; x < x1; ++x) {
-      const std::int64_t age_us = now - t[x];
-      if (age_us >= zero_age) {
-        o[x] = 0.0f;
-        continue;
-      }
-      const float age = static_cast<float>(age_us);
-      const float w = ev(e[x]) * std::max(0.0f, 1.0f - age * inv);
-      o[x] = w;
-      rw += w;
-      rwa += w * age;
-      rww += w * w;
-    }
+using Lanes = float __attribute__((vector_size(16)));
+using Ints = std::int32_t __attribute__((vector_size(16)));
+using Uints = std::uint32_t __attribute__((vector_size(16)));
+
+// EROS^gamma (fix 5) in its three forms, per value and per 4 lanes (the same operations): as
+// is, binary, a power.
+struct AsIs {
+  float operator()(float v) const noexcept { return v; }
+  Lanes operator()(Lanes v) const noexcept { return v; }
+};
+struct Binary {
+  float operator()(float v) const noexcept { return v <= 0.0f ? v : 1.0f; }
+  Lanes operator()(Lanes v) const noexcept { return v <= 0.0f ? v : Lanes{1.0f, 1.0f, 1.0f, 1.0f}; }
+};
+struct Power {
+  float gamma;
+  float operator()(float v) const noexcept { return v <= 0.0f ? v : std::pow(v, gamma); }
+  Lanes operator()(Lanes v) const noexcept {
+    for (int i = 0; i < 4; ++i) v[i] = (*this)(v[i]);
+    return v;
   }
+};
+
+// The weight of pixel i of a run, w = ev(e) * max(0, 1 - age * inv) if young (stamp >
+// young_after), else 0, with its age: scalar, and 4 lanes at a time (the same operations lane
+// by lane). Ages are 32-bit differences (exact for the young: below kTimeHorizonUs).
+template <class Contrast>
+[[gnu::always_inline]] inline void weight1(const float* e, const std::int32_t* t, float* o, float* age,
+                                           std::uint32_t now32, float inv, std::int32_t young_after, Contrast ev) noexcept {
+  *age = static_cast<float>(static_cast<std::int32_t>(now32 - static_cast<std::uint32_t>(*t)));
+  *o = *t > young_after ? ev(*e) * std::max(0.0f, 1.0f - *age * inv) : 0.0f;
+}
+template <class Contrast>
+[[gnu::always_inline]] inline void weight4(const float* e, const std::int32_t* t, float* o, float* age,
+                                           std::uint32_t now32, float inv, std::int32_t young_after, Contrast ev) noexcept {
+  Ints ti;
+  Lanes ei;
+  std::memcpy(&ti, t, sizeof ti);
+  std::memcpy(&ei, e, sizeof ei);
+  const Lanes a = __builtin_convertvector(reinterpret_cast<Ints>(now32 - reinterpret_cast<Uints>(ti)), Lanes);
+  const Lanes lin = 1.0f - a * inv, zero = {};
+  const Lanes w = ev(ei) * (zero < lin ? lin : zero);  // std::max(0, lin)
+  const Lanes out = ti > young_after ? w : zero;
+  std::memcpy(o, &out, sizeof out);
+  std::memcpy(age, &a, sizeof a);
+}
+
+// m <= 8 pixels of a row of fill_weighted, some of them young: their weights into o and the
+// sums (w, w * age, w^2) in pixel order. A zero adds nothing to a sum (each is +0 or a nonzero;
+// w, age finite), so adding every pixel's term gives the sums of the young pixels alone bit for
+// bit, without a branch per pixel.
+template <class Contrast>
+[[gnu::always_inline]] inline void fill_run(const float* e, const std::int32_t* t, float* o, int m, std::uint32_t now32,
+                                            float inv, std::int32_t young_after, Contrast ev, float& rw, float& rwa,
+                                            float& rww) noexcept {
+  float age[8];
+  if (m == 8) {
+    weight4(e, t, o, age, now32, inv, young_after, ev);
+    weight4(e + 4, t + 4, o + 4, age + 4, now32, inv, young_after, ev);
+  } else {
+    for (int i = 0; i < m; ++i) weight1(e + i, t + i, o + i, age + i, now32, inv, young_after, ev);
+  }
+  for (int i = 0; i < m; ++i) {
+    rw += o[i];
+    rwa += o[i] * age[i];
+    rww += o[i] * o[i];
+  }
+}
+
+// One row of fill_weighted (n pixels, age = now_rel - stamp): runs of 8 pixels without a young
+// one (found with one branch) are zeroed, the others go through fill_run.
+template <class Contrast>
+void fill_row(const float* e, const std::int32_t* t, float* o, int n, std::int64_t now_rel, float inv,
+              std::int32_t young_after, Contrast ev, float& rw, float& rwa, float& rww) noexcept {
+  constexpr int kRun = 8;
+  const auto now32 = static_cast<std::uint32_t>(now_rel);  // (modulo 2^32)
+  auto run = [&](int x0, int m) [[gnu::always_inline]] {  // (m = kRun: unrolled, one vector compare)
+    int young = 0;
+    for (int x = x0; x < x0 + m; ++x) young |= t[x] > young_after;
+    if (!young)
+      std::fill(o + x0, o + x0 + m, 0.0f);
+    else
+      fill_run(e + x0, t + x0, o + x0, m, now32, inv, young_after, ev, rw, rwa, rww);
+  };
+  int x0 = 0;
+  for (; x0 + kRun <= n; x0 += kRun) run(x0, kRun);
+  if (x0 < n) run(x0, n - x0);
 }
 }  // namespace
 
@@ -202,19 +269,18 @@ PuckTracker::FillStats PuckTracker::fill_weighted(const SurfaceView& view, const
   const float inv = static_cast<float>(1.0 / span);
   const std::int64_t now = view.t_now;
   const float gamma = contrast_gamma(tau);
-  const std::int64_t zero_age = zero_weight_age(inv);
-  // EROS^gamma (fix 5) in its three forms: as is, binary, a power.
-  auto as_is = [](float v) noexcept { return v; };
-  auto binary = [](float v) noexcept { return v <= 0.0f ? v : 1.0f; };
-  auto power = [gamma](float v) noexcept { return v <= 0.0f ? v : std::pow(v, gamma); };
+  // Pixels at least zero_age old have weight 0 (the constructor bounds zero_age below
+  // kTimeHorizonUs, so the stamps tell their ages exactly).
+  const std::int32_t young_after = view.stamp_after(now - std::min(zero_weight_age(inv), kTimeHorizonUs));
+  const std::int64_t now_rel = now - view.epoch;
   double sw = 0.0, swa = 0.0, sww = 0.0;
   for (int y = q.y0; y < q.y0 + q.h; ++y) {
     const float* e = view.eros + (y - view.rect.y0) * view.stride + (q.x0 - view.rect.x0);
-    const std::int64_t* t = view.times + (y - view.rect.y0) * view.tstride + (q.x0 - view.rect.x0);
+    const std::int32_t* t = view.stamp_row(q.x0, y);
     float* o = out + (y - oy) * stride + (q.x0 - ox);
     float rw = 0.0f, rwa = 0.0f, rww = 0.0f;
     if (y + 4 < q.y0 + q.h)  // rows 4 ahead: the surfaces are larger than the cache
-      for (int x = 0; x < q.w; x += 8) __builtin_prefetch(t + 4 * view.tstride + x);
+      for (int x = 0; x < q.w; x += 16) __builtin_prefetch(t + 4 * view.tstride + x);
     if (!s_.recency) {
       for (int x = 0; x < q.w; ++x) {
         o[x] = e[x];
@@ -222,11 +288,11 @@ PuckTracker::FillStats PuckTracker::fill_weighted(const SurfaceView& view, const
         rww += e[x] * e[x];
       }
     } else if (gamma >= 1.0f) {
-      fill_row(e, t, o, q.w, now, inv, zero_age, as_is, rw, rwa, rww);
+      fill_row(e, t, o, q.w, now_rel, inv, young_after, AsIs{}, rw, rwa, rww);
     } else if (gamma <= 0.0f) {
-      fill_row(e, t, o, q.w, now, inv, zero_age, binary, rw, rwa, rww);
+      fill_row(e, t, o, q.w, now_rel, inv, young_after, Binary{}, rw, rwa, rww);
     } else {
-      fill_row(e, t, o, q.w, now, inv, zero_age, power, rw, rwa, rww);
+      fill_row(e, t, o, q.w, now_rel, inv, young_after, Power{gamma}, rw, rwa, rww);
     }
     sw += rw;
     swa += rwa;
@@ -367,21 +433,24 @@ PuckEstimate PuckTracker::track(const SurfaceView& view) noexcept {
       by = y;
     }
   };
-  auto consider = [&](int x, int y) { consider_raw(x, y, raw_at(x, y)); };
   const int ylo = std::max(0, cy - s), yhi = std::min(H_ - 1, cy + s);
   const int xlo = std::max(0, cx - s), xhi = std::min(W_ - 1, cx + s);
   for (int y = ylo; y <= yhi; y += 2) {  // the stride-2 grid, a row of scores at a time
     const float* row = window_scores(xlo - ox, y - oy, (xhi - xlo) / 2 + 1);
     for (int x = xlo; x <= xhi; x += 2) consider_raw(x, y, row[(x - xlo) / 2]);
   }
-  {
-    const int qx = bx, qy = by;
-    for (int y = std::max(ylo, qy - 1); y <= std::min(yhi, qy + 1); ++y)
-      for (int x = std::max(xlo, qx - 1); x <= std::min(xhi, qx + 1); ++x)
-        if (((x - xlo) | (y - ylo)) & 1) consider(x, y);
-  }
-  const double du = parabola(weighted_at(bx - 1, by), best, weighted_at(bx + 1, by));
-  const double dv = parabola(weighted_at(bx, by - 1), best, weighted_at(bx, by + 1));
+  // Stride 1 around the grid's best (its 8 neighbours are off the grid), kept for the parabola.
+  const Neighbours nb = neighbour_scores(bx, by, {xlo, ylo, xhi - xlo + 1, yhi - ylo + 1}, ox, oy);
+  for (int j = 0; j < 3; ++j)
+    for (int i = 0; i < 3; ++i)
+      if (nb.have[j][i]) consider_raw(nb.qx + i - 1, nb.qy + j - 1, nb.raw[j][i]);
+  auto weighted_near = [&](int x, int y) -> float {  // weighted_at, from nb where it has the pixel
+    const int i = x - nb.qx + 1, j = y - nb.qy + 1;
+    if (i < 0 || j < 0 || i > 2 || j > 2 || !nb.have[j][i]) return weighted_at(x, y);
+    return std::max(nb.raw[j][i], 0.0f) * gx[x - cx + s] * gy[y - cy + s];
+  };
+  const double du = parabola(weighted_near(bx - 1, by), best, weighted_near(bx + 1, by));
+  const double dv = parabola(weighted_near(bx, by - 1), best, weighted_near(bx, by + 1));
   const double sig = best_raw / std::sqrt(fill.variance * tmpl_.norm2());
   // New events on the ring at the estimate since the previous tick? (Anywhere in the ROI is not
   // enough: background activity would keep the footprint of a vanished ball alive.)
@@ -421,15 +490,21 @@ void PuckTracker::clear_window(const SurfaceView& view, const PixelRect& w) noex
 // rows and columns of work_, stored split by column parity (RingTemplate::score_runs_planes).
 void PuckTracker::build_prefix(int side) noexcept {
   const std::ptrdiff_t ps2 = RingTemplate::plane_stride(work_stride_ + 1);
-  constexpr int kRows = 4;  // rows at a time: independent running sums, each in column order
-  for (int y0 = 0; y0 < side; y0 += kRows) {
-    const int rows = std::min(kRows, side - y0);
-    float acc[kRows] = {0.0f, 0.0f, 0.0f, 0.0f};
-    for (int r = 0; r < rows; ++r) planes_[2 * (y0 + r) * ps2] = 0.0f;  // P[y][0]
+  float* const planes = planes_.data();
+  const float* const work = work_.data();
+  // `rows` rows from y0 at a time: independent running sums (in registers for a compile-time
+  // count), each in column order.
+  auto rows_from = [&](int y0, auto rows) [[gnu::always_inline]] {
+    float acc[rows] = {};
+    for (int r = 0; r < rows; ++r) planes[2 * (y0 + r) * ps2] = 0.0f;  // P[y][0]
     for (int x = 1; x <= side; ++x)
       for (int r = 0; r < rows; ++r)
-        planes_[(2 * (y0 + r) + (x & 1)) * ps2 + (x >> 1)] = acc[r] += work_[(y0 + r) * work_stride_ + x - 1];
-  }
+        planes[(2 * (y0 + r) + (x & 1)) * ps2 + (x >> 1)] = acc[r] += work[(y0 + r) * work_stride_ + x - 1];
+  };
+  constexpr int kRows = 8;
+  int y0 = 0;
+  for (; y0 + kRows <= side; y0 += kRows) rows_from(y0, std::integral_constant<int, kRows>{});
+  for (; y0 < side; ++y0) rows_from(y0, std::integral_constant<int, 1>{});
 }
 
 // Template score centred at window pixel (wx, wy) of work_, in the form the template prefers.
@@ -438,6 +513,35 @@ float PuckTracker::window_score(int wx, int wy) const noexcept {
   if (tmpl_.use_runs()) tmpl_.score_runs_planes(planes_.data(), wx, wy, 1, &v);
   else tmpl_.score_span(work_.data() + wy * work_stride_ + wx, 1, &v);
   return v;
+}
+
+// The scores of the 8 neighbours of (qx, qy) inside `range` (pixels; window origin ox, oy):
+// each row's pair (qx - 1, qx + 1) in one span of the stride-2 form (the same sums as alone).
+PuckTracker::Neighbours PuckTracker::neighbour_scores(int qx, int qy, const PixelRect& range, int ox, int oy) noexcept {
+  Neighbours nb;
+  nb.qx = qx;
+  nb.qy = qy;
+  const bool left = qx - 1 >= range.x0, right = qx + 1 < range.x0 + range.w;
+  for (int j = 0; j < 3; ++j) {
+    const int y = qy + j - 1;
+    if (y < range.y0 || y >= range.y0 + range.h) continue;
+    if (left && right) {
+      const float* pair = window_scores(qx - 1 - ox, y - oy, 2);
+      nb.raw[j][0] = pair[0];
+      nb.raw[j][2] = pair[1];
+    } else if (left) {
+      nb.raw[j][0] = window_score(qx - 1 - ox, y - oy);
+    } else if (right) {
+      nb.raw[j][2] = window_score(qx + 1 - ox, y - oy);
+    }
+    nb.have[j][0] = left;
+    nb.have[j][2] = right;
+    if (j != 1) {
+      nb.raw[j][1] = window_score(qx - ox, y - oy);
+      nb.have[j][1] = true;
+    }
+  }
+  return nb;
 }
 
 const float* PuckTracker::window_scores(int wx, int wy, int n) noexcept {
@@ -471,7 +575,6 @@ bool PuckTracker::choose_radius(const SurfaceView& view, int cx, int cy, int s, 
   clear_window(view, around(cx, cy, half));
   fill_weighted(view, around(cx, cy, half), tau, work_.data(), work_stride_, ox, oy);
   build_prefix(side);  // every candidate radius, whichever form it uses
-  auto raw_at = [&](int x, int y) noexcept { return window_score(x - ox, y - oy); };
   struct Best {
     double n = -1.0;
     int x = 0, y = 0;
@@ -489,10 +592,10 @@ bool PuckTracker::choose_radius(const SurfaceView& view, int cx, int cy, int s, 
       for (int x = x0; x <= x1; x += 2)
         if (const float q = row[(x - x0) / 2]; q > m) m = q, b.x = x, b.y = y;
     }
-    const int qx = b.x, qy = b.y;
-    for (int y = std::max(y0, qy - 1); y <= std::min(y1, qy + 1); ++y)
-      for (int x = std::max(x0, qx - 1); x <= std::min(x1, qx + 1); ++x)
-        if (const float q = raw_at(x, y); q > m) m = q, b.x = x, b.y = y;
+    const Neighbours nb = neighbour_scores(b.x, b.y, {x0, y0, x1 - x0 + 1, y1 - y0 + 1}, ox, oy);
+    for (int j = 0; j < 3; ++j)
+      for (int i = 0; i < 3; ++i)
+        if (const float q = nb.raw[j][i]; nb.have[j][i] && q > m) m = q, b.x = nb.qx + i - 1, b.y = nb.qy + j - 1;
     b.n = m / std::sqrt(tmpl_.norm2());
     return b;
   };
@@ -565,13 +668,14 @@ std::int64_t PuckTracker::newest_on_ring(const SurfaceView& view, int x, int y, 
   const AnnulusMask& m = annulus(r, w);
   const int side = 2 * m.half + 1;
   const PixelRect q = intersect(around(x, y, m.ring_half), view.rect);
-  std::int64_t newest = kNever;
+  std::int32_t newest = kStampNever;
   for (int yy = q.y0; yy < q.y0 + q.h; ++yy) {
-    const std::int64_t* t = view.times + (yy - view.rect.y0) * view.tstride + (q.x0 - view.rect.x0);
-    const std::uint8_t* on = m.on.data() + (yy - y + m.half) * side + (q.x0 - x + m.half);
-    for (int xx = 0; xx < q.w; ++xx) newest = std::max(newest, on[xx] ? t[xx] : kNever);
+    const std::int32_t* t = view.stamp_row(q.x0, yy);
+    const std::int32_t* on = m.on.data() + (yy - y + m.half) * side + (q.x0 - x + m.half);
+    static_assert(kStampNever == 0);  // and stamps are >= 0: t & -on is the stamp on the annulus, else kStampNever
+    for (int xx = 0; xx < q.w; ++xx) newest = std::max(newest, t[xx] & -on[xx]);
   }
-  return newest;
+  return view.time_of(newest);
 }
 
 // Is the ring at (x, y) still making events, rather than background activity falling on an old
@@ -583,19 +687,20 @@ bool PuckTracker::ring_alive(const SurfaceView& view, int x, int y, double r, do
   const AnnulusMask& m = annulus(r, w);
   const int side = 2 * m.half + 1;
   const PixelRect q = intersect(around(x, y, m.half), view.rect);
-  long ring = 0, ring_px = 0, fired = 0;
+  const std::int32_t after = view.stamp_after(since);
+  int ring = 0, ring_px = 0, fired = 0;  // (at most the box's (2 half + 1)^2 pixels)
   for (int yy = q.y0; yy < q.y0 + q.h; ++yy) {
-    const std::int64_t* t = view.times + (yy - view.rect.y0) * view.tstride + (q.x0 - view.rect.x0);
-    const std::uint8_t* on = m.on.data() + (yy - y + m.half) * side + (q.x0 - x + m.half);
+    const std::int32_t* t = view.stamp_row(q.x0, yy);
+    const std::int32_t* on = m.on.data() + (yy - y + m.half) * side + (q.x0 - x + m.half);
     for (int xx = 0; xx < q.w; ++xx) {
-      const long f = t[xx] > since;
+      const std::int32_t f = t[xx] > after;
       ring_px += on[xx];
       ring += on[xx] & f;
       fired += f;
     }
   }
   const double rg = static_cast<double>(ring), rg_px = static_cast<double>(ring_px);
-  const double rest = static_cast<double>(fired - ring), rest_px = static_cast<double>(static_cast<long>(q.w) * q.h - ring_px);
+  const double rest = static_cast<double>(fired - ring), rest_px = static_cast<double>(q.w * q.h - ring_px);
   return rg >= 3.0 && rg * rest_px > 3.0 * (rest + 1.0) * rg_px;
 }
 

@@ -107,7 +107,13 @@ struct PuckEstimate {
 
 class PuckTracker {
 public:
-  PuckTracker(int sensor_width, int sensor_height, PuckSettings settings = {});  // throws ConfigError
+  // Throws ConfigError for bad settings, also when an age PUCK compares could exceed half the
+  // time surface's horizon (surface_view.hpp): tau_max_us, detect_fresh_us, lost_after_us / 2
+  // and recency_span x max(tau_max_us, detect_tau_min_us, detect_fast_tau_us) are at most
+  // kTimeHorizonUs / 2 (8.9 min), so the 32-bit stamps answer as exact times would. (Only a tick
+  // more than kTimeHorizonUs after the previous one, e.g. after an event gap that long, may see
+  // a ring's events from before the horizon as new.)
+  PuckTracker(int sensor_width, int sensor_height, PuckSettings settings = {});
 
   // One tracker tick on a view that covers requested_rect(): detects while searching, tracks
   // otherwise. Never allocates or throws.
@@ -153,7 +159,7 @@ private:
   struct AnnulusMask {
     double r = -1.0, w = -1.0;
     int half = 0, ring_half = 0;    // box half-widths: ceil(hi + w) (the mask), ceil(hi)
-    std::vector<std::uint8_t> on;   // (2 half + 1)^2, 1 on the annulus
+    std::vector<std::int32_t> on;   // (2 half + 1)^2, 1 on the annulus (32 bits: the stamps' width)
   };
   const AnnulusMask& annulus(double r, double w) noexcept;
   bool ring_alive(const SurfaceView& view, int x, int y, double r, double w, std::int64_t since) noexcept;
@@ -162,6 +168,12 @@ private:
   // window_score at (wx + 2 i, wy) for i in [0, n) into row_scores_ (n <= its size): a row of
   // the stride-2 grid of candidates.
   const float* window_scores(int wx, int wy, int n) noexcept;
+  struct Neighbours {  // raw scores at (qx + i - 1, qy + j - 1) where have[j][i] (never the centre)
+    int qx = 0, qy = 0;
+    float raw[3][3] = {};
+    bool have[3][3] = {};
+  };
+  Neighbours neighbour_scores(int qx, int qy, const PixelRect& range, int ox, int oy) noexcept;
   bool choose_radius(const SurfaceView& view, int cx, int cy, int s, double track_tau, double& u, double& v) noexcept;
   struct Detection {
     double score = -1.0, sigma = -1.0, r = 0.0, u = 0.0, v = 0.0;
