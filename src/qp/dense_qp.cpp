@@ -1,6 +1,8 @@
 // Goldfarb-Idnani dual active-set QP solver; see include/imacatch/qp/dense_qp.hpp.
 #include "imacatch/qp/dense_qp.hpp"
 
+#include "imacatch/qp/kkt_check.hpp"
+
 #include <Eigen/Cholesky>
 #include <Eigen/Householder>
 
@@ -170,6 +172,7 @@ void DenseQp::resize(int n, int m) {
   ybu_.setZero(n);
   yru_.setZero(m);
   axu_.setZero(m);
+  kkt_work_.setZero(n + m);
   scale_n_ = scale_m_ = -1;
   core_scaled_ = false;
   h_dirty_ = true;
@@ -546,9 +549,7 @@ Status DenseQp::equality_phase(const QpView& p, bool reuse_equalities) noexcept 
       const int side = signed_res > 0.0 ? +1 : -1;
       compute_d(p, k, side);
       compute_step(q_);
-      double gap = 0.0, w1 = 0.0;
-      certificate(p, k, side, gap, w1);
-      if (certified(gap, w1)) return Status::infeasible;  // dependent, inconsistent equalities
+      if (farkas_certificate(p, k, side)) return Status::infeasible;  // dependent, inconsistent equalities
       round_off_decisions_ = true;  // the final KKT check decides if the row stays out
       if (!force_add(p, k, +1, true)) continue;  // dependent to round-off, uncertified
       state_[static_cast<std::size_t>(k)] = Active::equality;
@@ -691,9 +692,7 @@ Status DenseQp::satisfy(const QpView& p, int pk, int pside, int& iters, int& ref
       // Farkas test before saying infeasible; if it fails, the dependency / sign decisions
       // were round-off: drop the constraint with the smallest ratio among any r_j > 0, or,
       // when the certificate shows pk implied by the working set (gap <= 0), skip pk.
-      double gap = 0.0, w1 = 0.0;
-      certificate(p, pk, pside, gap, w1);
-      if (certified(gap, w1)) return Status::infeasible;
+      if (farkas_certificate(p, pk, pside)) return Status::infeasible;
       round_off_decisions_ = true;
       for (int j = n_eq_; j < q_; ++j) {
         if (r_[j] > 0.0 && u_[j] / r_[j] < t1) {
@@ -773,35 +772,32 @@ Status DenseQp::gi_solve(const QpView& p, int& iters, bool reuse_equalities) noe
 }
 
 // Farkas certificate of the dependent violated constraint pk: multipliers lambda_pk = 1 and
-// lambda_j = -r_j on the working set (r = R^{-1} J1ᵀ n_pk), inequality ones clipped at 0.
-// w = sum lambda_k n_k (should be 0), gap = sum lambda_k rhs_k (> 0 for infeasibility).
-// Scaled solve: w is formed with the original normals and the unscaled multipliers
-// (lambda E_i for row i, lambda / D_j for bound j), whose gap equals the scaled one.
-void DenseQp::certificate(const QpView& p, int pk, int pside, double& gap, double& w1) noexcept {
+// lambda_j = -r_j on the working set (r = R^{-1} J1ᵀ n_pk), inequality ones clipped at 0, as
+// y = -side lambda (OSQP signs; unscaled in a scaled solve: y_row E_i, y_bound / D_j), checked
+// on the original data by farkas_certified (kkt_check.hpp): sigma(y) < 0 and
+// |y_b + Aᵀ y_r|_1 max(1, |x|_inf) <= cert_tol * (-sigma(y)).
+bool DenseQp::farkas_certificate(const QpView& p, int pk, int pside) noexcept {
   const int n = n_;
+  const int m = m_;
   const QpView& q = orig_ != nullptr ? *orig_ : p;
+  ybu_.head(n).setZero();
+  yru_.head(m).setZero();
   auto add = [&](int k, int side, double lambda) {
-    gap += lambda * rhs(k, side);
-    if (orig_ != nullptr) lambda *= k < n ? 1.0 / D_[k] : E_[k - n];
+    double y = -side * lambda;
+    if (orig_ != nullptr) y *= k < n ? 1.0 / D_[k] : E_[k - n];
     if (k < n) {
-      w_[k] += side * lambda;
+      ybu_[k] += y;
     } else {
-      w_.head(n) += (side * lambda) * q.A.row(k - n).transpose();
+      yru_[k - n] += y;
     }
   };
-  w_.head(n).setZero();
-  gap = 0.0;
   add(pk, pside, 1.0);
   for (int j = 0; j < q_; ++j) {
     const double lambda = j < n_eq_ ? -r_[j] : std::max(0.0, -r_[j]);
     add(act_k_[static_cast<std::size_t>(j)], act_side_[static_cast<std::size_t>(j)], lambda);
   }
-  w1 = w_.head(n).lpNorm<1>();
-}
-
-// The certificate test: gap > 0 and |w|_1 max(1, |x|_inf) <= cert_tol gap (unscaled x).
-bool DenseQp::certified(double gap, double w1) const noexcept {
-  return gap > 0.0 && w1 * std::max(1.0, x_inf_unscaled()) <= settings_.cert_tol * gap;
+  const FarkasResiduals f = farkas_residuals(q, ybu_.head(n), yru_.head(m), kkt_work_.head(n + m));
+  return farkas_certified(f, x_inf_unscaled(), settings_.cert_tol);
 }
 
 double DenseQp::x_inf_unscaled() const noexcept {
@@ -1213,55 +1209,27 @@ bool DenseQp::unbounded_ray(const QpView& ps) noexcept {
   return true;
 }
 
-// Final check of the returned point: primal violation per unit row norm relative to max(1, |b|),
-// and the stationarity residual |H x + g + y_bounds + Aᵀ y_rows|_inf relative to the largest of
-// its terms (and 1); both must be below verify_tol (else the status is ill_conditioned). finish() has
-// left H x in tmp_. Scaled solve: x, y unscaled and checked on the original data.
+// Final check of the returned point (kkt_check.hpp, on the original data): primal violation,
+// stationarity, multiplier signs and the duality gap against verify_tol / gap_tol (else the
+// status is ill_conditioned). Scaled solve: x, y unscaled first.
 bool DenseQp::kkt_verified(const QpView& p) noexcept {
   const int n = n_;
   const int m = m_;
+  KktResiduals r;
   if (orig_ == nullptr) {
-    kkt_residuals(p, x_.head(n), y_bounds_.head(n), y_rows_.head(m), tmp_.head(n), norm_);
+    r = kkt_residuals(p, x_.head(n), y_bounds_.head(n), y_rows_.head(m), kkt_work_.head(n + m));
   } else {
     xu_.head(n) = x_.head(n).cwiseProduct(D_.head(n));
     ybu_.head(n) = y_bounds_.head(n).cwiseQuotient(D_.head(n));
     yru_.head(m) = y_rows_.head(m).cwiseProduct(E_.head(m));
-    hxu_.head(n).noalias() = orig_->H * xu_.head(n);
-    kkt_residuals(*orig_, xu_.head(n), ybu_.head(n), yru_.head(m), hxu_.head(n), norm0_);
+    r = kkt_residuals(*orig_, xu_.head(n), ybu_.head(n), yru_.head(m), kkt_work_.head(n + m));
   }
-  return info_.primal_residual <= settings_.verify_tol && info_.dual_residual <= settings_.verify_tol;
-}
-
-// Info::primal_residual and dual_residual of (x, y) on problem p (hx = H x, norms: row norms).
-void DenseQp::kkt_residuals(const QpView& p, const Eigen::Ref<const Eigen::VectorXd>& x,
-                            const Eigen::Ref<const Eigen::VectorXd>& yb,
-                            const Eigen::Ref<const Eigen::VectorXd>& yr,
-                            const Eigen::Ref<const Eigen::VectorXd>& hx,
-                            const Eigen::VectorXd& norms) noexcept {
-  const int n = n_;
-  const int m = m_;
-  w_.head(n) = hx + p.g + yb;
-  double scale = std::max({1.0, hx.lpNorm<Eigen::Infinity>(), p.g.lpNorm<Eigen::Infinity>(),
-                           yb.lpNorm<Eigen::Infinity>()});
-  if (m > 0) {
-    dir_.head(n).noalias() = p.A.transpose() * yr;
-    w_.head(n) += dir_.head(n);
-    scale = std::max(scale, dir_.head(n).lpNorm<Eigen::Infinity>());
-    axu_.head(m).noalias() = p.A * x;
-  }
-  info_.dual_residual = w_.head(n).lpNorm<Eigen::Infinity>() / scale;
-  double primal = 0.0;
-  for (int k = 0; k < n + m; ++k) {
-    const auto kind = kind_[static_cast<std::size_t>(k)];
-    if (kind == kFree || kind == kIgnored) continue;
-    const double v = k < n ? x[k] : axu_[k - n];
-    const double lo = clean_lower(k < n ? p.lb[k] : p.bl[k - n]);
-    const double up = clean_upper(k < n ? p.ub[k] : p.bu[k - n]);
-    const double nk = norms[k];
-    if (lo > -kInf) primal = std::max(primal, (lo - v) / nk / std::max(1.0, std::abs(lo) / nk));
-    if (up < kInf) primal = std::max(primal, (v - up) / nk / std::max(1.0, std::abs(up) / nk));
-  }
-  info_.primal_residual = primal;
+  info_.primal_residual = r.primal;
+  info_.dual_residual = r.dual;
+  info_.dual_sign_residual = r.dual_sign;
+  info_.duality_gap = r.gap;
+  const KktTolerances tol{settings_.verify_tol, settings_.verify_tol, settings_.gap_tol};
+  return kkt_certified(r, tol);
 }
 
 // After the iterations: refinement on the working set, results, the KKT check (see the header
@@ -1271,7 +1239,7 @@ Status DenseQp::conclude(const QpView& p, Status status) noexcept {
   if (status == Status::optimal && !polished_) refine_working_set(p);
   info_.prox_weight = regularized_ ? eps_ / h_scale_ : 0.0;
   finish(p);
-  info_.primal_residual = info_.dual_residual = -1.0;
+  info_.primal_residual = info_.dual_residual = info_.dual_sign_residual = info_.duality_gap = -1.0;
   const bool check = settings_.verify_always || orig_ != nullptr || round_off_decisions_ ||
                      h_cond_ > kVerifyCond || polished_ || status != Status::optimal;
   const bool verified = check ? kkt_verified(p) : true;

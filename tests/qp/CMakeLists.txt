@@ -1,6 +1,8 @@
 imacatch_add_test(test_qp_dense SOURCES test_dense_qp.cpp DEPS imacatch_qp)
 # Hard classes of issue 21 (generators in qp_generators.hpp).
 imacatch_add_test(test_qp_dense_hard SOURCES test_dense_qp_hard.cpp DEPS imacatch_qp)
+# Certified verdicts (kkt_check.hpp): wrong-sign multipliers, duality gap, Farkas certificates.
+imacatch_add_test(test_qp_kkt_check SOURCES test_kkt_check.cpp DEPS imacatch_qp)
 imacatch_add_test(test_qp_hqp SOURCES test_hqp.cpp DEPS imacatch_qp)
 imacatch_add_test(test_qp_axis_planner SOURCES test_axis_planner_qp.cpp DEPS imacatch_qp)
 # The structured planner-axis solver against the dense one, also on whole planner runs.

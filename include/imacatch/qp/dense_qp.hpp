@@ -139,7 +139,9 @@ struct DenseQpSettings {
   double dep_tol = 1e-12;   // |Z'n|^2 trace(H) / |n|^2 below which a row counts as dependent
                             // (its Euclidean sin^2 to the working set is then below dep_tol)
   double cert_tol = 1e-6;   // infeasibility and unboundedness certificates (see above)
-  double verify_tol = 1e-6;  // final KKT check of an optimal x (else ill_conditioned)
+  double verify_tol = 1e-6;  // final KKT check of an optimal x (else ill_conditioned): primal,
+                             // stationarity and multiplier-sign residuals (kkt_check.hpp)
+  double gap_tol = 1e-9;    // ... and the relative duality gap |f - d| / max(1, |f|, |d|)
   bool verify_always = false;  // run the KKT check after every solve (see Verification)
   bool polish = true;       // exact solve on the working set when proximal rounds stall or the
                             // KKT check fails (see Polish)
@@ -241,12 +243,6 @@ private:
   void unscale_results(const QpView& p) noexcept;
   bool convex_by_rule(const Eigen::Ref<const Eigen::MatrixXd>& H) noexcept;
   double x_inf_unscaled() const noexcept;
-  bool certified(double gap, double w1) const noexcept;
-  void kkt_residuals(const QpView& p, const Eigen::Ref<const Eigen::VectorXd>& x,
-                     const Eigen::Ref<const Eigen::VectorXd>& yb,
-                     const Eigen::Ref<const Eigen::VectorXd>& yr,
-                     const Eigen::Ref<const Eigen::VectorXd>& hx,
-                     const Eigen::VectorXd& norms) noexcept;
   Status validate(const QpView& p, bool h_changed, bool a_changed) noexcept;
   Status factorize(const QpView& p) noexcept;
   bool cholesky_inverse(const Eigen::Ref<const Eigen::MatrixXd>& H, double shift,
@@ -285,7 +281,7 @@ private:
   double row_dot(const QpView& p, int k, const Eigen::VectorXd& v) const noexcept;
   double rhs(int k, int side) const noexcept { return side > 0 ? lo_[k] : -up_[k]; }
   void refine_working_set(const QpView& p) noexcept;
-  void certificate(const QpView& p, int pk, int pside, double& gap, double& w1) noexcept;
+  bool farkas_certificate(const QpView& p, int pk, int pside) noexcept;
   void finish(const QpView& p) noexcept;
 
   DenseQpSettings settings_{};
@@ -321,6 +317,7 @@ private:
   Eigen::MatrixXd Hs_, As_;
   Eigen::VectorXd D_, E_, gs_, lbs_, ubs_, bls_, bus_, norm0_;
   Eigen::VectorXd xu_, hxu_, ybu_, yru_, axu_;
+  Eigen::VectorXd kkt_work_;  // kkt_check.hpp scratch (n + m)
 
   // Owned problem.
   Eigen::MatrixXd H_, A_;

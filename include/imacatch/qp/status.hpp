@@ -46,6 +46,8 @@ struct Info {
   double prox_weight = 0.0; // final proximal weight eps relative to max(1, max diag H) (0: not regularised)
   double primal_residual = -1.0;  // final KKT check (DenseQp): worst violation, relative (-1: not run)
   double dual_residual = -1.0;    // final KKT check: |H x + g + Nᵀ y|_inf relative to its terms
+  double dual_sign_residual = -1.0;  // ... multipliers on sides without bound (kkt_check.hpp)
+  double duality_gap = -1.0;      // ... |f - d| / max(1, |f|, |d|) (kkt_check.hpp)
   double objective = 0.0;   // 1/2 x'Hx + g'x with the original H
   double solve_time_s = 0.0;
 };

@@ -1,0 +1,117 @@
+// Certificates of the QP verdicts on the original data; see include/imacatch/qp/kkt_check.hpp.
+#include "imacatch/qp/kkt_check.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace imacatch::qp {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+double lower_of(double v) { return (std::isfinite(v) && std::abs(v) < kInfinity) ? v : -kInf; }
+double upper_of(double v) { return (std::isfinite(v) && std::abs(v) < kInfinity) ? v : kInf; }
+
+// One bound or row side pair with activity v, bounds lo / up (cleaned) and multiplier y.
+struct Side {
+  double lo, up, y;
+};
+
+// sigma(y) contribution of one constraint; +inf when y lies on a side without bound.
+double support_of(const Side& s) {
+  if (s.y > 0.0) return s.up < kInf ? s.y * s.up : kInf;
+  if (s.y < 0.0) return s.lo > -kInf ? s.y * s.lo : kInf;
+  return 0.0;
+}
+
+// The multiplier part on a side without bound (0 when y's side has one).
+double wrong_sign_part(const Side& s) {
+  if (s.y > 0.0 && !(s.up < kInf)) return s.y;
+  if (s.y < 0.0 && !(s.lo > -kInf)) return -s.y;
+  return 0.0;
+}
+
+Side side_of(const QpView& p, int k, const Eigen::Ref<const Eigen::VectorXd>& yb,
+             const Eigen::Ref<const Eigen::VectorXd>& yr) {
+  const auto n = static_cast<int>(p.H.rows());
+  if (k < n) return {lower_of(p.lb[k]), upper_of(p.ub[k]), yb[k]};
+  return {lower_of(p.bl[k - n]), upper_of(p.bu[k - n]), yr[k - n]};
+}
+
+}  // namespace
+
+KktResiduals kkt_residuals(const QpView& p, const Eigen::Ref<const Eigen::VectorXd>& x,
+                           const Eigen::Ref<const Eigen::VectorXd>& yb,
+                           const Eigen::Ref<const Eigen::VectorXd>& yr,
+                           Eigen::Ref<Eigen::VectorXd> scratch) noexcept {
+  const auto n = static_cast<int>(p.H.rows());
+  const auto m = static_cast<int>(p.A.rows());
+  auto hx = scratch.head(n);
+  auto ax = scratch.segment(n, m);
+  KktResiduals r;
+  // Stationarity H x + g + y_b + Aᵀ y_r (H symmetric: (H x)_j = H.col(j)ᵀ x).
+  double scale = std::max({1.0, p.g.lpNorm<Eigen::Infinity>(), yb.lpNorm<Eigen::Infinity>()});
+  double stat = 0.0;
+  long double xhx = 0.0L, gx = 0.0L;
+  for (int j = 0; j < n; ++j) {
+    const double h = p.H.col(j).dot(x);
+    const double aty = m > 0 ? p.A.col(j).dot(yr) : 0.0;
+    hx[j] = h;
+    scale = std::max({scale, std::abs(h), std::abs(aty)});
+    stat = std::max(stat, std::abs(h + p.g[j] + yb[j] + aty));
+    xhx += static_cast<long double>(x[j]) * h;
+    gx += static_cast<long double>(p.g[j]) * x[j];
+  }
+  if (m > 0) ax.noalias() = p.A * x;
+  r.dual = stat / scale;
+  // Primal violation, wrong-sign multipliers and the support function over every constraint.
+  long double sigma = 0.0L;
+  double primal = 0.0, wrong = 0.0;
+  for (int k = 0; k < n + m; ++k) {
+    const Side s = side_of(p, k, yb, yr);
+    const double nk = k < n ? 1.0 : p.A.row(k - n).norm();
+    const double v = k < n ? x[k] : ax[k - n];
+    if (nk > 0.0) {
+      if (s.lo > -kInf) primal = std::max(primal, (s.lo - v) / nk / std::max(1.0, std::abs(s.lo) / nk));
+      if (s.up < kInf) primal = std::max(primal, (v - s.up) / nk / std::max(1.0, std::abs(s.up) / nk));
+    }
+    const double bad = wrong_sign_part(s);
+    wrong = std::max(wrong, bad * nk);
+    if (bad == 0.0) sigma += support_of(s);
+  }
+  r.primal = primal;
+  r.dual_sign = wrong / scale;
+  const long double f = 0.5L * xhx + gx;
+  const long double d = -0.5L * xhx - sigma;
+  r.objective = static_cast<double>(f);
+  r.gap = static_cast<double>(std::abs(f - d) / std::max({1.0L, std::abs(f), std::abs(d)}));
+  return r;
+}
+
+bool kkt_certified(const KktResiduals& r, const KktTolerances& tol) noexcept {
+  return r.primal <= tol.primal && r.dual <= tol.dual && r.dual_sign <= tol.dual &&
+         r.gap <= tol.gap;
+}
+
+FarkasResiduals farkas_residuals(const QpView& p, const Eigen::Ref<const Eigen::VectorXd>& yb,
+                                 const Eigen::Ref<const Eigen::VectorXd>& yr,
+                                 Eigen::Ref<Eigen::VectorXd> scratch) noexcept {
+  const auto n = static_cast<int>(p.H.rows());
+  const auto m = static_cast<int>(p.A.rows());
+  auto w = scratch.head(n);
+  w = yb;
+  if (m > 0) w.noalias() += p.A.transpose() * yr;
+  FarkasResiduals r;
+  r.w1 = w.lpNorm<1>();
+  long double sigma = 0.0L;
+  for (int k = 0; k < n + m; ++k) sigma += support_of(side_of(p, k, yb, yr));
+  r.support = static_cast<double>(sigma);
+  return r;
+}
+
+bool farkas_certified(const FarkasResiduals& r, double x_scale, double cert_tol) noexcept {
+  return r.support < 0.0 && r.w1 * std::max(1.0, x_scale) <= cert_tol * -r.support;
+}
+
+}  // namespace imacatch::qp
