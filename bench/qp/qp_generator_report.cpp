@@ -66,7 +66,7 @@ int main(int argc, char** argv) {
                                HardClass::unbounded, HardClass::tiny_curvature,
                                HardClass::equal_cost_lp, HardClass::badly_scaled,
                                HardClass::near_parallel, HardClass::equality_heavy,
-                               HardClass::free_bound_rows};
+                               HardClass::free_bound_rows, HardClass::mm_mixed};
   std::mt19937 rng(seed);
   int wrong = 0;
   std::printf("%-18s %5s %-44s %9s %9s %7s %6s %7s %8s\n", "class", "count", "statuses",

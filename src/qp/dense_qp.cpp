@@ -39,6 +39,9 @@ constexpr double kPolishRankTol = 1e-15;
 // Ratio test of the Goldfarb-Idnani step: entries of r = R^{-1} d1 below this fraction of |r|_inf
 // are round-off (see satisfy).
 constexpr double kRatioTol = 1e-9;
+// Feasible polish: a constraint blocks the step d only if its rate n_kᵀ d is below -this times
+// |n_k| |d|_2 (it is then independent of the set beyond the QR's dependency test 1e-12).
+constexpr double kPolishBlockTol = 1e-10;
 // sin^2 of the H^{-1}-metric angle of a row to the working set at the round-off level of d = Jᵀ n.
 constexpr double kRoundOffSin2 = 1e-26;
 
@@ -154,6 +157,9 @@ void DenseQp::resize(int n, int m) {
   pw_.setZero(n);
   xp_.setZero(n);
   perm_.assign(static_cast<std::size_t>(n), 0);
+  pe_.setZero(n);
+  pd_.setZero(n);
+  ps_in_.assign(static_cast<std::size_t>(n + m), 0);
   ps_k_.assign(static_cast<std::size_t>(n + 1), 0);
   ps_side_.assign(static_cast<std::size_t>(n + 1), 0);
   // Scaling workspace.
@@ -929,7 +935,7 @@ bool DenseQp::polish_attempted() const noexcept {
 }
 
 // The minimiser xp_ of the equality-constrained QP on the polish set, from x_ (see above).
-bool DenseQp::polish_point(const QpView& p) noexcept {
+bool DenseQp::polish_point(const QpView& p, bool correction_only) noexcept {
   const int n = n_;
   const int q = ps_q_;
   const int r = n - q;
@@ -945,7 +951,9 @@ bool DenseQp::polish_point(const QpView& p) noexcept {
   pw_.segment(q, r).setZero();
   apply_q(pw_.head(n), false);
   xp_.head(n) = x_.head(n) + pw_.head(n);
-  if (r == 0) return true;
+  ps_rank_ = 0;
+  ps_slope_ = 0.0;
+  if (r == 0 || correction_only) return true;
   // Z = Q [0; I_r], H Z, reduced Hessian M = Zᵀ H Z (in QR_'s unused columns q..n-1).
   auto Z = Z_.topLeftCorner(n, r);
   Z.setZero();
@@ -963,10 +971,20 @@ bool DenseQp::polish_point(const QpView& p) noexcept {
   tmp_.head(n) += p.g;
   w_.head(r).noalias() = Z.transpose() * tmp_.head(n);
   const int rank = pivoted_cholesky(M);
+  ps_rank_ = rank;
   for (int i = 0; i < rank; ++i) {  // L y = -P c
     double v = -w_[perm_[static_cast<std::size_t>(i)]];
     for (int j = 0; j < i; ++j) v -= M(i, j) * pw_[j];
     pw_[i] = v / M(i, i);
+  }
+  // Gradient left on the unresolved coordinates after minimising over the resolved ones:
+  // e = (P c)_2 + L21 y (the Schur complement of those coordinates is at the round-off level).
+  ps_slope_ = 0.0;
+  for (int i = rank; i < r; ++i) {
+    double v = w_[perm_[static_cast<std::size_t>(i)]];
+    for (int j = 0; j < rank; ++j) v += M(i, j) * pw_[j];
+    pe_[i] = v;
+    ps_slope_ = std::max(ps_slope_, std::abs(v));
   }
   for (int i = rank - 1; i >= 0; --i) {  // Lᵀ w' = y
     double v = pw_[i];
@@ -998,7 +1016,7 @@ void DenseQp::polish_violated(const QpView& p, int& pk, int& pside) noexcept {
   };
   for (int k = 0; k < n + m; ++k) {
     const auto kind = kind_[static_cast<std::size_t>(k)];
-    if (kind == kFree || kind == kIgnored) continue;
+    if (kind == kFree || kind == kIgnored || ps_in_[static_cast<std::size_t>(k)] == 2) continue;
     const double v = k < n ? xp_[k] : tmp_[k - n];
     if (lo_[k] > -kInf) consider(k, +1, (lo_[k] - v) / norm_[k], lo_[k]);
     if (up_[k] < kInf) consider(k, -1, (v - up_[k]) / norm_[k], up_[k]);
@@ -1042,6 +1060,7 @@ bool DenseQp::polish(const QpView& p) noexcept {
   ps_q_ = q_;
   std::copy(act_k_.begin(), act_k_.begin() + q_, ps_k_.begin());
   std::copy(act_side_.begin(), act_side_.begin() + q_, ps_side_.begin());
+  std::fill(ps_in_.begin(), ps_in_.begin() + n + m_, std::uint8_t{0});
   const int steps = st.polish_steps >= 0 ? st.polish_steps : std::max(10, n / 4);
   for (int step = 0; step <= steps; ++step) {
     if (!polish_point(p)) return false;
@@ -1049,29 +1068,18 @@ bool DenseQp::polish(const QpView& p) noexcept {
     polish_violated(p, pk, pside);
     if (pk >= 0) {  // the most violated constraint joins the set
       if (ps_q_ >= n || step == steps) return false;
-      ps_k_[static_cast<std::size_t>(ps_q_)] = pk;
-      ps_side_[static_cast<std::size_t>(ps_q_)] = pside;
-      ++ps_q_;
+      add_to_polish_set(pk, pside);
       continue;
     }
     const double stat = polish_multipliers(p);
     if (stat > st.polish_tol) return false;
-    const int q = ps_q_;
-    const double u_tol = st.polish_tol * std::max(1.0, pw_.head(q).lpNorm<Eigen::Infinity>());
-    int worst = -1;
-    for (int j = n_eq_; j < q; ++j) {
-      if (pw_[j] < -u_tol && (worst < 0 || pw_[j] < pw_[worst])) worst = j;
-    }
+    const int worst = most_negative_multiplier();
     if (worst < 0) {
       accept_polished();
       return true;
     }
     if (step == steps) return false;
-    for (int j = worst; j + 1 < q; ++j) {  // the most negative multiplier leaves the set
-      ps_k_[static_cast<std::size_t>(j)] = ps_k_[static_cast<std::size_t>(j + 1)];
-      ps_side_[static_cast<std::size_t>(j)] = ps_side_[static_cast<std::size_t>(j + 1)];
-    }
-    --ps_q_;
+    remove_from_polish_set(worst);  // the most negative multiplier leaves the set
   }
   return false;
 }
@@ -1093,6 +1101,182 @@ void DenseQp::accept_polished() noexcept {
   x_.head(n) = xp_.head(n);
   u_.head(q_) = pw_.head(q_);
   polished_ = true;
+}
+
+// ---- Feasible polish: a primal active-set method from a feasible point ----------------------
+// When the polish above fails (its corrections leave the feasible set, e.g. rows parallel to
+// 1e-7 whose working sets carry multipliers 1e7 times the gradient), the working-set QP is
+// solved by a primal active-set method that stays feasible: from a feasible x (the last
+// proximal round's point) and the solver's working set, each step goes to the minimiser on the
+// set (polish_point), or, when the reduced Hessian leaves a gradient e on directions of zero
+// curvature (|e|_inf above polish_tol times the stationarity scale), along the descent ray
+// d = Z [-L11^{-T} L21ᵀ w2; w2], w2 = -e, of zero curvature; the ratio test stops at the first
+// constraint outside the set, which joins it. At the minimiser on the set, the most negative
+// inequality multiplier (below -polish_tol |u|_inf) leaves it; none: the point is a KKT point
+// and accepted (the final certified check decides). A ray that no constraint blocks, a
+// dependent blocking constraint or more than polish_steps_feasible steps (automatic 4 n + 20)
+// stop it unsuccessfully. Cost O(n^3) per step; run at most once per solve.
+
+// The zero-curvature descent ray on the polish set into pd_ (after polish_point).
+void DenseQp::polish_ray() noexcept {
+  const int n = n_;
+  const int r = n - ps_q_;
+  const int rank = ps_rank_;
+  auto M = QR_.block(0, ps_q_, r, r);
+  for (int i = rank; i < r; ++i) pe_[i] = -pe_[i];  // w2 = -e
+  for (int j = rank - 1; j >= 0; --j) {  // L11ᵀ w1 = -L21ᵀ w2
+    double v = 0.0;
+    for (int i = rank; i < r; ++i) v -= M(i, j) * pe_[i];
+    for (int i = j + 1; i < rank; ++i) v -= M(i, j) * pe_[i];
+    pe_[j] = v / M(j, j);
+  }
+  dir_.head(r).setZero();
+  for (int i = 0; i < r; ++i) dir_[perm_[static_cast<std::size_t>(i)]] = pe_[i];
+  pd_.head(n).noalias() = Z_.topLeftCorner(n, r) * dir_.head(r);
+}
+
+// Ratio test along pd_ from x_: the largest step <= t_max keeping every constraint outside the
+// polish set feasible; the blocking constraint in pk, pside (-1 if none).
+double DenseQp::polish_ratio(const QpView& p, double t_max, int& pk, int& pside) noexcept {
+  const int n = n_;
+  const int m = m_;
+  if (m > 0) {
+    tmp_.head(m).noalias() = p.A * pd_.head(n);
+    axu_.head(m).noalias() = p.A * x_.head(n);
+  }
+  const double dn = pd_.head(n).norm();
+  double t = t_max;
+  pk = -1;
+  pside = 0;
+  auto consider = [&](int k, int side, double slack, double rate) {
+    if (!(rate < -kPolishBlockTol * norm_[k] * dn)) return;
+    const double tk = std::max(slack, 0.0) / -rate;
+    if (tk < t) {
+      t = tk;
+      pk = k;
+      pside = side;
+    }
+  };
+  for (int k = 0; k < n + m; ++k) {
+    const auto kind = kind_[static_cast<std::size_t>(k)];
+    if (kind != kInequality || ps_in_[static_cast<std::size_t>(k)]) continue;
+    const double v = k < n ? x_[k] : axu_[k - n];
+    const double rate = k < n ? pd_[k] : tmp_[k - n];
+    if (lo_[k] > -kInf) consider(k, +1, v - lo_[k], rate);
+    if (up_[k] < kInf) consider(k, -1, up_[k] - v, -rate);
+  }
+  return t;
+}
+
+// The polish-set inequality with the most negative multiplier in pw_ (below -polish_tol |u|_inf),
+// or -1.
+int DenseQp::most_negative_multiplier() const noexcept {
+  const int q = ps_q_;
+  const double u_tol = settings_.polish_tol * std::max(1.0, pw_.head(q).lpNorm<Eigen::Infinity>());
+  int worst = -1;
+  for (int j = n_eq_; j < q; ++j) {
+    if (pw_[j] < -u_tol && (worst < 0 || pw_[j] < pw_[worst])) worst = j;
+  }
+  return worst;
+}
+
+void DenseQp::remove_from_polish_set(int j) noexcept {
+  ps_in_[static_cast<std::size_t>(ps_k_[static_cast<std::size_t>(j)])] = 0;
+  for (int i = j; i + 1 < ps_q_; ++i) {
+    ps_k_[static_cast<std::size_t>(i)] = ps_k_[static_cast<std::size_t>(i + 1)];
+    ps_side_[static_cast<std::size_t>(i)] = ps_side_[static_cast<std::size_t>(i + 1)];
+  }
+  --ps_q_;
+}
+
+void DenseQp::add_to_polish_set(int k, int side) noexcept {
+  ps_k_[static_cast<std::size_t>(ps_q_)] = k;
+  ps_side_[static_cast<std::size_t>(ps_q_)] = side;
+  ps_in_[static_cast<std::size_t>(k)] = 1;
+  ++ps_q_;
+}
+
+// The largest violation at x_ of any bound or row side, per unit row norm, relative to
+// max(1, |b| / |a|).
+double DenseQp::start_violation(const QpView& p) noexcept {
+  const int n = n_;
+  const int m = m_;
+  if (m > 0) axu_.head(m).noalias() = p.A * x_.head(n);
+  double worst = 0.0;
+  for (int k = 0; k < n + m; ++k) {
+    const auto kind = kind_[static_cast<std::size_t>(k)];
+    if (kind == kFree || kind == kIgnored) continue;
+    const double v = k < n ? x_[k] : axu_[k - n];
+    if (lo_[k] > -kInf) worst = std::max(worst, (lo_[k] - v) / norm_[k] / std::max(1.0, std::abs(lo_[k]) / norm_[k]));
+    if (up_[k] < kInf) worst = std::max(worst, (v - up_[k]) / norm_[k] / std::max(1.0, std::abs(up_[k]) / norm_[k]));
+  }
+  return worst;
+}
+
+bool DenseQp::feasible_polish(const QpView& p) noexcept {
+  const int n = n_;
+  const DenseQpSettings& st = settings_;
+  feasible_polish_tried_ = true;
+  ++info_.polish_attempts;
+  if (start_violation(p) > st.verify_tol) return false;  // x is far from feasible: no start
+  int pk = -1, pside = 0;
+  ps_q_ = q_;
+  std::copy(act_k_.begin(), act_k_.begin() + q_, ps_k_.begin());
+  std::copy(act_side_.begin(), act_side_.begin() + q_, ps_side_.begin());
+  std::fill(ps_in_.begin(), ps_in_.begin() + n + m_, std::uint8_t{0});
+  for (int j = 0; j < q_; ++j) ps_in_[static_cast<std::size_t>(act_k_[static_cast<std::size_t>(j)])] = 1;
+  const int steps = st.polish_steps_feasible >= 0 ? st.polish_steps_feasible : 4 * n + 20;
+  // Restoration: the rows the dual iteration skipped as round-off (violated by less than
+  // verify_tol) join the set one by one, x moving onto it by the minimum-norm correction.
+  // A row dependent on the set (at the round-off level) stays out, marked 2.
+  for (int step = 0; step < steps; ++step) {
+    xp_.head(n) = x_.head(n);
+    polish_violated(p, pk, pside);
+    if (pk < 0 || ps_in_[static_cast<std::size_t>(pk)] == 1) break;
+    if (ps_q_ >= n) return false;
+    add_to_polish_set(pk, pside);
+    if (polish_point(p, true)) {
+      x_.head(n) = xp_.head(n);
+    } else {
+      --ps_q_;
+      ps_in_[static_cast<std::size_t>(pk)] = 2;
+    }
+  }
+  for (int step = 0; step < steps; ++step) {
+    if (!polish_point(p)) return false;
+    tmp_.head(n).noalias() = p.H * x_.head(n);
+    const double scale = std::max({1.0, tmp_.head(n).lpNorm<Eigen::Infinity>(),
+                                   p.g.lpNorm<Eigen::Infinity>()});
+    const bool ray = ps_slope_ > st.polish_tol * scale;
+    if (ray) {
+      polish_ray();
+    } else {
+      pd_.head(n) = xp_.head(n) - x_.head(n);
+    }
+    const double t = polish_ratio(p, ray ? kInf : 1.0, pk, pside);
+    if (pk >= 0) {  // blocked: the constraint joins the set
+      if (ps_q_ >= n) return false;
+      x_.head(n) += t * pd_.head(n);
+      add_to_polish_set(pk, pside);
+      continue;
+    }
+    if (ray) return false;  // a descent ray no constraint blocks (the ray test decides)
+    x_.head(n) = xp_.head(n);
+    polish_violated(p, pk, pside);  // a start violation within infeas_tol left over
+    if (pk >= 0) {
+      if (ps_q_ >= n) return false;
+      add_to_polish_set(pk, pside);
+      continue;
+    }
+    if (polish_multipliers(p) > st.verify_tol) return false;
+    const int worst = most_negative_multiplier();
+    if (worst < 0) {
+      accept_polished();
+      return true;
+    }
+    remove_from_polish_set(worst);
+  }
+  return false;
 }
 
 void DenseQp::finish(const QpView& p) noexcept {
@@ -1161,8 +1345,9 @@ Status DenseQp::proximal_solve(const QpView& p, int& iters) noexcept {
     }
     if (rho >= 0.9 && unbounded_ray(p)) return Status::unbounded;
     // A stalled round: the working set may already be the optimal one; solve on it exactly.
-    if (st.polish && rho > 0.5 && dx > noise && !polish_attempted() && polish(p)) {
-      return Status::optimal;
+    if (st.polish && rho > 0.5 && dx > noise) {
+      if (!polish_attempted() && polish(p)) return Status::optimal;
+      if (!feasible_polish_tried_ && feasible_polish(p)) return Status::optimal;
     }
     if (rho > 0.5 && dx > noise) reduce_proximal_weight(p);
     dx_prev = dx;
@@ -1288,6 +1473,7 @@ Status DenseQp::solve_core(const QpView& p, const Changes& changes) noexcept {
     int iters = 0;
     round_off_decisions_ = false;
     polished_ = false;
+    feasible_polish_tried_ = false;
     polish_q_ = -1;
     max_iter_ = settings_.max_iter >= 0 ? settings_.max_iter : std::max(2000, 10 * (n_ + m_));
     if (!regularized_) {

@@ -139,10 +139,12 @@ std::string status_detail(Status s, const Info& info, double eig_ratio, const De
       return buf;
     case Status::ill_conditioned:
       std::snprintf(buf, sizeof buf,
-                    "x is not resolved: KKT residuals primal %.2g, dual %.2g (tolerance %.0e), "
-                    "after %d active-set changes and %d proximal rounds (weight %.0e); P is too "
+                    "x is not resolved: KKT residuals primal %.2g, dual %.2g, multiplier sign "
+                    "%.2g (tolerance %.0e), duality gap %.2g (tolerance %.0e), after %d "
+                    "active-set changes and %d proximal rounds (weight %.0e); P is too "
                     "ill-conditioned for the requested accuracy",
-                    info.primal_residual, info.dual_residual, st.verify_tol, info.iterations,
+                    info.primal_residual, info.dual_residual, info.dual_sign_residual,
+                    st.verify_tol, info.duality_gap, st.gap_tol, info.iterations,
                     info.refinements, info.prox_weight);
       return buf;
     case Status::iteration_limit:

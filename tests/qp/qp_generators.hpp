@@ -24,6 +24,11 @@
 //   equality_heavy     0.7 equality rows per variable (some duplicated), few inequalities.
 //   free_bound_rows    LP-like; 60 % of the variables free, their bounds given as single-entry
 //                      rows (scaled) instead.
+//   mm_mixed           Maros-Meszaros-like mix: an LP with a few quadratic terms (P of rank 1-3),
+//                      equality and inequality rows (0.35 and 0.9 per variable), 20 % exact copies
+//                      and sums of earlier rows (consistent redundant equalities), 60 % of the
+//                      active constraints with zero multiplier (dual degenerate), bound widths
+//                      over six decades besides the infinite ones.
 //
 // The objective at x* is the optimum (KKT conditions are sufficient for convex QPs); it is
 // evaluated in long double. Nothing here uses the solver.
@@ -48,7 +53,8 @@ enum class HardClass {
   badly_scaled,
   near_parallel,
   equality_heavy,
-  free_bound_rows
+  free_bound_rows,
+  mm_mixed
 };
 
 inline const char* to_string(HardClass c) {
@@ -64,6 +70,7 @@ inline const char* to_string(HardClass c) {
     case HardClass::near_parallel: return "near_parallel";
     case HardClass::equality_heavy: return "equality_heavy";
     case HardClass::free_bound_rows: return "free_bound_rows";
+    case HardClass::mm_mixed: return "mm_mixed";
   }
   return "?";
 }
@@ -83,6 +90,7 @@ struct HardOptions {
   double lambda_min = 0.0;      // nearly_indefinite: smallest eigenvalue of P (lambda_max = 1)
   double near_parallel = 0.0;   // relative perturbation of the duplicated rows (0: exact copies)
   double free_vars = 0.0;       // fraction of variables whose bounds become single-entry rows
+  double bound_decades = 0.0;   // bound widths scaled by 10^U(-bound_decades/2, bound_decades/2)
 };
 
 // Options of each class for size n (drawn with rng where the class has a range).
@@ -150,6 +158,15 @@ inline HardOptions hard_options(HardClass c, int n, std::mt19937& rng) {
       o.rank = static_cast<int>(U(rng) * 3);
       o.free_vars = 0.6;
       o.at_bound = 0.7;
+      break;
+    case HardClass::mm_mixed:
+      o.rank = 1 + static_cast<int>(U(rng) * 3);
+      o.eq_per_var = 0.35;
+      o.ineq_per_var = 0.9;
+      o.dup = 0.2;
+      o.weak = 0.6;
+      o.decades = 3.0;
+      o.bound_decades = 6.0;
       break;
   }
   return o;
@@ -254,7 +271,8 @@ inline Problem hard_problem(std::mt19937& rng, const HardOptions& o) {
   p.ub.resize(n);
   Eigen::VectorXd y_b = Eigen::VectorXd::Zero(n);
   for (int j = 0; j < n; ++j) {
-    const double width = (1.0 + 4.0 * U(rng)) / cs(j);
+    double width = (1.0 + 4.0 * U(rng)) / cs(j);
+    if (o.bound_decades > 0.0) width *= std::pow(10.0, o.bound_decades * (U(rng) - 0.5));
     if (U(rng) < o.at_bound) {
       if (U(rng) < 0.7) {
         p.lb(j) = 0.0;

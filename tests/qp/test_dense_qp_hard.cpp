@@ -158,6 +158,12 @@ TEST(qpDenseHard, FreeVariablesWithBoundRowsMatchConstructedOptimum) {
 }
 
 // Rows and columns scaled over six decades: solved on the Ruiz-equilibrated problem (default).
+// LP with a few quadratic terms, equality / inequality mix, redundant copies, dual degeneracy,
+// bound widths over six decades.
+TEST(qpDenseHard, MarosMeszarosLikeMixMatchesConstructedOptimum) {
+  expect_solved(HardClass::mm_mixed, {10, 30, 60, 100}, 4, 23);
+}
+
 TEST(qpDenseHard, BadlyScaledMatchesConstructedOptimum) {
   expect_solved(HardClass::badly_scaled, {10, 30, 60, 100}, 4, 22);
 }

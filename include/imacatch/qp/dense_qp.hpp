@@ -42,6 +42,14 @@
 // The result is accepted only as a KKT point: every constraint within feas_tol, inequality
 // multipliers >= -polish_tol, |H x + g - N u|_inf <= polish_tol max(1, |H x|, |g|). A working set
 // is polished at most once per solve (Info::polish_attempts; Info::polished when x came from it).
+// Feasible polish: when that fails at a stalled round, a primal active-set method that stays
+// feasible runs once per solve from the round's point (feasible within verify_tol; the rows
+// the dual iteration skipped as round-off join its set first): steps to the minimiser on the
+// set, or along a descent ray of zero curvature when the reduced Hessian leaves a gradient
+// above polish_tol on such directions, stopped by the first blocking constraint (which joins
+// the set); at the minimiser the most negative inequality multiplier leaves. Ends at a KKT
+// point (stationarity within verify_tol, multipliers >= -polish_tol |u|), or fails on an
+// unblocked ray, a full set, or polish_steps_feasible steps (automatic 4 n + 20).
 // Cost O(n^3) per attempt (only in regularised or failed solves; may allocate Eigen's GEMM
 // scratch for large n, like the blocked Cholesky). Restart: a regularised solve that still ends
 // ill_conditioned or iteration_limit factorises H + eps I afresh (the Givens-updated factors drift
@@ -52,18 +60,23 @@
 // max(2000, 10 (n + m)), per run: a restart has its own), max_refine proximal rounds;
 // Info::iterations (summed), Info::refinements.
 //
-// Verification. An optimal x is checked before it is returned whenever it could be wrong: the
+// Verification (certified verdicts, imacatch/qp/kkt_check.hpp). An optimal x is checked before it
+// is returned whenever it could be wrong: the
 // factorised H (or H + eps I) has a condition estimate above 1e8 (trace of the inverse times
 // max diag; semidefinite H at eps = 1e-6 reaches it from n = 100), or a round-off decision was
 // taken in this solve (a skipped dependent row, a failed Farkas test), and always with
-// verify_always (the CLI) or a non-optimal status. Primal violation (per unit row norm,
-// relative to max(1, |b|)) and stationarity |H x + g + y_bounds + Aᵀ y_rows|_inf relative to the
-// largest of its terms (and 1) must both be below verify_tol, else the status is ill_conditioned
-// (Info::primal_residual, Info::dual_residual hold the two figures; -1 when not checked). A
+// verify_always (the CLI) or a non-optimal status. On the original (unscaled) data: primal
+// violation (per unit row norm, relative to max(1, |b|)), stationarity |H x + g + y_bounds +
+// Aᵀ y_rows|_inf relative to the largest of its terms (and 1) and multipliers on sides without a
+// bound (same scale) must be below verify_tol, and the duality gap |f(x) - d(y)| / max(1, |f|, |d|)
+// (d the dual objective, -1/2 x'Hx - support function of the constraints at y; it bounds the
+// objective error) below gap_tol; else the status is ill_conditioned (Info::primal_residual,
+// dual_residual, dual_sign_residual, duality_gap; -1 when not checked). A
 // well-conditioned solve without such decisions is exact to round-off and skips the O(n m)
 // check (it cost about a third of a planner-axis solve, BM_PlannerQpDense, and 7 % of the HQP).
 //
-// Degeneracy and infeasibility. Rows dependent on the working set (|Zᵀn| tiny in the Euclidean
+// Degeneracy and infeasibility (every infeasible verdict is a Farkas certificate y checked on the
+// original data by farkas_certified, kkt_check.hpp). Rows dependent on the working set (|Zᵀn| tiny in the Euclidean
 // sense) are not added; a dependent equality must hold at x, a dependent inequality violated by
 // less than infeas_tol is treated as redundant (round-off of duplicated data, e.g. HQP frozen
 // rows). infeasible is only reported with a certificate: dependent, inconsistent equalities
@@ -148,6 +161,7 @@ struct DenseQpSettings {
   double polish_tol = 1e-10;  // polish accepted: stationarity and multiplier signs, relative
   int polish_steps = -1;    // primal active-set corrections of the polish set per attempt;
                             // -1: automatic, max(10, n / 4)
+  int polish_steps_feasible = -1;  // steps of the feasible polish (see Polish); -1: 4 n + 20
   bool warm_start = true;
   bool scaling = true;      // Ruiz equilibration before solving (see Scaling); hqp_settings()
                             // turns it off, AxisPlannerQp's solves (H_is_leading_block) are never
@@ -257,10 +271,17 @@ private:
   bool householder_qr(const QpView& p) noexcept;
   void apply_q(Eigen::Ref<Eigen::VectorXd> v, bool transpose) noexcept;
   int pivoted_cholesky(Eigen::Ref<Eigen::MatrixXd> M) noexcept;
-  bool polish_point(const QpView& p) noexcept;
+  bool polish_point(const QpView& p, bool correction_only = false) noexcept;
   void polish_violated(const QpView& p, int& pk, int& pside) noexcept;
   double polish_multipliers(const QpView& p) noexcept;
   void accept_polished() noexcept;
+  void polish_ray() noexcept;
+  double polish_ratio(const QpView& p, double t_max, int& pk, int& pside) noexcept;
+  double start_violation(const QpView& p) noexcept;
+  void add_to_polish_set(int k, int side) noexcept;
+  void remove_from_polish_set(int j) noexcept;
+  int most_negative_multiplier() const noexcept;
+  bool feasible_polish(const QpView& p) noexcept;
   Status conclude(const QpView& p, Status status) noexcept;
   Status gi_solve(const QpView& p, int& iters, bool reuse_equalities) noexcept;  // on g_eff_
   // gi_solve's steps.
@@ -330,6 +351,11 @@ private:
   std::vector<int> perm_;              // polish: pivot order of the reduced Hessian
   std::vector<int> ps_k_, ps_side_;    // polish: its working set (a copy of the solver's, corrected)
   int ps_q_ = 0;
+  int ps_rank_ = 0;                    // polish: resolved directions of the reduced Hessian
+  double ps_slope_ = 0.0;              // ... and |e|_inf, the gradient left on the others
+  Eigen::VectorXd pe_, pd_;            // feasible polish: e / ray coordinates, step direction
+  std::vector<std::uint8_t> ps_in_;    // feasible polish: constraint k in the polish set
+  bool feasible_polish_tried_ = false;
   Eigen::VectorXd x_, xc_, g_eff_, d_, z_, r_, u_, tmp_, w_, dir_;
   Eigen::VectorXd lo_, up_, norm_;     // per constraint k in [0, n+m)
   Eigen::VectorXd y_bounds_, y_rows_;
