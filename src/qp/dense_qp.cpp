@@ -178,7 +178,7 @@ void DenseQp::resize(int n, int m) {
   ybu_.setZero(n);
   yru_.setZero(m);
   axu_.setZero(m);
-  kkt_work_.setZero(n + m);
+  kkt_work_.setZero(2 * n + m);
   scale_n_ = scale_m_ = -1;
   core_scaled_ = false;
   h_dirty_ = true;
@@ -802,7 +802,7 @@ bool DenseQp::farkas_certificate(const QpView& p, int pk, int pside) noexcept {
     const double lambda = j < n_eq_ ? -r_[j] : std::max(0.0, -r_[j]);
     add(act_k_[static_cast<std::size_t>(j)], act_side_[static_cast<std::size_t>(j)], lambda);
   }
-  const FarkasResiduals f = farkas_residuals(q, ybu_.head(n), yru_.head(m), kkt_work_.head(n + m));
+  const FarkasResiduals f = farkas_residuals(q, ybu_.head(n), yru_.head(m), kkt_work_);
   return farkas_certified(f, x_inf_unscaled(), settings_.cert_tol);
 }
 
@@ -1402,12 +1402,14 @@ bool DenseQp::kkt_verified(const QpView& p) noexcept {
   const int m = m_;
   KktResiduals r;
   if (orig_ == nullptr) {
-    r = kkt_residuals(p, x_.head(n), y_bounds_.head(n), y_rows_.head(m), kkt_work_.head(n + m));
+    r = kkt_residuals(p, x_.head(n), y_bounds_.head(n), y_rows_.head(m), kkt_work_,
+                      norm_.segment(n, m));
   } else {
     xu_.head(n) = x_.head(n).cwiseProduct(D_.head(n));
     ybu_.head(n) = y_bounds_.head(n).cwiseQuotient(D_.head(n));
     yru_.head(m) = y_rows_.head(m).cwiseProduct(E_.head(m));
-    r = kkt_residuals(*orig_, xu_.head(n), ybu_.head(n), yru_.head(m), kkt_work_.head(n + m));
+    r = kkt_residuals(*orig_, xu_.head(n), ybu_.head(n), yru_.head(m), kkt_work_,
+                      norm0_.segment(n, m));
   }
   info_.primal_residual = r.primal;
   info_.dual_residual = r.dual;

@@ -44,33 +44,38 @@ Side side_of(const QpView& p, int k, const Eigen::Ref<const Eigen::VectorXd>& yb
 KktResiduals kkt_residuals(const QpView& p, const Eigen::Ref<const Eigen::VectorXd>& x,
                            const Eigen::Ref<const Eigen::VectorXd>& yb,
                            const Eigen::Ref<const Eigen::VectorXd>& yr,
-                           Eigen::Ref<Eigen::VectorXd> scratch) noexcept {
+                           Eigen::Ref<Eigen::VectorXd> scratch,
+                           const Eigen::Ref<const Eigen::VectorXd>& row_norms) noexcept {
   const auto n = static_cast<int>(p.H.rows());
   const auto m = static_cast<int>(p.A.rows());
   auto hx = scratch.head(n);
-  auto ax = scratch.segment(n, m);
+  auto aty = scratch.segment(n, n);
+  auto ax = scratch.segment(2 * n, m);
   KktResiduals r;
-  // Stationarity H x + g + y_b + Aᵀ y_r (H symmetric: (H x)_j = H.col(j)ᵀ x).
-  double scale = std::max({1.0, p.g.lpNorm<Eigen::Infinity>(), yb.lpNorm<Eigen::Infinity>()});
+  hx.noalias() = p.H * x;
+  aty.setZero();
+  if (m > 0) {
+    aty.noalias() = p.A.transpose() * yr;
+    ax.noalias() = p.A * x;
+  }
+  // Stationarity H x + g + y_b + Aᵀ y_r against the largest of its terms.
+  const double scale = std::max({1.0, hx.lpNorm<Eigen::Infinity>(), p.g.lpNorm<Eigen::Infinity>(),
+                                 yb.lpNorm<Eigen::Infinity>(), aty.lpNorm<Eigen::Infinity>()});
   double stat = 0.0;
   long double xhx = 0.0L, gx = 0.0L;
   for (int j = 0; j < n; ++j) {
-    const double h = p.H.col(j).dot(x);
-    const double aty = m > 0 ? p.A.col(j).dot(yr) : 0.0;
-    hx[j] = h;
-    scale = std::max({scale, std::abs(h), std::abs(aty)});
-    stat = std::max(stat, std::abs(h + p.g[j] + yb[j] + aty));
-    xhx += static_cast<long double>(x[j]) * h;
+    stat = std::max(stat, std::abs(hx[j] + p.g[j] + yb[j] + aty[j]));
+    xhx += static_cast<long double>(x[j]) * hx[j];
     gx += static_cast<long double>(p.g[j]) * x[j];
   }
-  if (m > 0) ax.noalias() = p.A * x;
   r.dual = stat / scale;
   // Primal violation, wrong-sign multipliers and the support function over every constraint.
   long double sigma = 0.0L;
   double primal = 0.0, wrong = 0.0;
+  const bool have_norms = row_norms.size() >= m;
   for (int k = 0; k < n + m; ++k) {
     const Side s = side_of(p, k, yb, yr);
-    const double nk = k < n ? 1.0 : p.A.row(k - n).norm();
+    const double nk = k < n ? 1.0 : (have_norms ? row_norms[k - n] : p.A.row(k - n).norm());
     const double v = k < n ? x[k] : ax[k - n];
     if (nk > 0.0) {
       if (s.lo > -kInf) primal = std::max(primal, (s.lo - v) / nk / std::max(1.0, std::abs(s.lo) / nk));

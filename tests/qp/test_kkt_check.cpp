@@ -23,7 +23,7 @@ struct Data {
 
 KktResiduals check(const Data& d, const Eigen::VectorXd& x, const Eigen::VectorXd& yb,
                    const Eigen::VectorXd& yr) {
-  Eigen::VectorXd scratch(d.H.rows() + d.A.rows());
+  Eigen::VectorXd scratch(2 * d.H.rows() + d.A.rows());
   return kkt_residuals(d.view(), x, yb, yr, scratch);
 }
 
@@ -107,7 +107,7 @@ TEST(qpKktCheck, FarkasCertificateIsCheckedOnTheData) {
   Data d{Eigen::MatrixXd::Zero(2, 2), Eigen::MatrixXd::Ones(1, 2), Eigen::VectorXd::Zero(2),
          Eigen::VectorXd::Zero(2),    Eigen::VectorXd::Ones(2),    Eigen::VectorXd::Constant(1, 3.0),
          Eigen::VectorXd::Constant(1, kInf)};
-  Eigen::VectorXd scratch(3);
+  Eigen::VectorXd scratch(5);
   const Eigen::VectorXd yr = Eigen::VectorXd::Constant(1, -1.0);
   const FarkasResiduals good = farkas_residuals(d.view(), Eigen::Vector2d(1.0, 1.0), yr, scratch);
   EXPECT_EQ(good.w1, 0.0);

@@ -338,7 +338,7 @@ private:
   Eigen::MatrixXd Hs_, As_;
   Eigen::VectorXd D_, E_, gs_, lbs_, ubs_, bls_, bus_, norm0_;
   Eigen::VectorXd xu_, hxu_, ybu_, yru_, axu_;
-  Eigen::VectorXd kkt_work_;  // kkt_check.hpp scratch (n + m)
+  Eigen::VectorXd kkt_work_;  // kkt_check.hpp scratch (2 n + m)
 
   // Owned problem.
   Eigen::MatrixXd H_, A_;

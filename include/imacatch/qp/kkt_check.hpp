@@ -29,7 +29,8 @@
 // support = sigma(y) < 0 and |w|_1 max(1, x_scale) <= cert_tol * (-support) (a feasible point
 // would lie 1/cert_tol times farther out than x_scale).
 //
-// Neither allocates (scratch: at least n + m entries, caller-owned); cost O(n^2 + n m).
+// Neither allocates (scratch: at least 2 n + m entries, caller-owned; row_norms |a_i|, computed
+// when not given); cost O(n^2 + n m).
 #include "imacatch/qp/dense_qp.hpp"
 
 #include <Eigen/Core>
@@ -53,7 +54,9 @@ struct KktTolerances {
 KktResiduals kkt_residuals(const QpView& p, const Eigen::Ref<const Eigen::VectorXd>& x,
                            const Eigen::Ref<const Eigen::VectorXd>& y_bounds,
                            const Eigen::Ref<const Eigen::VectorXd>& y_rows,
-                           Eigen::Ref<Eigen::VectorXd> scratch) noexcept;
+                           Eigen::Ref<Eigen::VectorXd> scratch,
+                           const Eigen::Ref<const Eigen::VectorXd>& row_norms =
+                               Eigen::VectorXd()) noexcept;
 
 bool kkt_certified(const KktResiduals& r, const KktTolerances& tol) noexcept;
 
