@@ -240,8 +240,10 @@ TEST(qpDenseHard, NearParallelRowsGiveNoFalseVerdict) {
       const Status s = qp.solve();
       EXPECT_TRUE(s == Status::optimal || s == Status::ill_conditioned || s == Status::iteration_limit)
           << "n=" << n << " #" << k << ": " << to_string(s);
-      if (s == Status::optimal) {
+      if (s == Status::optimal) {  // certified: the test's own KKT measure agrees
         EXPECT_LT(objective_error(p, qp.info().objective), 1e-8) << "n=" << n << " #" << k;
+        const auto e = test::kkt_error(p, qp.x(), qp.y_bounds(), qp.y_rows());
+        EXPECT_LT(e.max(), 1e-6) << "n=" << n << " #" << k << " compl=" << e.complementarity;
       }
     }
   }
