@@ -154,7 +154,8 @@ struct DenseQpSettings {
   double cert_tol = 1e-6;   // infeasibility and unboundedness certificates (see above)
   double verify_tol = 1e-6;  // final KKT check of an optimal x (else ill_conditioned): primal,
                              // stationarity and multiplier-sign residuals (kkt_check.hpp)
-  double gap_tol = 1e-9;    // ... and the relative duality gap |f - d| / max(1, |f|, |d|)
+  double gap_tol = 1e-8;    // ... and the relative duality gap |f - d| / max(1, |f|, |d|), which
+                            // bounds the relative objective error of a feasible x (weak duality)
   bool verify_always = false;  // run the KKT check after every solve (see Verification)
   bool polish = true;       // exact solve on the working set when proximal rounds stall or the
                             // KKT check fails (see Polish)

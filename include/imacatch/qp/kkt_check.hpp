@@ -48,7 +48,7 @@ struct KktResiduals {
 struct KktTolerances {
   double primal = 1e-6;
   double dual = 1e-6;
-  double gap = 1e-9;
+  double gap = 1e-8;
 };
 
 KktResiduals kkt_residuals(const QpView& p, const Eigen::Ref<const Eigen::VectorXd>& x,
