@@ -1,6 +1,8 @@
 // Goldfarb-Idnani dual active-set QP solver; see include/imacatch/qp/dense_qp.hpp.
 #include "imacatch/qp/dense_qp.hpp"
 
+#include "imacatch/qp/kkt_check.hpp"
+
 #include <Eigen/Cholesky>
 #include <Eigen/Householder>
 
@@ -37,6 +39,9 @@ constexpr double kPolishRankTol = 1e-15;
 // Ratio test of the Goldfarb-Idnani step: entries of r = R^{-1} d1 below this fraction of |r|_inf
 // are round-off (see satisfy).
 constexpr double kRatioTol = 1e-9;
+// Feasible polish: a constraint blocks the step d only if its rate n_kᵀ d is below -this times
+// |n_k| |d|_2 (it is then independent of the set beyond the QR's dependency test 1e-12).
+constexpr double kPolishBlockTol = 1e-10;
 // sin^2 of the H^{-1}-metric angle of a row to the working set at the round-off level of d = Jᵀ n.
 constexpr double kRoundOffSin2 = 1e-26;
 
@@ -152,6 +157,9 @@ void DenseQp::resize(int n, int m) {
   pw_.setZero(n);
   xp_.setZero(n);
   perm_.assign(static_cast<std::size_t>(n), 0);
+  pe_.setZero(n);
+  pd_.setZero(n);
+  ps_in_.assign(static_cast<std::size_t>(n + m), 0);
   ps_k_.assign(static_cast<std::size_t>(n + 1), 0);
   ps_side_.assign(static_cast<std::size_t>(n + 1), 0);
   // Scaling workspace.
@@ -170,6 +178,7 @@ void DenseQp::resize(int n, int m) {
   ybu_.setZero(n);
   yru_.setZero(m);
   axu_.setZero(m);
+  kkt_work_.setZero(2 * n + m);
   scale_n_ = scale_m_ = -1;
   core_scaled_ = false;
   h_dirty_ = true;
@@ -546,9 +555,7 @@ Status DenseQp::equality_phase(const QpView& p, bool reuse_equalities) noexcept 
       const int side = signed_res > 0.0 ? +1 : -1;
       compute_d(p, k, side);
       compute_step(q_);
-      double gap = 0.0, w1 = 0.0;
-      certificate(p, k, side, gap, w1);
-      if (certified(gap, w1)) return Status::infeasible;  // dependent, inconsistent equalities
+      if (farkas_certificate(p, k, side)) return Status::infeasible;  // dependent, inconsistent equalities
       round_off_decisions_ = true;  // the final KKT check decides if the row stays out
       if (!force_add(p, k, +1, true)) continue;  // dependent to round-off, uncertified
       state_[static_cast<std::size_t>(k)] = Active::equality;
@@ -691,9 +698,7 @@ Status DenseQp::satisfy(const QpView& p, int pk, int pside, int& iters, int& ref
       // Farkas test before saying infeasible; if it fails, the dependency / sign decisions
       // were round-off: drop the constraint with the smallest ratio among any r_j > 0, or,
       // when the certificate shows pk implied by the working set (gap <= 0), skip pk.
-      double gap = 0.0, w1 = 0.0;
-      certificate(p, pk, pside, gap, w1);
-      if (certified(gap, w1)) return Status::infeasible;
+      if (farkas_certificate(p, pk, pside)) return Status::infeasible;
       round_off_decisions_ = true;
       for (int j = n_eq_; j < q_; ++j) {
         if (r_[j] > 0.0 && u_[j] / r_[j] < t1) {
@@ -773,35 +778,32 @@ Status DenseQp::gi_solve(const QpView& p, int& iters, bool reuse_equalities) noe
 }
 
 // Farkas certificate of the dependent violated constraint pk: multipliers lambda_pk = 1 and
-// lambda_j = -r_j on the working set (r = R^{-1} J1ᵀ n_pk), inequality ones clipped at 0.
-// w = sum lambda_k n_k (should be 0), gap = sum lambda_k rhs_k (> 0 for infeasibility).
-// Scaled solve: w is formed with the original normals and the unscaled multipliers
-// (lambda E_i for row i, lambda / D_j for bound j), whose gap equals the scaled one.
-void DenseQp::certificate(const QpView& p, int pk, int pside, double& gap, double& w1) noexcept {
+// lambda_j = -r_j on the working set (r = R^{-1} J1ᵀ n_pk), inequality ones clipped at 0, as
+// y = -side lambda (OSQP signs; unscaled in a scaled solve: y_row E_i, y_bound / D_j), checked
+// on the original data by farkas_certified (kkt_check.hpp): sigma(y) < 0 and
+// |y_b + Aᵀ y_r|_1 max(1, |x|_inf) <= cert_tol * (-sigma(y)).
+bool DenseQp::farkas_certificate(const QpView& p, int pk, int pside) noexcept {
   const int n = n_;
+  const int m = m_;
   const QpView& q = orig_ != nullptr ? *orig_ : p;
+  ybu_.head(n).setZero();
+  yru_.head(m).setZero();
   auto add = [&](int k, int side, double lambda) {
-    gap += lambda * rhs(k, side);
-    if (orig_ != nullptr) lambda *= k < n ? 1.0 / D_[k] : E_[k - n];
+    double y = -side * lambda;
+    if (orig_ != nullptr) y *= k < n ? 1.0 / D_[k] : E_[k - n];
     if (k < n) {
-      w_[k] += side * lambda;
+      ybu_[k] += y;
     } else {
-      w_.head(n) += (side * lambda) * q.A.row(k - n).transpose();
+      yru_[k - n] += y;
     }
   };
-  w_.head(n).setZero();
-  gap = 0.0;
   add(pk, pside, 1.0);
   for (int j = 0; j < q_; ++j) {
     const double lambda = j < n_eq_ ? -r_[j] : std::max(0.0, -r_[j]);
     add(act_k_[static_cast<std::size_t>(j)], act_side_[static_cast<std::size_t>(j)], lambda);
   }
-  w1 = w_.head(n).lpNorm<1>();
-}
-
-// The certificate test: gap > 0 and |w|_1 max(1, |x|_inf) <= cert_tol gap (unscaled x).
-bool DenseQp::certified(double gap, double w1) const noexcept {
-  return gap > 0.0 && w1 * std::max(1.0, x_inf_unscaled()) <= settings_.cert_tol * gap;
+  const FarkasResiduals f = farkas_residuals(q, ybu_.head(n), yru_.head(m), kkt_work_);
+  return farkas_certified(f, x_inf_unscaled(), settings_.cert_tol);
 }
 
 double DenseQp::x_inf_unscaled() const noexcept {
@@ -933,7 +935,7 @@ bool DenseQp::polish_attempted() const noexcept {
 }
 
 // The minimiser xp_ of the equality-constrained QP on the polish set, from x_ (see above).
-bool DenseQp::polish_point(const QpView& p) noexcept {
+bool DenseQp::polish_point(const QpView& p, bool correction_only) noexcept {
   const int n = n_;
   const int q = ps_q_;
   const int r = n - q;
@@ -949,7 +951,9 @@ bool DenseQp::polish_point(const QpView& p) noexcept {
   pw_.segment(q, r).setZero();
   apply_q(pw_.head(n), false);
   xp_.head(n) = x_.head(n) + pw_.head(n);
-  if (r == 0) return true;
+  ps_rank_ = 0;
+  ps_slope_ = 0.0;
+  if (r == 0 || correction_only) return true;
   // Z = Q [0; I_r], H Z, reduced Hessian M = Zᵀ H Z (in QR_'s unused columns q..n-1).
   auto Z = Z_.topLeftCorner(n, r);
   Z.setZero();
@@ -967,10 +971,20 @@ bool DenseQp::polish_point(const QpView& p) noexcept {
   tmp_.head(n) += p.g;
   w_.head(r).noalias() = Z.transpose() * tmp_.head(n);
   const int rank = pivoted_cholesky(M);
+  ps_rank_ = rank;
   for (int i = 0; i < rank; ++i) {  // L y = -P c
     double v = -w_[perm_[static_cast<std::size_t>(i)]];
     for (int j = 0; j < i; ++j) v -= M(i, j) * pw_[j];
     pw_[i] = v / M(i, i);
+  }
+  // Gradient left on the unresolved coordinates after minimising over the resolved ones:
+  // e = (P c)_2 + L21 y (the Schur complement of those coordinates is at the round-off level).
+  ps_slope_ = 0.0;
+  for (int i = rank; i < r; ++i) {
+    double v = w_[perm_[static_cast<std::size_t>(i)]];
+    for (int j = 0; j < rank; ++j) v += M(i, j) * pw_[j];
+    pe_[i] = v;
+    ps_slope_ = std::max(ps_slope_, std::abs(v));
   }
   for (int i = rank - 1; i >= 0; --i) {  // Lᵀ w' = y
     double v = pw_[i];
@@ -1002,7 +1016,7 @@ void DenseQp::polish_violated(const QpView& p, int& pk, int& pside) noexcept {
   };
   for (int k = 0; k < n + m; ++k) {
     const auto kind = kind_[static_cast<std::size_t>(k)];
-    if (kind == kFree || kind == kIgnored) continue;
+    if (kind == kFree || kind == kIgnored || ps_in_[static_cast<std::size_t>(k)] == 2) continue;
     const double v = k < n ? xp_[k] : tmp_[k - n];
     if (lo_[k] > -kInf) consider(k, +1, (lo_[k] - v) / norm_[k], lo_[k]);
     if (up_[k] < kInf) consider(k, -1, (v - up_[k]) / norm_[k], up_[k]);
@@ -1046,6 +1060,7 @@ bool DenseQp::polish(const QpView& p) noexcept {
   ps_q_ = q_;
   std::copy(act_k_.begin(), act_k_.begin() + q_, ps_k_.begin());
   std::copy(act_side_.begin(), act_side_.begin() + q_, ps_side_.begin());
+  std::fill(ps_in_.begin(), ps_in_.begin() + n + m_, std::uint8_t{0});
   const int steps = st.polish_steps >= 0 ? st.polish_steps : std::max(10, n / 4);
   for (int step = 0; step <= steps; ++step) {
     if (!polish_point(p)) return false;
@@ -1053,29 +1068,18 @@ bool DenseQp::polish(const QpView& p) noexcept {
     polish_violated(p, pk, pside);
     if (pk >= 0) {  // the most violated constraint joins the set
       if (ps_q_ >= n || step == steps) return false;
-      ps_k_[static_cast<std::size_t>(ps_q_)] = pk;
-      ps_side_[static_cast<std::size_t>(ps_q_)] = pside;
-      ++ps_q_;
+      add_to_polish_set(pk, pside);
       continue;
     }
     const double stat = polish_multipliers(p);
     if (stat > st.polish_tol) return false;
-    const int q = ps_q_;
-    const double u_tol = st.polish_tol * std::max(1.0, pw_.head(q).lpNorm<Eigen::Infinity>());
-    int worst = -1;
-    for (int j = n_eq_; j < q; ++j) {
-      if (pw_[j] < -u_tol && (worst < 0 || pw_[j] < pw_[worst])) worst = j;
-    }
+    const int worst = most_negative_multiplier();
     if (worst < 0) {
       accept_polished();
       return true;
     }
     if (step == steps) return false;
-    for (int j = worst; j + 1 < q; ++j) {  // the most negative multiplier leaves the set
-      ps_k_[static_cast<std::size_t>(j)] = ps_k_[static_cast<std::size_t>(j + 1)];
-      ps_side_[static_cast<std::size_t>(j)] = ps_side_[static_cast<std::size_t>(j + 1)];
-    }
-    --ps_q_;
+    remove_from_polish_set(worst);  // the most negative multiplier leaves the set
   }
   return false;
 }
@@ -1097,6 +1101,182 @@ void DenseQp::accept_polished() noexcept {
   x_.head(n) = xp_.head(n);
   u_.head(q_) = pw_.head(q_);
   polished_ = true;
+}
+
+// ---- Feasible polish: a primal active-set method from a feasible point ----------------------
+// When the polish above fails (its corrections leave the feasible set, e.g. rows parallel to
+// 1e-7 whose working sets carry multipliers 1e7 times the gradient), the working-set QP is
+// solved by a primal active-set method that stays feasible: from a feasible x (the last
+// proximal round's point) and the solver's working set, each step goes to the minimiser on the
+// set (polish_point), or, when the reduced Hessian leaves a gradient e on directions of zero
+// curvature (|e|_inf above polish_tol times the stationarity scale), along the descent ray
+// d = Z [-L11^{-T} L21ᵀ w2; w2], w2 = -e, of zero curvature; the ratio test stops at the first
+// constraint outside the set, which joins it. At the minimiser on the set, the most negative
+// inequality multiplier (below -polish_tol |u|_inf) leaves it; none: the point is a KKT point
+// and accepted (the final certified check decides). A ray that no constraint blocks, a
+// dependent blocking constraint or more than polish_steps_feasible steps (automatic 4 n + 20)
+// stop it unsuccessfully. Cost O(n^3) per step; run at most once per solve.
+
+// The zero-curvature descent ray on the polish set into pd_ (after polish_point).
+void DenseQp::polish_ray() noexcept {
+  const int n = n_;
+  const int r = n - ps_q_;
+  const int rank = ps_rank_;
+  auto M = QR_.block(0, ps_q_, r, r);
+  for (int i = rank; i < r; ++i) pe_[i] = -pe_[i];  // w2 = -e
+  for (int j = rank - 1; j >= 0; --j) {  // L11ᵀ w1 = -L21ᵀ w2
+    double v = 0.0;
+    for (int i = rank; i < r; ++i) v -= M(i, j) * pe_[i];
+    for (int i = j + 1; i < rank; ++i) v -= M(i, j) * pe_[i];
+    pe_[j] = v / M(j, j);
+  }
+  dir_.head(r).setZero();
+  for (int i = 0; i < r; ++i) dir_[perm_[static_cast<std::size_t>(i)]] = pe_[i];
+  pd_.head(n).noalias() = Z_.topLeftCorner(n, r) * dir_.head(r);
+}
+
+// Ratio test along pd_ from x_: the largest step <= t_max keeping every constraint outside the
+// polish set feasible; the blocking constraint in pk, pside (-1 if none).
+double DenseQp::polish_ratio(const QpView& p, double t_max, int& pk, int& pside) noexcept {
+  const int n = n_;
+  const int m = m_;
+  if (m > 0) {
+    tmp_.head(m).noalias() = p.A * pd_.head(n);
+    axu_.head(m).noalias() = p.A * x_.head(n);
+  }
+  const double dn = pd_.head(n).norm();
+  double t = t_max;
+  pk = -1;
+  pside = 0;
+  auto consider = [&](int k, int side, double slack, double rate) {
+    if (!(rate < -kPolishBlockTol * norm_[k] * dn)) return;
+    const double tk = std::max(slack, 0.0) / -rate;
+    if (tk < t) {
+      t = tk;
+      pk = k;
+      pside = side;
+    }
+  };
+  for (int k = 0; k < n + m; ++k) {
+    const auto kind = kind_[static_cast<std::size_t>(k)];
+    if (kind != kInequality || ps_in_[static_cast<std::size_t>(k)]) continue;
+    const double v = k < n ? x_[k] : axu_[k - n];
+    const double rate = k < n ? pd_[k] : tmp_[k - n];
+    if (lo_[k] > -kInf) consider(k, +1, v - lo_[k], rate);
+    if (up_[k] < kInf) consider(k, -1, up_[k] - v, -rate);
+  }
+  return t;
+}
+
+// The polish-set inequality with the most negative multiplier in pw_ (below -polish_tol |u|_inf),
+// or -1.
+int DenseQp::most_negative_multiplier() const noexcept {
+  const int q = ps_q_;
+  const double u_tol = settings_.polish_tol * std::max(1.0, pw_.head(q).lpNorm<Eigen::Infinity>());
+  int worst = -1;
+  for (int j = n_eq_; j < q; ++j) {
+    if (pw_[j] < -u_tol && (worst < 0 || pw_[j] < pw_[worst])) worst = j;
+  }
+  return worst;
+}
+
+void DenseQp::remove_from_polish_set(int j) noexcept {
+  ps_in_[static_cast<std::size_t>(ps_k_[static_cast<std::size_t>(j)])] = 0;
+  for (int i = j; i + 1 < ps_q_; ++i) {
+    ps_k_[static_cast<std::size_t>(i)] = ps_k_[static_cast<std::size_t>(i + 1)];
+    ps_side_[static_cast<std::size_t>(i)] = ps_side_[static_cast<std::size_t>(i + 1)];
+  }
+  --ps_q_;
+}
+
+void DenseQp::add_to_polish_set(int k, int side) noexcept {
+  ps_k_[static_cast<std::size_t>(ps_q_)] = k;
+  ps_side_[static_cast<std::size_t>(ps_q_)] = side;
+  ps_in_[static_cast<std::size_t>(k)] = 1;
+  ++ps_q_;
+}
+
+// The largest violation at x_ of any bound or row side, per unit row norm, relative to
+// max(1, |b| / |a|).
+double DenseQp::start_violation(const QpView& p) noexcept {
+  const int n = n_;
+  const int m = m_;
+  if (m > 0) axu_.head(m).noalias() = p.A * x_.head(n);
+  double worst = 0.0;
+  for (int k = 0; k < n + m; ++k) {
+    const auto kind = kind_[static_cast<std::size_t>(k)];
+    if (kind == kFree || kind == kIgnored) continue;
+    const double v = k < n ? x_[k] : axu_[k - n];
+    if (lo_[k] > -kInf) worst = std::max(worst, (lo_[k] - v) / norm_[k] / std::max(1.0, std::abs(lo_[k]) / norm_[k]));
+    if (up_[k] < kInf) worst = std::max(worst, (v - up_[k]) / norm_[k] / std::max(1.0, std::abs(up_[k]) / norm_[k]));
+  }
+  return worst;
+}
+
+bool DenseQp::feasible_polish(const QpView& p) noexcept {
+  const int n = n_;
+  const DenseQpSettings& st = settings_;
+  feasible_polish_tried_ = true;
+  ++info_.polish_attempts;
+  if (start_violation(p) > st.verify_tol) return false;  // x is far from feasible: no start
+  int pk = -1, pside = 0;
+  ps_q_ = q_;
+  std::copy(act_k_.begin(), act_k_.begin() + q_, ps_k_.begin());
+  std::copy(act_side_.begin(), act_side_.begin() + q_, ps_side_.begin());
+  std::fill(ps_in_.begin(), ps_in_.begin() + n + m_, std::uint8_t{0});
+  for (int j = 0; j < q_; ++j) ps_in_[static_cast<std::size_t>(act_k_[static_cast<std::size_t>(j)])] = 1;
+  const int steps = st.polish_steps_feasible >= 0 ? st.polish_steps_feasible : 4 * n + 20;
+  // Restoration: the rows the dual iteration skipped as round-off (violated by less than
+  // verify_tol) join the set one by one, x moving onto it by the minimum-norm correction.
+  // A row dependent on the set (at the round-off level) stays out, marked 2.
+  for (int step = 0; step < steps; ++step) {
+    xp_.head(n) = x_.head(n);
+    polish_violated(p, pk, pside);
+    if (pk < 0 || ps_in_[static_cast<std::size_t>(pk)] == 1) break;
+    if (ps_q_ >= n) return false;
+    add_to_polish_set(pk, pside);
+    if (polish_point(p, true)) {
+      x_.head(n) = xp_.head(n);
+    } else {
+      --ps_q_;
+      ps_in_[static_cast<std::size_t>(pk)] = 2;
+    }
+  }
+  for (int step = 0; step < steps; ++step) {
+    if (!polish_point(p)) return false;
+    tmp_.head(n).noalias() = p.H * x_.head(n);
+    const double scale = std::max({1.0, tmp_.head(n).lpNorm<Eigen::Infinity>(),
+                                   p.g.lpNorm<Eigen::Infinity>()});
+    const bool ray = ps_slope_ > st.polish_tol * scale;
+    if (ray) {
+      polish_ray();
+    } else {
+      pd_.head(n) = xp_.head(n) - x_.head(n);
+    }
+    const double t = polish_ratio(p, ray ? kInf : 1.0, pk, pside);
+    if (pk >= 0) {  // blocked: the constraint joins the set
+      if (ps_q_ >= n) return false;
+      x_.head(n) += t * pd_.head(n);
+      add_to_polish_set(pk, pside);
+      continue;
+    }
+    if (ray) return false;  // a descent ray no constraint blocks (the ray test decides)
+    x_.head(n) = xp_.head(n);
+    polish_violated(p, pk, pside);  // a start violation within infeas_tol left over
+    if (pk >= 0) {
+      if (ps_q_ >= n) return false;
+      add_to_polish_set(pk, pside);
+      continue;
+    }
+    if (polish_multipliers(p) > st.verify_tol) return false;
+    const int worst = most_negative_multiplier();
+    if (worst < 0) {
+      accept_polished();
+      return true;
+    }
+    remove_from_polish_set(worst);
+  }
+  return false;
 }
 
 void DenseQp::finish(const QpView& p) noexcept {
@@ -1165,8 +1345,9 @@ Status DenseQp::proximal_solve(const QpView& p, int& iters) noexcept {
     }
     if (rho >= 0.9 && unbounded_ray(p)) return Status::unbounded;
     // A stalled round: the working set may already be the optimal one; solve on it exactly.
-    if (st.polish && rho > 0.5 && dx > noise && !polish_attempted() && polish(p)) {
-      return Status::optimal;
+    if (st.polish && rho > 0.5 && dx > noise) {
+      if (!polish_attempted() && polish(p)) return Status::optimal;
+      if (!feasible_polish_tried_ && feasible_polish(p)) return Status::optimal;
     }
     if (rho > 0.5 && dx > noise) reduce_proximal_weight(p);
     dx_prev = dx;
@@ -1213,55 +1394,29 @@ bool DenseQp::unbounded_ray(const QpView& ps) noexcept {
   return true;
 }
 
-// Final check of the returned point: primal violation per unit row norm relative to max(1, |b|),
-// and the stationarity residual |H x + g + y_bounds + Aᵀ y_rows|_inf relative to the largest of
-// its terms (and 1); both must be below verify_tol (else the status is ill_conditioned). finish() has
-// left H x in tmp_. Scaled solve: x, y unscaled and checked on the original data.
+// Final check of the returned point (kkt_check.hpp, on the original data): primal violation,
+// stationarity, multiplier signs and the duality gap against verify_tol / gap_tol (else the
+// status is ill_conditioned). Scaled solve: x, y unscaled first.
 bool DenseQp::kkt_verified(const QpView& p) noexcept {
   const int n = n_;
   const int m = m_;
+  KktResiduals r;
   if (orig_ == nullptr) {
-    kkt_residuals(p, x_.head(n), y_bounds_.head(n), y_rows_.head(m), tmp_.head(n), norm_);
+    r = kkt_residuals(p, x_.head(n), y_bounds_.head(n), y_rows_.head(m), kkt_work_,
+                      norm_.segment(n, m));
   } else {
     xu_.head(n) = x_.head(n).cwiseProduct(D_.head(n));
     ybu_.head(n) = y_bounds_.head(n).cwiseQuotient(D_.head(n));
     yru_.head(m) = y_rows_.head(m).cwiseProduct(E_.head(m));
-    hxu_.head(n).noalias() = orig_->H * xu_.head(n);
-    kkt_residuals(*orig_, xu_.head(n), ybu_.head(n), yru_.head(m), hxu_.head(n), norm0_);
+    r = kkt_residuals(*orig_, xu_.head(n), ybu_.head(n), yru_.head(m), kkt_work_,
+                      norm0_.segment(n, m));
   }
-  return info_.primal_residual <= settings_.verify_tol && info_.dual_residual <= settings_.verify_tol;
-}
-
-// Info::primal_residual and dual_residual of (x, y) on problem p (hx = H x, norms: row norms).
-void DenseQp::kkt_residuals(const QpView& p, const Eigen::Ref<const Eigen::VectorXd>& x,
-                            const Eigen::Ref<const Eigen::VectorXd>& yb,
-                            const Eigen::Ref<const Eigen::VectorXd>& yr,
-                            const Eigen::Ref<const Eigen::VectorXd>& hx,
-                            const Eigen::VectorXd& norms) noexcept {
-  const int n = n_;
-  const int m = m_;
-  w_.head(n) = hx + p.g + yb;
-  double scale = std::max({1.0, hx.lpNorm<Eigen::Infinity>(), p.g.lpNorm<Eigen::Infinity>(),
-                           yb.lpNorm<Eigen::Infinity>()});
-  if (m > 0) {
-    dir_.head(n).noalias() = p.A.transpose() * yr;
-    w_.head(n) += dir_.head(n);
-    scale = std::max(scale, dir_.head(n).lpNorm<Eigen::Infinity>());
-    axu_.head(m).noalias() = p.A * x;
-  }
-  info_.dual_residual = w_.head(n).lpNorm<Eigen::Infinity>() / scale;
-  double primal = 0.0;
-  for (int k = 0; k < n + m; ++k) {
-    const auto kind = kind_[static_cast<std::size_t>(k)];
-    if (kind == kFree || kind == kIgnored) continue;
-    const double v = k < n ? x[k] : axu_[k - n];
-    const double lo = clean_lower(k < n ? p.lb[k] : p.bl[k - n]);
-    const double up = clean_upper(k < n ? p.ub[k] : p.bu[k - n]);
-    const double nk = norms[k];
-    if (lo > -kInf) primal = std::max(primal, (lo - v) / nk / std::max(1.0, std::abs(lo) / nk));
-    if (up < kInf) primal = std::max(primal, (v - up) / nk / std::max(1.0, std::abs(up) / nk));
-  }
-  info_.primal_residual = primal;
+  info_.primal_residual = r.primal;
+  info_.dual_residual = r.dual;
+  info_.dual_sign_residual = r.dual_sign;
+  info_.duality_gap = r.gap;
+  const KktTolerances tol{settings_.verify_tol, settings_.verify_tol, settings_.gap_tol};
+  return kkt_certified(r, tol);
 }
 
 // After the iterations: refinement on the working set, results, the KKT check (see the header
@@ -1271,7 +1426,7 @@ Status DenseQp::conclude(const QpView& p, Status status) noexcept {
   if (status == Status::optimal && !polished_) refine_working_set(p);
   info_.prox_weight = regularized_ ? eps_ / h_scale_ : 0.0;
   finish(p);
-  info_.primal_residual = info_.dual_residual = -1.0;
+  info_.primal_residual = info_.dual_residual = info_.dual_sign_residual = info_.duality_gap = -1.0;
   const bool check = settings_.verify_always || orig_ != nullptr || round_off_decisions_ ||
                      h_cond_ > kVerifyCond || polished_ || status != Status::optimal;
   const bool verified = check ? kkt_verified(p) : true;
@@ -1320,6 +1475,7 @@ Status DenseQp::solve_core(const QpView& p, const Changes& changes) noexcept {
     int iters = 0;
     round_off_decisions_ = false;
     polished_ = false;
+    feasible_polish_tried_ = false;
     polish_q_ = -1;
     max_iter_ = settings_.max_iter >= 0 ? settings_.max_iter : std::max(2000, 10 * (n_ + m_));
     if (!regularized_) {
