@@ -51,6 +51,8 @@ void bind_status(py::module_& m) {
       .def_readonly("prox_weight", &qp::Info::prox_weight)
       .def_readonly("primal_residual", &qp::Info::primal_residual)
       .def_readonly("dual_residual", &qp::Info::dual_residual)
+      .def_readonly("dual_sign_residual", &qp::Info::dual_sign_residual)
+      .def_readonly("duality_gap", &qp::Info::duality_gap)
       .def_readonly("objective", &qp::Info::objective)
       .def_readonly("solve_time_s", &qp::Info::solve_time_s);
 }

@@ -1,6 +1,7 @@
 // imacatch qp solve FILE.json [--reps N] [--warm]: solves one QP in OSQP's dense JSON form with
 // the project's solver (imacatch::qp::DenseQp) and prints status, detail, x, objective, iterations,
-// refinements, KKT residuals, cold times per repetition (and the warm-start time).
+// refinements, KKT residuals (primal, dual, multiplier signs, duality gap), cold times per
+// repetition (and the warm-start time).
 #include "imacatch/error.hpp"
 #include "command_registry.hpp"
 
@@ -47,6 +48,8 @@ void run_qp_solve(const QpSolveOptions& o) {
   out["refinements"] = r.info.refinements;
   out["primal_residual"] = r.info.primal_residual;
   out["dual_residual"] = r.info.dual_residual;
+  out["dual_sign_residual"] = r.info.dual_sign_residual;  // -1 when the KKT check did not run
+  out["duality_gap"] = r.info.duality_gap;
   out["solve_us"] = r.median_us;
   out["solve_us_per_rep"] = r.solve_us;
   out["warm_us"] = o.warm ? nlohmann::json(r.warm_us) : nlohmann::json(nullptr);

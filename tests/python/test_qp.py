@@ -27,6 +27,9 @@ def test_equality_qp_equals_the_kkt_system():
     assert np.allclose(qp.y_rows, sol[n:], atol=1e-9)
     assert qp.info.objective == pytest.approx(0.5 * sol[:n] @ H @ sol[:n] + g @ sol[:n], rel=1e-12)
     assert all(qp.active(n + i) == imacatch.Active.equality for i in range(m))
+    # The certified check's figures: -1 when the exact solve skipped it, else within its tolerances.
+    assert qp.info.duality_gap == -1.0 or 0.0 <= qp.info.duality_gap <= 1e-8
+    assert qp.info.dual_sign_residual == -1.0 or 0.0 <= qp.info.dual_sign_residual <= 1e-6
 
 
 def test_bounds_without_rows_equal_the_box_projection_of_a_diagonal_qp():

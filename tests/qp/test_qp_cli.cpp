@@ -39,6 +39,12 @@ TEST(qpCli, OptimalExitsZeroWithColdTimesPerRep) {
   EXPECT_NEAR(r.out["x"][0].get<double>(), 0.5, 1e-12);
   EXPECT_NEAR(r.out["x"][1].get<double>(), 0.5, 1e-12);
   EXPECT_NEAR(r.out["objective"].get<double>(), -0.75, 1e-12);
+  // The CLI always runs the certified KKT check (kkt_check.hpp): at this exact optimum (y = 0.5 on
+  // the active row) the multiplier signs are right and primal and dual objectives agree.
+  EXPECT_GE(r.out["dual_sign_residual"].get<double>(), 0.0);
+  EXPECT_LE(r.out["dual_sign_residual"].get<double>(), 1e-12);
+  EXPECT_GE(r.out["duality_gap"].get<double>(), 0.0);
+  EXPECT_LE(r.out["duality_gap"].get<double>(), 1e-12);
   ASSERT_EQ(r.out["solve_us_per_rep"].size(), 4u);
   for (const auto& t : r.out["solve_us_per_rep"]) EXPECT_GT(t.get<double>(), 0.0);
   EXPECT_GT(r.out["warm_us"].get<double>(), 0.0);
