@@ -1,5 +1,6 @@
 #include "imacatch/error.hpp"
 #include "imacatch/catcher/pipeline.hpp"
+#include "imacatch/catcher/level_out.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -159,16 +160,19 @@ void CatchingPipeline::start_poc(bool by_force) noexcept {
   // The last pre-catch reference x_d^c, xdot_d^c (continuous switch).
   if (!cfg_.method.is_hold()) poc_.start(s_.t_s, pre_.reference().x.head<3>(), pre_.reference().v.head<3>());
   phi_poc_ = pre_.reference().x.tail<3>();
-  level_T_s_ = level_out_duration(phi_poc_.norm());
+  level_T_s_ = level_out_duration(phi_poc_);
 }
 
-// The level-out cubic's duration: Delta t_poc, or longer if its peak angular speed 1.5 |phi| / T
-// or acceleration 6 |phi| / T^2 would exceed the planner's orientation limits (the same
-// x_ang^max, xddot_ang^max the pre-catch plan obeys).
-double CatchingPipeline::level_out_duration(double phi) const noexcept {
+// The level-out cubic's duration (level_out.hpp): Delta t_poc, the planner's orientation limits
+// (the same x_ang^max, xddot_ang^max the pre-catch plan obeys) and half of the controller's joint
+// box at the configuration of the switch.
+double CatchingPipeline::level_out_duration(const Eigen::Vector3d& phi) const noexcept {
   const planning::PlannerLimits& L = cfg_.planner.limits;
-  const double w = L.v_max.tail<3>().minCoeff(), a = L.a_max.tail<3>().minCoeff();
-  return std::max({poc_.duration(), 1.5 * phi / w, std::sqrt(6.0 * phi / a)});
+  LevelOutLimits lim;
+  lim.t_min_s = poc_.duration();
+  lim.w_max_radps = L.v_max.tail<3>().minCoeff();
+  lim.a_max_radps2 = L.a_max.tail<3>().minCoeff();
+  return catcher::level_out_duration(phi, model_->jacobian(), cfg_.hqp.limits, lim);
 }
 
 // The basket's orientation reference (orient_basket): the plan's orientation coordinates phi in

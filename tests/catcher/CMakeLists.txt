@@ -7,3 +7,5 @@ if(TARGET imacatch_experiment)
   # Per-method behaviour between the end of the estimated trajectory and the detected impact.
   imacatch_add_test(test_pre_impact SOURCES test_pre_impact.cpp DEPS imacatch_experiment)
 endif()
+# The POC level-out duration of a tilted basket (closed forms, SVD pseudo-inverse on the Panda).
+imacatch_add_test(test_level_out SOURCES test_level_out.cpp DEPS imacatch_catcher imacatch_model)

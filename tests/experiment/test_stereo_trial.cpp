@@ -79,3 +79,15 @@ TEST(StereoTrial, TheBasketFacesTheBallWhenOriented) {
   EXPECT_LT(facing.safety_peaks.ee_angular_speed_ratio, 0.9);
   EXPECT_LT(facing.safety_peaks.ee_speed_ratio, 0.9);
 }
+
+TEST(StereoTrial, TheLevelOutLeavesTheCLIKItsBox) {
+  // Seed 21 (basket facing, tilted ~30 deg at the catch): with the level-out at the planner's
+  // 2.25 rad/s the box-limited CLIK fought the joint impedance after the catch, joint 1's torque
+  // hit its 87 Nm clamp from 1.14 s and its velocity crossed 2.175 rad/s at 1.337 s (a reflex). With
+  // the level-out held to half of the joint box (catcher/level_out.hpp) the arm keeps its torques
+  // inside the limits and every joint 10 % clear of its velocity limit (testbed truth).
+  const experiment::TrialResult r = experiment::run_trial(throw3d({{"seed", "21"}, {"planner.orient_basket", "true"}}));
+  EXPECT_FALSE(r.log.safety_lock) << r.log.lock_reason;
+  EXPECT_EQ(metrics::compute_metrics(r.log).torque_saturated, 0);
+  EXPECT_LT(r.safety_peaks.joint_velocity_ratio, 0.9);
+}

@@ -54,7 +54,7 @@ private:
   void start_poc(bool by_force) noexcept;
   void start_hold() noexcept;
   void orientation_reference(control::CartesianReference& r) const noexcept;
-  double level_out_duration(double phi) const noexcept;
+  double level_out_duration(const Eigen::Vector3d& phi) const noexcept;
   bool planner_tick() const noexcept;
 
   PipelineConfig cfg_;
