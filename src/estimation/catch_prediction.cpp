@@ -2,9 +2,72 @@
 // (see catch_prediction.hpp for the propagation).
 #include "imacatch/estimation/catch_prediction.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace imacatch::estimation {
+
+namespace {
+
+// Later (descending) root tau >= 0 of pz + vz tau - g tau^2 / 2 = h; NaN if there is none.
+double descending_time(double pz, double vz, double g, double h) noexcept {
+  if (g > 0.0) {
+    const double disc = vz * vz + 2.0 * g * (pz - h);
+    if (disc < 0.0) return std::nan("");
+    const double tau = (vz + std::sqrt(disc)) / g;
+    return tau >= 0.0 ? tau : std::nan("");
+  }
+  return vz < 0.0 && (h - pz) / vz >= 0.0 ? (h - pz) / vz : std::nan("");
+}
+
+// Narrow [lo, hi] to the times at which p + v tau stays within [a, b].
+void clip_to_slab(double p, double v, double a, double b, double& lo, double& hi) noexcept {
+  if (std::abs(v) < 1e-12) {
+    if (p < a || p > b) hi = -1.0;  // never inside: empty
+    return;
+  }
+  const double t1 = (a - p) / v, t2 = (b - p) / v;
+  lo = std::max(lo, std::min(t1, t2));
+  hi = std::min(hi, std::max(t1, t2));
+}
+
+// Whether the ball's predicted x-y position tau from now is inside the workspace box.
+template <int N>
+bool inside_box(const BallisticKalmanFilter<N>& kf, double tau, const CatchConfig& c) noexcept {
+  Eigen::Vector2d p = c.unobserved_position.head<2>();
+  for (int j = 0; j < N; ++j) {
+    const int a = kf.axes()[j];
+    if (a < 2) p(a) = kf.x()(2 * j) + kf.x()(2 * j + 1) * tau;
+  }
+  return (p.array() >= c.workspace_min.head<2>().array()).all() && (p.array() <= c.workspace_max.head<2>().array()).all();
+}
+
+// The catching surface (CatchConfig::surface_top_m): the latest tau <= tau_plane on the
+// descending branch at which the ball is inside the workspace's x-y box and not above the
+// surface's top; NaN if there is none.
+template <int N>
+double surface_time(const BallisticKalmanFilter<N>& kf, double tau_plane, const CatchConfig& c) noexcept {
+  const auto& x = kf.x();
+  const int iz = kf.index_of_axis(2);
+  const double g = kf.config().gravity_mps2;
+  const double pz = x(2 * iz), vz = x(2 * iz + 1);
+  double lo = g > 0.0 ? std::max(0.0, vz / g) : 0.0;  // descending: after the apex
+  const double t_top = descending_time(pz, vz, g, c.surface_top_m + c.ball_radius_m);
+  if (std::isfinite(t_top)) lo = std::max(lo, t_top);
+  double hi = tau_plane;
+  for (int j = 0; j < N; ++j) {
+    const int a = kf.axes()[j];
+    if (a < 2) clip_to_slab(x(2 * j), x(2 * j + 1), c.workspace_min(a), c.workspace_max(a), lo, hi);
+  }
+  for (int a = 0; a < 2; ++a) {  // unobserved axes stand still
+    bool observed = false;
+    for (int j = 0; j < N; ++j) observed = observed || kf.axes()[j] == a;
+    if (!observed && (c.unobserved_position(a) < c.workspace_min(a) || c.unobserved_position(a) > c.workspace_max(a))) hi = -1.0;
+  }
+  return lo <= hi ? hi : std::nan("");
+}
+
+}  // namespace
 
 template <int N>
 CatchPrediction predict_catch(const BallisticKalmanFilter<N>& kf, double t_now,
@@ -16,23 +79,22 @@ CatchPrediction predict_catch(const BallisticKalmanFilter<N>& kf, double t_now,
   if (!kf.started() || iz < 0) return out;  // no_estimate
   const typename Filter::State& x = kf.x();
   const double g = kf.config().gravity_mps2;
-  const double h = c.catch_height_m + c.ball_radius_m;  // plane of the ball's centre
+  double h = c.catch_height_m + c.ball_radius_m;  // plane of the ball's centre
   const double pz = x(2 * iz), vz = x(2 * iz + 1);
   // z(tau) = pz + vz tau - g tau^2 / 2 = h, later (descending) root.
-  const double disc = vz * vz + 2.0 * g * (pz - h);
-  double tau = 0.0;
-  if (g > 0.0) {
-    if (disc < 0.0) {
-      out.status = CatchStatus::never_reaches_height;
-      return out;
-    }
-    tau = (vz + std::sqrt(disc)) / g;
-  } else {
-    tau = vz < 0.0 ? (h - pz) / vz : -1.0;
-  }
+  double tau = descending_time(pz, vz, g, h);
   if (!(tau >= 0.0) || tau > c.max_horizon_s) {
     out.status = CatchStatus::never_reaches_height;
     return out;
+  }
+  // The catching surface: a plane crossing outside the box moves up the path into it.
+  if (c.surface_top_m > c.catch_height_m && !inside_box(kf, tau, c)) {
+    const double tau_s = surface_time(kf, tau, c);
+    if (std::isfinite(tau_s)) {
+      h = pz + vz * tau_s - 0.5 * g * tau_s * tau_s;
+      tau = tau_s;
+      out.raised = true;
+    }
   }
   typename Filter::State xt;
   typename Filter::Covariance Pt;
@@ -66,7 +128,7 @@ CatchPrediction predict_catch(const BallisticKalmanFilter<N>& kf, double t_now,
   }
   out.ball_position(2) = h;
   out.position = out.ball_position;
-  out.position(2) = c.catch_height_m;
+  out.position(2) = out.raised ? h - c.ball_radius_m : c.catch_height_m;
   for (int a = 0; a < 2; ++a) {
     if (out.position(a) < c.workspace_min(a) || out.position(a) > c.workspace_max(a)) {
       out.status = CatchStatus::outside_workspace;

@@ -49,6 +49,7 @@ void CatchConfig::validate() const {
               (workspace_min.array() <= workspace_max.array()).all(),
           "CatchConfig.workspace_min/workspace_max", "must be finite with min <= max");
   require(unobserved_position.allFinite(), "CatchConfig.unobserved_position", "must be finite");
+  require(std::isfinite(surface_top_m), "CatchConfig.surface_top_m", "must be finite");
 }
 
 template <int N>

@@ -87,6 +87,7 @@ void read_catch(YamlReader& top, Scenario& s) {
   } else {
     s.catch_height_m = c.number("height_m", s.catch_height_m, kCatchHeightRange.lo, kCatchHeightRange.hi);
   }
+  s.catch_surface_top_m = c.number("surface_top_m", s.catch_surface_top_m, 0.0, kCatchHeightRange.hi);
   c.finish();
 }
 

@@ -1,3 +1,4 @@
 imacatch_add_test(test_estimation_kf SOURCES test_kalman_filter.cpp DEPS imacatch_estimation TIMEOUT 60)
 imacatch_add_test(test_estimation_alloc SOURCES test_estimation_alloc.cpp DEPS imacatch_estimation
   ALLOC_COUNTER TIMEOUT 60)
+imacatch_add_test(test_catch_surface SOURCES test_catch_surface.cpp DEPS imacatch_estimation TIMEOUT 60)

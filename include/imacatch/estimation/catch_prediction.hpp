@@ -46,6 +46,12 @@ struct CatchConfig {
   // Reachable catching region (x, y used; z is the plane). Default: around the basket start.
   Eigen::Vector3d workspace_min{0.2, -0.7, 0.2};
   Eigen::Vector3d workspace_max{0.8, 0.7, 0.9};
+  // The catching surface (issue 18): the workspace box's x-y section at heights from
+  // catch_height_m up to surface_top_m. When the ball's descending path crosses the catching plane
+  // outside the box, the catch is the lowest point of that path (the latest time: the most time to
+  // get there) inside the box and not above surface_top_m; it must be on the descending branch.
+  // surface_top_m <= catch_height_m: off (the paper's fixed plane; outside_workspace).
+  double surface_top_m = 0.0;
   // World coordinates of axes the filter does not estimate (1-D: x, y of the drop), at rest.
   Eigen::Vector3d unobserved_position{0.45, 0.0, 0.0};
 
@@ -62,6 +68,7 @@ struct CatchPrediction {
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();       // xdot_o(t_c)
   Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();  // [x_o; xdot_o]
   int measurements = 0;
+  bool raised = false;          // caught on the catching surface above catch_height_m
   bool usable() const noexcept { return status == CatchStatus::ok; }
 };
 

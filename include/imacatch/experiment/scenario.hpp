@@ -141,6 +141,10 @@ struct Scenario {
   std::uint64_t seed = 1;
   double catch_height_m = 0.35;
   bool catch_height_auto = false;   // catch.height_m: auto (first stage eq:general_QP_formulation_old)
+  // catch.surface_top_m: the catching surface's top (estimation::CatchConfig::surface_top_m); a
+  // throw crossing the catching plane outside the planner's x-y box is caught higher up its path,
+  // where it is inside the box. 0 (default, the paper): off.
+  double catch_surface_top_m = 0.0;
   std::string interpolation = "linear";  // planner.interpolation: linear | euler
   // controller.velocity_feedforward: CLIK rhs += f xdot_d (not in eq:min_kyn_clik, which lags a
   // moving reference by xdot_d / K_p: 22 mm at 1 m/s with K_H = 45).
