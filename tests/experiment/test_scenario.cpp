@@ -217,6 +217,13 @@ TEST(Scenario, StereoAndRedundancyKeysParseAndValidate) {
   EXPECT_DOUBLE_EQ(d.cartesian_speed_fraction, 0.9);
   e = error_of("controller:\n  cartesian_speed_fraction: 1.2\n");
   EXPECT_NE(e.find("controller.cartesian_speed_fraction: 1.2 is out of range"), std::string::npos) << e;
+  // The catching surface's top: off by default, a height in range otherwise.
+  EXPECT_DOUBLE_EQ(d.catch_surface_top_m, 0.0);
+  EXPECT_DOUBLE_EQ(parse_scenario("catch:\n  surface_top_m: 0.75\n", "t.yaml").catch_surface_top_m, 0.75);
+  e = error_of("catch:\n  surface_top_m: -0.1\n");
+  EXPECT_NE(e.find("catch.surface_top_m: -0.1 is out of range"), std::string::npos) << e;
+  e = error_of("catch:\n  surface_top_m: oops\n");
+  EXPECT_NE(e.find("catch.surface_top_m"), std::string::npos) << e;
   const Scenario t = load_scenario((imacatch::test::config_dir() / "throw-3d.yaml").string());
   EXPECT_EQ(t.perception.cameras, 2);
   EXPECT_EQ(t.estimator.filter, "3d");
