@@ -109,14 +109,16 @@ PlanStatus VelocityMatchingPlanner::plan(const ReferenceState& now, const CatchT
       o.status = qp::Status::optimal;
       continue;
     }
-    // Every feasible sequence moves within [d_lo, d_hi] (closed form): a target clearly outside
-    // it is infeasible, so its QP (which would only say so, at the cost of a failed solve) is
-    // skipped and the nearest feasible target is solved at once.
+    // Every feasible sequence moves within [d_lo, d_hi] (closed form) and ends inside the
+    // position box (its last row is the catch position): a target clearly outside either is
+    // infeasible, so its QP (which would only say so, at the cost of a failed solve) is skipped
+    // and the nearest feasible target is solved at once.
     double d_lo = 0.0, d_hi = 0.0;
     reachable_displacement(T, dt, p.v_prev, p.v_max, p.a_max, d_lo, d_hi);
     const double d = p.x_target - p.x0;
     const double slack = 1e-7 * std::max(1.0, std::abs(d));
-    if (d < d_lo - slack || d > d_hi + slack) {
+    const double box_slack = 1e-7 * std::max(1.0, std::abs(p.x_target));
+    if (d < d_lo - slack || d > d_hi + slack || p.x_target < p.x_min - box_slack || p.x_target > p.x_max + box_slack) {
       o.status = qp::Status::infeasible;
     } else {
       if (!has_plan_ && envelope_guess(p, guess_)) qps_[a].guess_working_set(p, guess_.head(T));

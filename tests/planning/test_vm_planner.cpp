@@ -169,6 +169,27 @@ TEST(VelocityMatchingPlanner, UnreachableCatchPlansToTheNearestFeasiblePoint) {
   EXPECT_NEAR(h.v(2, h.T - 1), 0.0, 1e-12);
 }
 
+TEST(VelocityMatchingPlanner, ATargetOutsideThePositionBoxIsClampedIntoIt) {
+  // x = 0.80 m is beyond the box's 0.75 m though within reach: the axis goes straight to its
+  // nearest feasible target (no failed QP first), and that plan is the planner's own optimum for
+  // the point it ends at (a fresh planner aimed there returns the same velocities).
+  VelocityMatchingPlanner vm;
+  const CatchTarget c{0.5, Eigen::Vector3d(0.80, 0.0, 0.35), Eigen::Vector3d(0.3, 0, -1.0)};
+  ASSERT_EQ(vm.plan(start_state(), c), PlanStatus::nearest_feasible);
+  EXPECT_TRUE(vm.outcome(0).clamped);
+  EXPECT_FALSE(vm.outcome(2).clamped);
+  const Plan& p = vm.current_plan();
+  test::expect_plan_within_limits(p, vm.config().limits);
+  const double x_end = p.euler_end()(0);
+  EXPECT_LE(x_end, 0.75);
+  EXPECT_GT(x_end, 0.75 - 1e-3);
+  VelocityMatchingPlanner fresh;
+  CatchTarget at_end = c;
+  at_end.position.x() = x_end;
+  ASSERT_EQ(fresh.plan(start_state(), at_end), PlanStatus::catch_plan);
+  for (int i = 0; i < p.T; ++i) EXPECT_NEAR(fresh.current_plan().v(0, i), p.v(0, i), 1e-8) << i;
+}
+
 TEST(VelocityMatchingPlanner, FreezesInTheFinalApproach) {
   VelocityMatchingPlanner vm;
   const CatchTarget c = drop_target();
