@@ -71,6 +71,8 @@ KktResiduals kkt_residuals(const QpView& p, const Eigen::Ref<const Eigen::Vector
   r.dual = stat / scale;
   // Primal violation, wrong-sign multipliers and the support function over every constraint.
   long double sigma = 0.0L;
+  long double sigma_abs = 0.0L;  // sum |y_k b_k|: sigma's round-off is at most u times it
+  long double y_viol = 0.0L;     // sum |y_k| violation_k: how far below f* an infeasible x may be
   double primal = 0.0, wrong = 0.0;
   const bool have_norms = row_norms.size() >= m;
   for (int k = 0; k < n + m; ++k) {
@@ -81,16 +83,27 @@ KktResiduals kkt_residuals(const QpView& p, const Eigen::Ref<const Eigen::Vector
       if (s.lo > -kInf) primal = std::max(primal, (s.lo - v) / nk / std::max(1.0, std::abs(s.lo) / nk));
       if (s.up < kInf) primal = std::max(primal, (v - s.up) / nk / std::max(1.0, std::abs(s.up) / nk));
     }
+    const double violation = std::max({0.0, s.lo > -kInf ? s.lo - v : 0.0, s.up < kInf ? v - s.up : 0.0});
+    y_viol += static_cast<long double>(std::abs(s.y)) * violation;
     const double bad = wrong_sign_part(s);
     wrong = std::max(wrong, bad * nk);
-    if (bad == 0.0) sigma += support_of(s);
+    if (bad == 0.0) {
+      const double term = support_of(s);
+      sigma += term;
+      sigma_abs += std::abs(term);
+    }
   }
   r.primal = primal;
   r.dual_sign = wrong / scale;
   const long double f = 0.5L * xhx + gx;
   const long double d = -0.5L * xhx - sigma;
   r.objective = static_cast<double>(f);
-  r.gap = static_cast<double>(std::abs(f - d) / std::max({1.0L, std::abs(f), std::abs(d)}));
+  // The gap bounds |f(x) - f*| only up to sigma's round-off (each y_k b_k is a double product)
+  // and, for an x that violates a constraint, the multipliers times the violations (f(x) may lie
+  // that far below f*): both are counted, so huge multipliers cannot hide an error.
+  const long double u = std::numeric_limits<double>::epsilon() / 2;
+  const long double err = std::abs(f - d) + u * sigma_abs + y_viol;
+  r.gap = static_cast<double>(err / std::max({1.0L, std::abs(f), std::abs(d)}));
   return r;
 }
 

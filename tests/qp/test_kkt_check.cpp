@@ -162,3 +162,50 @@ TEST(qpKktCheck, SolverVerdictCarriesTheCertifiedResiduals) {
 
 }  // namespace
 }  // namespace imacatch::qp
+
+namespace imacatch::qp {
+namespace {
+
+// max x1 s.t. x1 + x2 <= B, x1 + (1 + eps) x2 >= B: x* = (B, 0), y = (1 + 1/eps, -1/eps). With
+// nearly parallel rows (eps = 1e-9) the support function sums terms of 1e12 whose double products
+// may each be off by u |y_k b_k|: the certificate must not claim a 1e-8 gap it cannot resolve
+// (the reported gap carries u sum |y_k b_k|), while the same LP with eps = 0.5 certifies.
+Data parallel_rows_lp(double eps, double B) {
+  Data d{Eigen::MatrixXd::Zero(2, 2), Eigen::MatrixXd(2, 2), Eigen::Vector2d(-1.0, 0.0),
+         Eigen::VectorXd::Constant(2, -kInf), Eigen::VectorXd::Constant(2, kInf), Eigen::Vector2d(-kInf, B),
+         Eigen::Vector2d(B, kInf)};
+  d.A << 1.0, 1.0, 1.0, 1.0 + eps;
+  return d;
+}
+
+TEST(qpKktCheck, HugeMultipliersCannotCertifyBelowTheirRoundOff) {
+  const double B = 1e3;
+  for (const double eps : {0.5, 1e-9}) {
+    const Data d = parallel_rows_lp(eps, B);
+    const Eigen::Vector2d x(B, 0.0), yr(1.0 + 1.0 / eps, -1.0 / eps);
+    const KktResiduals r = check(d, x, Eigen::Vector2d::Zero(), yr);
+    EXPECT_LE(r.primal, 1e-15) << eps;
+    EXPECT_LE(r.dual, KktTolerances{}.dual) << eps;  // stationary to the tolerance (1.2e-7 at 1e-9: rounding of 1 + eps)
+    EXPECT_DOUBLE_EQ(r.objective, -B);
+    const double u = std::numeric_limits<double>::epsilon() / 2;
+    const double floor = u * (std::abs(yr(0) * B) + std::abs(yr(1) * B)) / B;  // / max(1, |f|, |d|)
+    EXPECT_GE(r.gap, floor * (1.0 - 1e-12)) << eps;
+    EXPECT_EQ(kkt_certified(r, KktTolerances{}), eps == 0.5) << "eps " << eps << " gap " << r.gap;
+  }
+}
+
+// An infeasible x with a multiplier on the violated side: the gap carries |y| * violation (how
+// far below f* such an x may lie), here on a 1-D bound with a large multiplier.
+TEST(qpKktCheck, ViolationTimesMultiplierIsCounted) {
+  // min -x s.t. x <= 1 (bound): x* = 1, y = 1. Scale the objective by 1e6: y = 1e6.
+  Data d{Eigen::MatrixXd::Zero(1, 1), Eigen::MatrixXd::Zero(0, 1), Eigen::VectorXd::Constant(1, -1e6),
+         Eigen::VectorXd::Constant(1, -kInf), Eigen::VectorXd::Ones(1), Eigen::VectorXd(0), Eigen::VectorXd(0)};
+  const double delta = 1e-12;  // primal violation far inside tol.primal
+  const KktResiduals r = check(d, Eigen::VectorXd::Constant(1, 1.0 + delta), Eigen::VectorXd::Constant(1, 1e6), Eigen::VectorXd(0));
+  EXPECT_LE(r.primal, 1e-11);
+  // |f - d| = 1e6 delta (the complementarity product) plus 1e6 delta (the violation term).
+  EXPECT_NEAR(r.gap * 1e6, 2.0 * 1e6 * delta, 1e-9);
+}
+
+}  // namespace
+}  // namespace imacatch::qp

@@ -19,9 +19,13 @@
 //                + min(y_k, 0) lb_k over the sides with a bound (the support function of the
 //                constraint set); for feasible x and stationary y it is x'(Hx + g + Nᵀ y) plus
 //                the complementarity products |y_k| * slack_k       <= tol.gap
+//                The reported gap adds sigma's round-off bound u sum_k |y_k b_k| (u = 2^-53:
+//                each product is a double) and sum_k |y_k| violation_k (an x outside a side may
+//                lie that far below f*), so multipliers of 1e8 on rows violated by 1e-9 cannot
+//                pass as a 1e-8 gap.
 // A stationary point with a multiplier of the wrong sign or on an inactive side fails dual_sign
-// or gap; by weak duality f(x) - f* <= f(x) - d(y) = gap * scale for feasible x, so gap bounds
-// the objective error.
+// or gap; by weak duality f(x) - f* <= f(x) - d(y) for feasible x, and the added terms cover the
+// round-off and the violation, so gap bounds the objective error.
 //
 // Infeasibility (farkas_residuals, farkas_certified): y (y_b, y_r) certifies that no x satisfies
 // the constraints when w = y_b + Aᵀ y_r = 0 and sigma(y) < 0 (for any feasible x,
