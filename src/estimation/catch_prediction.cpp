@@ -129,8 +129,9 @@ CatchPrediction predict_catch(const BallisticKalmanFilter<N>& kf, double t_now,
   out.ball_position(2) = h;
   out.position = out.ball_position;
   out.position(2) = out.raised ? h - c.ball_radius_m : c.catch_height_m;
+  const double edge = out.raised ? 1e-9 : 0.0;  // a raised catch lies on the box's edge (round-off)
   for (int a = 0; a < 2; ++a) {
-    if (out.position(a) < c.workspace_min(a) || out.position(a) > c.workspace_max(a)) {
+    if (out.position(a) < c.workspace_min(a) - edge || out.position(a) > c.workspace_max(a) + edge) {
       out.status = CatchStatus::outside_workspace;
       return out;
     }
