@@ -91,3 +91,25 @@ TEST(StereoTrial, TheLevelOutLeavesTheCLIKItsBox) {
   EXPECT_EQ(metrics::compute_metrics(r.log).torque_saturated, 0);
   EXPECT_LT(r.safety_peaks.joint_velocity_ratio, 0.9);
 }
+
+TEST(StereoTrial, TheCatchingSurfaceCatchesAThrowThatLeavesThePlannersBox) {
+  // Seed 103 crosses the 0.35 m catching plane outside the planner's x-y box: with the paper's
+  // fixed plane no catch is predicted and the ball is never touched; with catch.surface_top_m it
+  // is caught higher up its path, inside the box (testbed truth: the basket's catching point at
+  // the first contact).
+  const auto run = [](const char* top) {
+    return experiment::run_trial(throw3d({{"seed", "103"}, {"planner.orient_basket", "true"},
+                                          {"perception.mode", "direct"}, {"catch.surface_top_m", top}}));
+  };
+  const experiment::TrialResult plane = run("0");
+  EXPECT_FALSE(metrics::compute_metrics(plane.log).t_contact_s.has_value());
+  const experiment::TrialResult surface = run("0.75");
+  const metrics::TrialMetrics m = metrics::compute_metrics(surface.log);
+  ASSERT_TRUE(m.t_contact_s.has_value());
+  const auto contact = std::find_if(surface.log.rows.begin(), surface.log.rows.end(), [](const auto& r) { return r.in_contact; });
+  EXPECT_GT(contact->x_m.z(), 0.55);  // well above the 0.35 m plane
+  EXPECT_LT(contact->x_m.z(), 0.75 + 0.02);
+  EXPECT_GE(contact->x_m.x(), 0.25 - 0.01);  // inside the planner's box (x >= 0.25 m)
+  EXPECT_FALSE(surface.log.safety_lock) << surface.log.lock_reason;
+  EXPECT_TRUE(m.success);
+}
