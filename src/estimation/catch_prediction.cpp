@@ -60,9 +60,8 @@ double surface_time(const BallisticKalmanFilter<N>& kf, double tau_plane, const 
     if (a < 2) clip_to_slab(x(2 * j), x(2 * j + 1), c.workspace_min(a), c.workspace_max(a), lo, hi);
   }
   for (int a = 0; a < 2; ++a) {  // unobserved axes stand still
-    bool observed = false;
-    for (int j = 0; j < N; ++j) observed = observed || kf.axes()[j] == a;
-    if (!observed && (c.unobserved_position(a) < c.workspace_min(a) || c.unobserved_position(a) > c.workspace_max(a))) hi = -1.0;
+    if (kf.index_of_axis(a) < 0 && (c.unobserved_position(a) < c.workspace_min(a) || c.unobserved_position(a) > c.workspace_max(a)))
+      hi = -1.0;
   }
   return lo <= hi ? hi : std::nan("");
 }
