@@ -48,6 +48,8 @@ void bind_status(py::module_& m) {
       .def_readonly("polished", &qp::Info::polished)
       .def_readonly("polish_attempts", &qp::Info::polish_attempts)
       .def_readonly("restarts", &qp::Info::restarts)
+      .def_readonly("interior_point", &qp::Info::interior_point)
+      .def_readonly("ipm_iterations", &qp::Info::ipm_iterations)
       .def_readonly("prox_weight", &qp::Info::prox_weight)
       .def_readonly("primal_residual", &qp::Info::primal_residual)
       .def_readonly("dual_residual", &qp::Info::dual_residual)

@@ -46,6 +46,8 @@ void run_qp_solve(const QpSolveOptions& o) {
   out["objective"] = optimal ? finite_or_null(r.objective) : nlohmann::json(nullptr);
   out["iterations"] = r.info.iterations;
   out["refinements"] = r.info.refinements;
+  out["interior_point"] = r.info.interior_point;  // the point came from the interior-point recovery
+  out["ipm_iterations"] = r.info.ipm_iterations;
   out["primal_residual"] = r.info.primal_residual;
   out["dual_residual"] = r.info.dual_residual;
   out["dual_sign_residual"] = r.info.dual_sign_residual;  // -1 when the KKT check did not run

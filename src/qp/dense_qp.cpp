@@ -179,6 +179,8 @@ void DenseQp::resize(int n, int m) {
   yru_.setZero(m);
   axu_.setZero(m);
   kkt_work_.setZero(2 * n + m);
+  ipm_.resize(n, m);
+  ipm_norm_.setZero(m);
   scale_n_ = scale_m_ = -1;
   core_scaled_ = false;
   h_dirty_ = true;
@@ -1440,16 +1442,77 @@ Status DenseQp::conclude(const QpView& p, Status status) noexcept {
 }
 
 Status DenseQp::solve(const QpView& p, const Changes& changes) noexcept {
+  const auto t0 = std::chrono::steady_clock::now();
   const bool scaled = settings_.scaling && !changes.H_is_leading_block && p.H.rows() >= 1 &&
                       p.H.rows() <= n_cap_ && p.A.rows() <= m_cap_;
-  if (scaled) return solve_scaled(p, changes);
-  Changes c = changes;
-  if (core_scaled_) {  // the cached factorisation and row norms belong to the scaled data
-    c.H = c.A = true;
-    c.H_is_leading_block = false;
-    core_scaled_ = false;
+  Status status;
+  if (scaled) {
+    status = solve_scaled(p, changes);
+  } else {
+    Changes c = changes;
+    if (core_scaled_) {  // the cached factorisation and row norms belong to the scaled data
+      c.H = c.A = true;
+      c.H_is_leading_block = false;
+      core_scaled_ = false;
+    }
+    status = solve_core(p, c);
   }
-  return solve_core(p, c);
+  if (settings_.interior_point &&
+      (status == Status::ill_conditioned || status == Status::iteration_limit)) {
+    status = interior_point_recovery(p, scaled && (info_.scaled || info_.unscaled_retry), status);
+    info_.status = status;
+    info_.solve_time_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+  return status;
+}
+
+// ---- Interior-point recovery (see the header) ----------------------------------------------
+
+// The interior point's x, y (unscaled) into x_, y_bounds_, y_rows_ if they pass the certified
+// KKT check on the original data.
+bool DenseQp::accept_interior_point(const QpView& p, bool use_scaled) noexcept {
+  const auto n = static_cast<int>(p.H.rows());
+  const auto m = static_cast<int>(p.A.rows());
+  xu_.head(n) = ipm_.x();
+  ybu_.head(n) = ipm_.y_bounds();
+  yru_.head(m) = ipm_.y_rows();
+  if (use_scaled) {
+    xu_.head(n) = xu_.head(n).cwiseProduct(D_.head(n));
+    ybu_.head(n) = ybu_.head(n).cwiseQuotient(D_.head(n));
+    yru_.head(m) = yru_.head(m).cwiseProduct(E_.head(m));
+  }
+  const KktResiduals r =
+      kkt_residuals(p, xu_.head(n), ybu_.head(n), yru_.head(m), kkt_work_, ipm_norm_.head(m));
+  const KktTolerances tol{settings_.verify_tol, settings_.verify_tol, settings_.gap_tol};
+  if (!kkt_certified(r, tol)) return false;
+  x_.head(n) = xu_.head(n);
+  y_bounds_.head(n) = ybu_.head(n);
+  y_rows_.head(m) = yru_.head(m);
+  hxu_.head(n).noalias() = p.H * x_.head(n);
+  info_.objective = 0.5 * x_.head(n).dot(hxu_.head(n)) + p.g.dot(x_.head(n));
+  info_.primal_residual = r.primal;
+  info_.dual_residual = r.dual;
+  info_.dual_sign_residual = r.dual_sign;
+  info_.duality_gap = r.gap;
+  return true;
+}
+
+Status DenseQp::interior_point_recovery(const QpView& p, bool use_scaled, Status status) noexcept {
+  const auto n = static_cast<int>(p.H.rows());
+  const auto m = static_cast<int>(p.A.rows());
+  const QpView s{Hs_.topLeftCorner(n, n), gs_.head(n), lbs_.head(n), ubs_.head(n),
+                 As_.topLeftCorner(m, n), bls_.head(m), bus_.head(m)};
+  const QpView& view = use_scaled ? s : p;
+  if (ipm_.solve(view) == Status::invalid_input) return status;
+  info_.ipm_iterations = ipm_.info().iterations;
+  if (m > 0) ipm_norm_.head(m) = p.A.rowwise().norm();
+  if (accept_interior_point(p, use_scaled) ||
+      (ipm_.crossover(view) && accept_interior_point(p, use_scaled))) {
+    info_.interior_point = true;
+    return Status::optimal;
+  }
+  return status;
 }
 
 Status DenseQp::solve_core(const QpView& p, const Changes& changes) noexcept {

@@ -227,9 +227,10 @@ TEST(qpDenseHard, ScalingOnAndOffAgree) {
   }
 }
 
-// Rows parallel to 1e-7 (near_parallel): not yet solved reliably (see the README), but never a
-// false verdict: feasible and bounded, so never infeasible / unbounded / non_convex, and an
-// optimal status has the constructed objective.
+// Rows parallel to 1e-7 (near_parallel): never a false verdict (feasible and bounded, so never
+// infeasible / unbounded / non_convex), and an optimal status has the constructed objective. With
+// the interior-point recovery every problem of this seed is optimal (test_interior_point.cpp
+// checks which ones need it).
 TEST(qpDenseHard, NearParallelRowsGiveNoFalseVerdict) {
   std::mt19937 rng(25);
   for (int n : {10, 20, 30}) {
@@ -238,8 +239,7 @@ TEST(qpDenseHard, NearParallelRowsGiveNoFalseVerdict) {
       DenseQp qp;
       test::load(qp, p);
       const Status s = qp.solve();
-      EXPECT_TRUE(s == Status::optimal || s == Status::ill_conditioned || s == Status::iteration_limit)
-          << "n=" << n << " #" << k << ": " << to_string(s);
+      EXPECT_EQ(s, Status::optimal) << "n=" << n << " #" << k << ": " << to_string(s);
       if (s == Status::optimal) {  // certified: the test's own KKT measure agrees
         EXPECT_LT(objective_error(p, qp.info().objective), 1e-8) << "n=" << n << " #" << k;
         const auto e = test::kkt_error(p, qp.x(), qp.y_bounds(), qp.y_rows());

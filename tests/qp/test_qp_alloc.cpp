@@ -3,6 +3,7 @@
 #include "alloc_counter.hpp"
 #include "imacatch/qp/axis_planner_qp.hpp"
 #include "imacatch/qp/hqp.hpp"
+#include "qp_generators.hpp"
 #include "qp_test_utils.hpp"
 
 #include <gtest/gtest.h>
@@ -34,6 +35,24 @@ void dense_no_alloc(int rank, bool scaling) {
   }
   EXPECT_EQ(scope.count(), 0u);
   EXPECT_EQ(not_optimal, 0);
+}
+
+// The interior-point recovery allocates nothing either: a problem with rows parallel to 1e-7
+// that the active-set iteration leaves iteration_limit (seed 27, n = 20, the first problem).
+TEST(qpAllocations, DenseQpInteriorPointRecovery) {
+  std::mt19937 rng(27);
+  test::Problem p;  // the fifth problem of the seed: four of n = 10 come first
+  for (int k = 0; k < 5; ++k) p = test::hard_problem(rng, test::HardClass::near_parallel, k < 4 ? 10 : 20);
+  DenseQp qp;
+  test::load(qp, p);
+  Status s;
+  {
+    imacatch::test::AllocationScope scope;
+    s = qp.solve();
+    EXPECT_EQ(scope.count(), 0u);
+  }
+  EXPECT_EQ(s, Status::optimal);
+  EXPECT_TRUE(qp.info().interior_point);
 }
 
 TEST(qpAllocations, DenseQpWarmSolves) { dense_no_alloc(-1, false); }

@@ -115,6 +115,17 @@
 // g and bounds rescale those vectors. Not applied with Changes::H_is_leading_block (the nested
 // factors would not nest after scaling). Allocates nothing after resize().
 //
+// Interior-point recovery (settings.interior_point, default on). A solve that still ends
+// ill_conditioned or iteration_limit (after the polish, the restart and the unscaled retry) is
+// solved again by InteriorPointQp (interior_point.hpp: Mehrotra predictor-corrector, on the
+// Ruiz-scaled problem when scaling is on). Its point is returned as optimal only if it passes the
+// same certified KKT check on the original data (verify_tol, gap_tol), first with the interior
+// point's own multipliers, then with those of the active set read from its final point
+// (InteriorPointQp::crossover); otherwise the active-set status and point stand.
+// Info::interior_point says the result came from it, Info::ipm_iterations its steps. Rows
+// parallel to 1e-7 are the case it exists for: the active-set iteration cannot form their
+// working sets in double precision. The warm start keeps the active-set's working set.
+//
 // Multipliers use OSQP's sign convention: H x + g + y_bounds + Aᵀ y_rows = 0, with y > 0 where the
 // upper side is active, y < 0 where the lower side is active, 0 when inactive.
 //
@@ -125,6 +136,8 @@
 // Reuse: the factorisation is kept while H is unchanged, the row norms while A is unchanged, and
 // the equality phase (J1, R) while H, A and the set of equality rows are unchanged, so a solve
 // that only changes g and the bounds skips all of them.
+#include "imacatch/qp/interior_point.hpp"
+#include "imacatch/qp/qp_view.hpp"
 #include "imacatch/qp/status.hpp"
 
 #include <Eigen/Core>
@@ -169,17 +182,8 @@ struct DenseQpSettings {
                             // scaled: the 1 kHz paths keep their cost
   int scaling_iter = 25;    // at most this many Ruiz passes
   double scaling_tol = 1e-2;  // ... stop when every row / column infinity norm is within this of 1
-};
-
-// Read-only view of one problem; sizes n = H.rows(), m = A.rows() up to the capacity.
-struct QpView {
-  Eigen::Ref<const Eigen::MatrixXd> H;
-  Eigen::Ref<const Eigen::VectorXd> g;
-  Eigen::Ref<const Eigen::VectorXd> lb;
-  Eigen::Ref<const Eigen::VectorXd> ub;
-  Eigen::Ref<const Eigen::MatrixXd> A;  // m x n (m may be 0)
-  Eigen::Ref<const Eigen::VectorXd> bl;
-  Eigen::Ref<const Eigen::VectorXd> bu;
+  bool interior_point = true;  // interior-point recovery of ill_conditioned / iteration_limit
+                               // solves (see Interior-point recovery)
 };
 
 // Which side of a bound or row is in the working set.
@@ -253,6 +257,8 @@ public:
 private:
   Status solve_core(const QpView& p, const Changes& changes) noexcept;
   Status solve_scaled(const QpView& p, const Changes& changes) noexcept;
+  Status interior_point_recovery(const QpView& p, bool use_scaled, Status status) noexcept;
+  bool accept_interior_point(const QpView& p, bool use_scaled) noexcept;
   void equilibrate(const QpView& p) noexcept;
   void scale_vectors(const QpView& p) noexcept;
   void unscale_results(const QpView& p) noexcept;
@@ -371,6 +377,8 @@ private:
   int warm_n_ = -1;
   bool have_x_ = false;
   Info info_{};
+  InteriorPointQp ipm_;        // interior-point recovery (capacity n, m)
+  Eigen::VectorXd ipm_norm_;   // row norms of the original A for its KKT check
 };
 
 }  // namespace imacatch::qp

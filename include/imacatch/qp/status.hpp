@@ -42,6 +42,8 @@ struct Info {
   int restarts = 0;         // fresh factorisations after a failed regularised solve (DenseQp)
   bool scaled = false;      // solved on the Ruiz-equilibrated problem (DenseQp; residuals unscaled)
   int scaling_passes = 0;   // Ruiz passes of that scaling (0 when reused or not scaled)
+  bool interior_point = false;  // x, y from the interior-point recovery (DenseQp)
+  int ipm_iterations = 0;       // its steps (0: not run)
   bool unscaled_retry = false;  // the scaled solve gave no verified verdict: solved again unscaled
   double prox_weight = 0.0; // final proximal weight eps relative to max(1, max diag H) (0: not regularised)
   double primal_residual = -1.0;  // final KKT check (DenseQp): worst violation, relative (-1: not run)

@@ -1,0 +1,152 @@
+#pragma once
+// Dense primal-dual interior-point QP solver (Mehrotra predictor-corrector), the recovery method
+// of DenseQp (issue 21) for the problems its active-set iteration cannot resolve: rows parallel
+// to 1e-7, whose working sets the dual method cannot form in double precision.
+//
+//   minimise 1/2 x'Hx + g'x   s.t.  lb <= x <= ub,   bl <= A x <= bu
+//
+// Formulation. Every finite side of a bound or row is an inequality with a slack and a dual:
+// lower c x - l = s_l >= 0 (z_l >= 0), upper u - c x = s_u >= 0 (z_u >= 0); bounds and rows with
+// equal sides are equalities c x = e with a free multiplier lambda. Stationarity:
+//   H x + g - sum_k c_k v_k = 0,   v_k = z_l,k - z_u,k (inequalities), lambda_k (equalities).
+// Newton step. With w_k = z_l/s_l + z_u/s_u the step solves the reduced KKT system
+//   [M  Eᵀ; E  0] [dx; -dlambda] = [rho; -r_e],   M = H + Cᵀ diag(w) C + delta I,
+// by the Cholesky factor M = L Lᵀ and the Schur complement S = (L^{-1}Eᵀ)ᵀ (L^{-1}Eᵀ) + delta_e I
+// (Cholesky; delta_e keeps redundant equalities factorisable). delta, delta_e only shape the
+// direction: the residuals that decide convergence are those of the unregularised problem.
+// Mehrotra's predictor (complementarity target 0) gives the centring sigma = (mu_aff / mu)^3;
+// the corrector adds the second-order term ds_aff dz_aff. One step length for primal and dual
+// (H couples x and z), a fraction step_fraction of the distance to the boundary.
+// Start: x = 0 clipped into the bounds, slacks max(their value, 1), duals 1 (meant for scaled
+// data, as DenseQp's Ruiz-equilibrated problem); infeasible start, the residuals fall with the
+// steps.
+// Stop (optimal): primal residual (per side, relative to max(1, |b|)), stationarity relative to
+// max(1, |g|, |H x|, |Cᵀ v|) and the complementarity s'z / max(1, |f|) all below tol. Else
+// iteration_limit after max_iter steps, or ill_conditioned when the step collapses (alpha below
+// 1e-10) or the factorisation fails at the largest regularisation. No infeasibility or
+// unboundedness verdicts: DenseQp uses this only to recover points, and certifies them itself.
+//
+// Real-time shape: resize(n, m) allocates everything; solve() does not throw or log, and
+// allocates nothing for small problems (Eigen's blocked rank update and Cholesky may take heap
+// scratch for n above a few hundred). Cost per step O(m n^2 + n^3 + n m_e^2).
+#include "imacatch/qp/qp_view.hpp"
+#include "imacatch/qp/status.hpp"
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <vector>
+
+namespace imacatch::qp {
+
+struct InteriorPointSettings {
+  int max_iter = 200;
+  double tol = 1e-12;            // primal, stationarity and complementarity, relative
+  double reg = 1e-12;            // delta: primal regularisation, relative to max(1, max diag H + w)
+  double reg_eq = 1e-12;         // delta_e: equality regularisation, relative to max diag S
+  double step_fraction = 0.995;  // fraction of the step to the boundary
+};
+
+struct InteriorPointInfo {
+  Status status = Status::not_solved;
+  int iterations = 0;
+  double mu = 0.0;                 // s'z / number of inequality sides
+  double primal_residual = 0.0;    // see Stop
+  double dual_residual = 0.0;
+  double complementarity = 0.0;
+  double objective = 0.0;
+};
+
+class InteriorPointQp {
+public:
+  InteriorPointQp() = default;
+  InteriorPointQp(int n, int m) { resize(n, m); }
+  void resize(int n, int m);
+  int n() const { return n_cap_; }
+  int m() const { return m_cap_; }
+  InteriorPointSettings& settings() { return settings_; }
+
+  // Solves p (sizes up to the capacity). Multipliers in OSQP's convention, as DenseQp's.
+  Status solve(const QpView& p) noexcept;
+  Eigen::Ref<const Eigen::VectorXd> x() const { return x_.head(n_); }
+  Eigen::Ref<const Eigen::VectorXd> y_bounds() const { return yb_.head(n_); }
+  Eigen::Ref<const Eigen::VectorXd> y_rows() const { return yr_.head(m_); }
+  const InteriorPointInfo& info() const { return info_; }
+  // Replaces the multipliers by those of the active set read from the final point (see the
+  // crossover in the source): false if no sign-consistent set was found (y unchanged).
+  bool crossover(const QpView& p) noexcept;
+
+private:
+  static constexpr int kRefinementSteps = 2;
+  static constexpr double kMinStep = 1e-10;  // a step below this has collapsed
+  enum Kind : std::int8_t { none = 0, lower = 1, upper = 2, both = 3, equality = 4 };
+
+  void classify(const QpView& p) noexcept;
+  void start_point(const QpView& p) noexcept;
+  void constraint_values(const QpView& p, const Eigen::VectorXd& x) noexcept;
+  void residuals(const QpView& p) noexcept;
+  bool converged(const QpView& p) noexcept;
+  bool factorize(const QpView& p) noexcept;
+  void apply_factors(Eigen::VectorXd& r1, Eigen::Ref<Eigen::VectorXd> r2) noexcept;
+  void equality_product(const QpView& p, const Eigen::VectorXd& v,
+                        Eigen::Ref<Eigen::VectorXd> out) const noexcept;
+  void add_equality_transpose(const QpView& p, const Eigen::Ref<const Eigen::VectorXd>& l,
+                              Eigen::VectorXd& out) const noexcept;
+  void solve_reduced(const QpView& p) noexcept;
+  void solve_newton(const QpView& p, const Eigen::VectorXd& rcl, const Eigen::VectorXd& rcu) noexcept;
+  double max_step() const noexcept;
+  double complementarity_after(double alpha) const noexcept;
+  void take_step(double alpha) noexcept;
+  void multipliers() noexcept;
+  void candidate_normal(const QpView& p, int i, Eigen::Ref<Eigen::VectorXd> col) const noexcept;
+  void crossover_candidates() noexcept;
+  int crossover_qr(const QpView& p) noexcept;
+  bool mehrotra_start(const QpView& p) noexcept;
+  void direction(const QpView& p, bool centre_only) noexcept;
+  double merit() const noexcept;
+  void save_best() noexcept;
+  // f(k, s, z, lo, up) for every inequality side k (lower and upper sides in turn).
+  template <class F>
+  void for_each_side(F&& f) noexcept {
+    for (int k = 0; k < n_ + m_; ++k) {
+      const Kind kind = kind_[static_cast<std::size_t>(k)];
+      if (kind == lower || kind == both) f(k, sl_[k], zl_[k], lo_[k], up_[k]);
+      if (kind == upper || kind == both) f(k, su_[k], zu_[k], lo_[k], up_[k]);
+    }
+  }
+
+  InteriorPointSettings settings_;
+  InteriorPointInfo info_;
+  int n_cap_ = 0, m_cap_ = 0, n_ = 0, m_ = 0;
+  int n_sides_ = 0;       // inequality sides
+  int m_eq_ = 0;          // equalities
+  std::vector<Kind> kind_;   // per constraint k (k < n: bound k, else row k - n)
+  std::vector<int> eq_k_;    // constraint of each equality
+  Eigen::VectorXd lo_, up_;  // sides per constraint (the equality value in lo_)
+  Eigen::VectorXd x_, cx_;   // x and C x (bounds: x, rows: A x)
+  Eigen::VectorXd sl_, su_, zl_, zu_, lam_;  // slacks and duals per constraint
+  Eigen::VectorXd rd_, rpl_, rpu_, re_;  // residuals: stationarity, lower, upper, equality
+  Eigen::VectorXd w_, h_, rho_, t_, dlam_, rhs_e_;
+  Eigen::VectorXd dx_, dcx_, dsl_, dsu_, dzl_, dzu_;  // the step
+  Eigen::VectorXd dsl_a_, dsu_a_, dzl_a_, dzu_a_;  // the predictor's step
+  Eigen::VectorXd lam_e_, rhs2_, wcx_;  // per equality: dlambda, refinement residual; w C dx
+  Eigen::VectorXd rcl_, rcu_, v_, tmp_n_;
+  Eigen::MatrixXd M_, B_, G_, S_;  // M = L Lᵀ, sqrt(w) A, L^{-1} Eᵀ, S
+  Eigen::VectorXd yb_, yr_;
+  double delta_ = 0.0;
+  Eigen::VectorXd best_x_, best_v_;  // the point of the smallest merit so far
+  double best_merit_ = 0.0;
+  InteriorPointInfo best_info_;
+  // Crossover: candidates (constraint, side +1 lower / -1 upper / 0 equality, z / s), their
+  // order, dropped flags, the accepted set and its QR.
+  static constexpr double kCrossoverIndep = 1e-10;
+  static constexpr int kCrossoverDrops = 20;
+  int n_cand_ = 0;
+  std::vector<int> cand_k_, cand_side_, order_, set_;
+  std::vector<double> cand_ratio_;
+  std::vector<std::uint8_t> dropped_;
+  Eigen::MatrixXd QR_;
+  Eigen::VectorXd tau_, u_, work_;
+};
+
+}  // namespace imacatch::qp

@@ -1,0 +1,120 @@
+// InteriorPointQp (the recovery method of DenseQp, issue 21) against closed-form optima and the
+// constructed optima of the generators (qp_generators.hpp), and DenseQp's recovery of rows
+// parallel to 1e-7, which the active-set iteration alone leaves ill_conditioned or capped.
+#include "imacatch/qp/dense_qp.hpp"
+#include "imacatch/qp/interior_point.hpp"
+#include "qp_generators.hpp"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+namespace imacatch::qp {
+namespace {
+
+using test::HardClass;
+using test::Problem;
+
+QpView view_of(const Problem& p) { return QpView{p.H, p.g, p.lb, p.ub, p.A, p.bl, p.bu}; }
+
+double objective_error(const Problem& p, double f) {
+  return std::abs(f - p.f_star) / std::max(1.0, std::abs(p.f_star));
+}
+
+// min 1/2 (x - 1)^2 s.t. x <= 0.5: x = 0.5, multiplier 0.5 on the upper side (OSQP sign > 0).
+TEST(qpInteriorPoint, ActiveUpperBound) {
+  Eigen::MatrixXd H(1, 1), A(0, 1);
+  H << 1.0;
+  Eigen::VectorXd g(1), lb(1), ub(1), bl(0), bu(0);
+  g << -1.0;
+  lb << -kInfinity;
+  ub << 0.5;
+  InteriorPointQp ip(1, 0);
+  ASSERT_EQ(ip.solve(QpView{H, g, lb, ub, A, bl, bu}), Status::optimal);
+  EXPECT_NEAR(ip.x()[0], 0.5, 1e-10);
+  EXPECT_NEAR(ip.y_bounds()[0], 0.5, 1e-10);
+}
+
+// min x1^2 + x2^2 s.t. x1 + x2 = 1 (twice: a redundant equality), x1 - x2 >= -2 (inactive):
+// x = (0.5, 0.5), the equality multipliers sum to -1.
+TEST(qpInteriorPoint, RedundantEqualities) {
+  Eigen::MatrixXd H = 2.0 * Eigen::MatrixXd::Identity(2, 2), A(3, 2);
+  A << 1.0, 1.0, 1.0, 1.0, 1.0, -1.0;
+  Eigen::VectorXd g = Eigen::VectorXd::Zero(2), lb = Eigen::VectorXd::Constant(2, -kInfinity);
+  Eigen::VectorXd ub = Eigen::VectorXd::Constant(2, kInfinity), bl(3), bu(3);
+  bl << 1.0, 1.0, -2.0;
+  bu << 1.0, 1.0, kInfinity;
+  InteriorPointQp ip(2, 3);
+  ASSERT_EQ(ip.solve(QpView{H, g, lb, ub, A, bl, bu}), Status::optimal);
+  EXPECT_NEAR(ip.x()[0], 0.5, 1e-10);
+  EXPECT_NEAR(ip.x()[1], 0.5, 1e-10);
+  EXPECT_NEAR(ip.y_rows()[0] + ip.y_rows()[1], -1.0, 1e-9);
+  EXPECT_NEAR(ip.y_rows()[2], 0.0, 1e-9);
+}
+
+// Generator classes (unscaled data, as they come): an optimal status has the constructed
+// objective to 1e-8 and the test's own KKT measure below 1e-6; a status that is not optimal is
+// ill_conditioned (round-off stalled the last steps) with the point still within 1e-6. Most end
+// optimal.
+TEST(qpInteriorPoint, GeneratorClassesMatchTheConstructedOptimum) {
+  std::mt19937 rng(31);
+  int optimal = 0, total = 0;
+  for (HardClass c : {HardClass::low_rank, HardClass::equality_heavy, HardClass::degenerate_lp,
+                      HardClass::free_bound_rows}) {
+    for (int n : {10, 30}) {
+      for (int k = 0; k < 3; ++k) {
+        const Problem p = test::hard_problem(rng, c, n);
+        InteriorPointQp ip(p.n(), p.m());
+        const Status s = ip.solve(view_of(p));
+        const auto e = test::kkt_error(p, ip.x(), ip.y_bounds(), ip.y_rows());
+        const double err = objective_error(p, ip.info().objective);
+        ++total;
+        if (s == Status::optimal) {
+          ++optimal;
+          EXPECT_LT(err, 1e-8) << to_string(c) << " n=" << n << " #" << k;
+          EXPECT_LT(e.max(), 1e-6) << to_string(c) << " n=" << n << " #" << k;
+        } else {
+          EXPECT_EQ(s, Status::ill_conditioned) << to_string(c) << " n=" << n << " #" << k;
+          EXPECT_LT(err, 1e-6) << to_string(c) << " n=" << n << " #" << k;
+        }
+      }
+    }
+  }
+  EXPECT_GE(2 * optimal, total);
+}
+
+// Rows parallel to 1e-7: with the recovery every problem of these seeds is certified optimal at
+// the constructed objective; some of them only through the interior point (the active-set
+// iteration alone ends ill_conditioned or iteration_limit on those).
+TEST(qpInteriorPoint, DenseQpRecoversNearParallelRows) {
+  int recovered = 0;
+  for (unsigned seed : {25u, 26u, 27u}) {
+    std::mt19937 rng(seed);
+    for (int n : {10, 20, 30}) {
+      for (int k = 0; k < 4; ++k) {
+        const Problem p = test::hard_problem(rng, HardClass::near_parallel, n);
+        DenseQp qp, active_set_only;
+        active_set_only.settings().interior_point = false;
+        test::load(qp, p);
+        test::load(active_set_only, p);
+        ASSERT_EQ(qp.solve(), Status::optimal) << "seed " << seed << " n=" << n << " #" << k;
+        EXPECT_LT(objective_error(p, qp.info().objective), 1e-8) << "seed " << seed << " n=" << n;
+        const auto e = test::kkt_error(p, qp.x(), qp.y_bounds(), qp.y_rows());
+        EXPECT_LT(e.max(), 1e-6) << "seed " << seed << " n=" << n << " #" << k;
+        const Status alone = active_set_only.solve();
+        if (qp.info().interior_point) {
+          ++recovered;
+          EXPECT_GT(qp.info().ipm_iterations, 0);
+          EXPECT_TRUE(alone == Status::ill_conditioned || alone == Status::iteration_limit)
+              << "seed " << seed << " n=" << n << " #" << k << ": " << to_string(alone);
+        } else {
+          EXPECT_EQ(alone, Status::optimal);
+        }
+      }
+    }
+  }
+  EXPECT_GE(recovered, 5);
+}
+
+}  // namespace
+}  // namespace imacatch::qp
