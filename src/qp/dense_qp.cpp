@@ -1429,8 +1429,9 @@ Status DenseQp::conclude(const QpView& p, Status status) noexcept {
   info_.prox_weight = regularized_ ? eps_ / h_scale_ : 0.0;
   finish(p);
   info_.primal_residual = info_.dual_residual = info_.dual_sign_residual = info_.duality_gap = -1.0;
-  const bool check = settings_.verify_always || orig_ != nullptr || round_off_decisions_ ||
-                     h_cond_ > kVerifyCond || polished_ || status != Status::optimal;
+  const bool check = settings_.verify_always || orig_ != nullptr || verify_retry_ ||
+                     round_off_decisions_ || h_cond_ > kVerifyCond || polished_ ||
+                     status != Status::optimal;
   const bool verified = check ? kkt_verified(p) : true;
   if (!verified && status == Status::optimal) status = Status::ill_conditioned;
   const bool recoverable = status == Status::ill_conditioned || status == Status::iteration_limit;
@@ -1503,14 +1504,22 @@ Status DenseQp::interior_point_recovery(const QpView& p, bool use_scaled, Status
   const auto m = static_cast<int>(p.A.rows());
   const QpView s{Hs_.topLeftCorner(n, n), gs_.head(n), lbs_.head(n), ubs_.head(n),
                  As_.topLeftCorner(m, n), bls_.head(m), bus_.head(m)};
-  const QpView& view = use_scaled ? s : p;
-  if (ipm_.solve(view) == Status::invalid_input) return status;
-  info_.ipm_iterations = ipm_.info().iterations;
   if (m > 0) ipm_norm_.head(m) = p.A.rowwise().norm();
-  if (accept_interior_point(p, use_scaled) ||
-      (ipm_.crossover(view) && accept_interior_point(p, use_scaled))) {
-    info_.interior_point = true;
-    return Status::optimal;
+  // The scaled problem first (when scaling is on), then the original data.
+  for (int attempt = use_scaled ? 0 : 1; attempt < 2; ++attempt) {
+    const bool scaled = attempt == 0;
+    const QpView& view = scaled ? s : p;
+    if (ipm_.solve(view) == Status::invalid_input) return status;
+    info_.ipm_iterations += ipm_.info().iterations;
+    bool accepted = accept_interior_point(p, scaled);
+    for (double slack_tol : {1e-9, 1e-7, 1e-5}) {  // crossover sets, tight to loose
+      if (accepted) break;
+      accepted = ipm_.crossover(view, slack_tol) && accept_interior_point(p, scaled);
+    }
+    if (accepted) {
+      info_.interior_point = true;
+      return Status::optimal;
+    }
   }
   return status;
 }
@@ -1624,7 +1633,9 @@ Status DenseQp::solve_scaled(const QpView& p, const Changes& changes) noexcept {
     Changes u;
     core_scaled_ = false;
     scale_n_ = -1;
+    verify_retry_ = true;  // the scaled solve failed: the retry's verdict is always checked
     status = solve_core(p, u);
+    verify_retry_ = false;
     info_.iterations += scaled_iters;
     info_.polish_attempts += scaled_polish;
     info_.unscaled_retry = true;

@@ -22,8 +22,9 @@ double boundary_step(const Eigen::VectorXd& v, const Eigen::VectorXd& dv, int k,
 }
 
 // In-place Cholesky of the lower triangle of M (upper part untouched); false if not positive.
-bool cholesky_in_place(Eigen::Ref<Eigen::MatrixXd> M) {
-  Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> llt(M);
+template <class Matrix>
+bool cholesky_in_place(Eigen::Ref<Matrix> M) {
+  Eigen::LLT<Eigen::Ref<Matrix>> llt(M);
   return llt.info() == Eigen::Success;
 }
 
@@ -44,15 +45,20 @@ void InteriorPointQp::resize(int n, int m) {
   best_v_.setZero(c);
   cand_k_.assign(static_cast<std::size_t>(2 * c), 0);
   cand_side_.assign(static_cast<std::size_t>(2 * c), 0);
-  cand_ratio_.assign(static_cast<std::size_t>(2 * c), 0.0);
+  cand_u_.assign(static_cast<std::size_t>(2 * c), 0.0);
   order_.assign(static_cast<std::size_t>(2 * c), 0);
   dropped_.assign(static_cast<std::size_t>(2 * c), 0);
+  in_set_.assign(static_cast<std::size_t>(2 * c), 0);
+  blocked_.assign(static_cast<std::size_t>(2 * c), 0);
   set_.assign(static_cast<std::size_t>(n), 0);
-  QR_.setZero(n, n);
+  QR_.setZero(2 * n, n);
   tau_.setZero(n);
   u_.setZero(n);
-  work_.setZero(n);
+  work_.setZero(2 * n);
+  ls_rhs_.setZero(2 * n);
   yr_.setZero(m);
+  fa_.setZero(n);
+  fb_.setZero(c);
   M_.setZero(n, n);
   B_.setZero(m, n);
   G_.setZero(n, c);
@@ -160,16 +166,18 @@ bool InteriorPointQp::factorize(const QpView& p) noexcept {
     if (kind == upper || kind == both) w += zu_[k] / su_[k];
     w_[k] = w;
   }
-  for (int i = 0; i < m_; ++i) B_.row(i).head(n_) = std::sqrt(w_[n_ + i]) * p.A.row(i);
+  for (int i = 0; i < m_; ++i) {
+    B_.row(i).head(n_) = std::sqrt(static_cast<Real>(w_[n_ + i])) * p.A.row(i).cast<Real>();
+  }
   const double h_scale = std::max(1.0, p.H.diagonal().cwiseAbs().maxCoeff());
   auto M = M_.topLeftCorner(n_, n_);
   for (double reg = settings_.reg; reg <= 1e-2; reg *= 100.0) {
-    M.triangularView<Eigen::Lower>() = p.H;
+    M.triangularView<Eigen::Lower>() = p.H.cast<Real>();
     if (m_ > 0) M.selfadjointView<Eigen::Lower>().rankUpdate(B_.topLeftCorner(m_, n_).transpose());
-    M.diagonal() += w_.head(n_);
+    M.diagonal() += w_.head(n_).cast<Real>();
     delta_ = reg * h_scale;
-    M.diagonal().array() += delta_;
-    if (!cholesky_in_place(M)) continue;
+    M.diagonal().array() += static_cast<Real>(delta_);
+    if (!cholesky_in_place<FactorMatrix>(M)) continue;
     if (m_eq_ == 0) return true;
     auto G = G_.topLeftCorner(n_, m_eq_);
     for (int e = 0; e < m_eq_; ++e) {
@@ -178,32 +186,40 @@ bool InteriorPointQp::factorize(const QpView& p) noexcept {
         G.col(e).setZero();
         G(k, e) = 1.0;
       } else {
-        G.col(e) = p.A.row(k - n_).transpose();
+        G.col(e) = p.A.row(k - n_).transpose().cast<Real>();
       }
     }
     M.triangularView<Eigen::Lower>().solveInPlace(G);
     auto S = S_.topLeftCorner(m_eq_, m_eq_);
-    S.triangularView<Eigen::Lower>().setZero();
-    S.selfadjointView<Eigen::Lower>().rankUpdate(G.transpose());
-    S.diagonal().array() += reg * std::max(1.0, S.diagonal().maxCoeff());
-    if (cholesky_in_place(S)) return true;
+    for (double reg_e = settings_.reg_eq; reg_e <= 1e-2; reg_e *= 100.0) {
+      S.triangularView<Eigen::Lower>().setZero();
+      S.selfadjointView<Eigen::Lower>().rankUpdate(G.transpose());
+      S.diagonal().array() += static_cast<Real>(reg_e) * std::max(Real(1), S.diagonal().maxCoeff());
+      if (cholesky_in_place<FactorMatrix>(S)) return true;
+    }
   }
   return false;
 }
 
 // [dx; dlam_eq] from the factors: M dx - Eᵀ dlam = r1, E dx = r2 (regularised M and S).
 void InteriorPointQp::apply_factors(Eigen::VectorXd& r1, Eigen::Ref<Eigen::VectorXd> r2) noexcept {
+  auto a = fa_.head(n_);
+  auto b = fb_.head(m_eq_);
+  a = r1.cast<Real>();
   const auto L = M_.topLeftCorner(n_, n_).triangularView<Eigen::Lower>();
-  L.solveInPlace(r1);
+  L.solveInPlace(a);
   if (m_eq_ > 0) {
+    b = r2.cast<Real>();
     const auto G = G_.topLeftCorner(n_, m_eq_);
-    r2.noalias() -= G.transpose() * r1;
+    b.noalias() -= G.transpose() * a;
     const auto LS = S_.topLeftCorner(m_eq_, m_eq_).triangularView<Eigen::Lower>();
-    LS.solveInPlace(r2);
-    LS.transpose().solveInPlace(r2);
-    r1.noalias() += G * r2;
+    LS.solveInPlace(b);
+    LS.transpose().solveInPlace(b);
+    a.noalias() += G * b;
+    r2 = b.cast<double>();
   }
-  L.transpose().solveInPlace(r1);
+  L.transpose().solveInPlace(a);
+  r1 = a.cast<double>();
 }
 
 // E v (v: n) into out (m_eq) and out_n += Eᵀ l (l: m_eq).
@@ -289,17 +305,17 @@ void InteriorPointQp::solve_newton(const QpView& p, const Eigen::VectorXd& rcl,
 }
 
 // The largest alpha <= 1 keeping every slack and dual non-negative along the step.
-double InteriorPointQp::max_step() const noexcept {
+double InteriorPointQp::max_step(bool primal, bool dual) const noexcept {
   double alpha = 1.0;
   for (int k = 0; k < n_ + m_; ++k) {
     const Kind kind = kind_[static_cast<std::size_t>(k)];
     if (kind == lower || kind == both) {
-      alpha = boundary_step(sl_, dsl_, k, alpha);
-      alpha = boundary_step(zl_, dzl_, k, alpha);
+      if (primal) alpha = boundary_step(sl_, dsl_, k, alpha);
+      if (dual) alpha = boundary_step(zl_, dzl_, k, alpha);
     }
     if (kind == upper || kind == both) {
-      alpha = boundary_step(su_, dsu_, k, alpha);
-      alpha = boundary_step(zu_, dzu_, k, alpha);
+      if (primal) alpha = boundary_step(su_, dsu_, k, alpha);
+      if (dual) alpha = boundary_step(zu_, dzu_, k, alpha);
     }
   }
   return alpha;
@@ -315,14 +331,14 @@ double InteriorPointQp::complementarity_after(double alpha) const noexcept {
   return sz;
 }
 
-void InteriorPointQp::take_step(double alpha) noexcept {
-  x_ += alpha * dx_;
+void InteriorPointQp::take_step(double alpha_p, double alpha_d) noexcept {
+  x_ += alpha_p * dx_;
   const int c = n_ + m_;
-  sl_.head(c) += alpha * dsl_.head(c);
-  su_.head(c) += alpha * dsu_.head(c);
-  zl_.head(c) += alpha * dzl_.head(c);
-  zu_.head(c) += alpha * dzu_.head(c);
-  lam_.head(c) += alpha * dlam_.head(c);
+  sl_.head(c) += alpha_p * dsl_.head(c);
+  su_.head(c) += alpha_p * dsu_.head(c);
+  zl_.head(c) += alpha_d * dzl_.head(c);
+  zu_.head(c) += alpha_d * dzu_.head(c);
+  lam_.head(c) += alpha_d * dlam_.head(c);
 }
 
 // OSQP's convention: H x + g + y_b + Aᵀ y_r = 0, i.e. y = -v.
@@ -343,7 +359,7 @@ bool InteriorPointQp::mehrotra_start(const QpView& p) noexcept {
   rcl_.head(c) = sl_.head(c).cwiseProduct(zl_.head(c));
   rcu_.head(c) = su_.head(c).cwiseProduct(zu_.head(c));
   solve_newton(p, rcl_, rcu_);
-  take_step(1.0);
+  take_step(1.0, 1.0);
   if (n_sides_ == 0) return true;
   double min_s = kInf, min_z = kInf;
   for_each_side([&](int, double& s, double& z, const double&, const double&) {
@@ -382,13 +398,24 @@ void InteriorPointQp::direction(const QpView& p, bool centre_only) noexcept {
   }
   // 1. Predictor (affine scaling): complementarity target 0.
   solve_newton(p, rcl_, rcu_);
-  const double alpha_aff = max_step();
+  const double alpha_aff = max_step(true, true);
   const double mu_aff = n_sides_ > 0 ? complementarity_after(alpha_aff) / n_sides_ : 0.0;
   const double sigma = mu > 0.0 ? std::clamp(std::pow(mu_aff / mu, 3.0), 0.0, 1.0) : 0.0;
   // 2. Corrector: centring sigma mu and the second-order term ds_aff dz_aff.
   rcl_.head(c).array() += dsl_.head(c).array() * dzl_.head(c).array() - sigma * mu;
   rcu_.head(c).array() += dsu_.head(c).array() * dzu_.head(c).array() - sigma * mu;
   solve_newton(p, rcl_, rcu_);
+}
+
+// Step lengths, a fraction step_fraction of the way to the boundary: one for primal and dual
+// when H couples them (H x enters the stationarity), else (H = 0: an LP) one each.
+void InteriorPointQp::step_lengths(double& alpha_p, double& alpha_d) const noexcept {
+  if (separate_steps_) {
+    alpha_p = std::min(1.0, settings_.step_fraction * max_step(true, false));
+    alpha_d = std::min(1.0, settings_.step_fraction * max_step(false, true));
+  } else {
+    alpha_p = alpha_d = std::min(1.0, settings_.step_fraction * max_step(true, true));
+  }
 }
 
 // The worst of the three relative residuals of the current point (after converged()).
@@ -403,15 +430,21 @@ void InteriorPointQp::save_best() noexcept {
   best_info_ = info_;
 }
 
-// ---- Crossover: multipliers on the identified active set ----------------------------------
-// The normal equations lose the dual step's accuracy when w spans many decades (rows parallel to
-// 1e-7: the stationarity residual stalls near 1e-4 while x is already 1e-10 from the optimum).
-// The active set is read from the final point instead: equalities, and the inequality sides with
-// z >= s, by decreasing z / s, each kept if independent of those before it (incremental
-// Householder QR of the inward normals; a part outside their span above kCrossoverIndep of its
-// norm: parallel to 1e-7 passes, exact copies do not). The multipliers solve R u = Q1ᵀ (H x + g)
-// (least squares; exact when the set carries the gradient); an inequality with u < 0 leaves and
-// the solve is repeated (at most kCrossoverDrops times).
+// ---- Crossover: multipliers of the final x by non-negative least squares ------------------
+// Near rows parallel to 1e-7 the interior point's multipliers drift along the dual's near-null
+// direction (|y| 1e5 - 1e8 against O(1) at the optimum), and the certified check then fails
+// on round-off times |y| although x is right. The crossover keeps x and computes new
+// multipliers: the constraints active at x (equalities, and inequality sides whose slack is
+// below slack_tol per unit row norm, relative to max(1, |b| / |a|)) are the columns n_k
+// (inward normals), and
+//   min | N u - (H x + g) |_2   s.t.  u_k >= 0 for inequality sides (equalities free)
+// is solved by Lawson & Hanson's NNLS (Solving Least Squares Problems, 1974, ch. 23): the
+// passive set grows by the column with the largest n_kᵀ (residual); a least-squares solution
+// with a non-positive entry moves back to the boundary and those columns leave. Least squares
+// on the passive set by Householder QR, appended column by column (O(n q) per column; a removal
+// rebuilds it); a column dependent on the passive ones (a part outside their span below
+// ... (see append_column: Tikhonov rows lambda |u|^2 make every column independent and pick,
+// among the near-solutions that rows parallel to 1e-7 allow, the one of moderate norm).
 
 // The inward normal of candidate i (side +1 lower / -1 upper, 0 equality) into col.
 void InteriorPointQp::candidate_normal(const QpView& p, int i, Eigen::Ref<Eigen::VectorXd> col) const noexcept {
@@ -425,92 +458,172 @@ void InteriorPointQp::candidate_normal(const QpView& p, int i, Eigen::Ref<Eigen:
   }
 }
 
-// Candidates in order: equalities, then inequality sides with z >= s by decreasing z / s.
-void InteriorPointQp::crossover_candidates() noexcept {
+// Candidates: equalities, then the inequality sides active at x (see above).
+void InteriorPointQp::crossover_candidates(const QpView& p, double slack_tol) noexcept {
   n_cand_ = 0;
-  for (int e = 0; e < m_eq_; ++e) {
-    cand_k_[static_cast<std::size_t>(n_cand_)] = eq_k_[static_cast<std::size_t>(e)];
-    cand_side_[static_cast<std::size_t>(n_cand_)] = 0;
-    cand_ratio_[static_cast<std::size_t>(n_cand_++)] = kInf;
-  }
+  auto add = [this](int k, int side) {
+    cand_k_[static_cast<std::size_t>(n_cand_)] = k;
+    cand_side_[static_cast<std::size_t>(n_cand_++)] = side;
+  };
+  for (int e = 0; e < m_eq_; ++e) add(eq_k_[static_cast<std::size_t>(e)], 0);
+  constraint_values(p, x_);
   for (int k = 0; k < n_ + m_; ++k) {
     const Kind kind = kind_[static_cast<std::size_t>(k)];
-    if ((kind == lower || kind == both) && zl_[k] >= sl_[k]) {
-      cand_k_[static_cast<std::size_t>(n_cand_)] = k;
-      cand_side_[static_cast<std::size_t>(n_cand_)] = 1;
-      cand_ratio_[static_cast<std::size_t>(n_cand_++)] = zl_[k] / sl_[k];
-    }
-    if ((kind == upper || kind == both) && zu_[k] >= su_[k]) {
-      cand_k_[static_cast<std::size_t>(n_cand_)] = k;
-      cand_side_[static_cast<std::size_t>(n_cand_)] = -1;
-      cand_ratio_[static_cast<std::size_t>(n_cand_++)] = zu_[k] / su_[k];
-    }
+    const double norm = k < n_ ? 1.0 : p.A.row(k - n_).norm();
+    if (!(norm > 0.0)) continue;
+    auto active = [&](double slack, double b) {
+      return slack / norm <= slack_tol * std::max(1.0, std::abs(b) / norm);
+    };
+    if ((kind == lower || kind == both) && active(cx_[k] - lo_[k], lo_[k])) add(k, 1);
+    if ((kind == upper || kind == both) && active(up_[k] - cx_[k], up_[k])) add(k, -1);
   }
-  for (int i = 0; i < n_cand_; ++i) order_[static_cast<std::size_t>(i)] = i;
-  std::sort(order_.begin(), order_.begin() + n_cand_, [this](int a, int b) {
-    return cand_ratio_[static_cast<std::size_t>(a)] > cand_ratio_[static_cast<std::size_t>(b)];
-  });
 }
 
-// The set of independent candidates (skipping dropped ones) in QR_ / tau_; returns its size.
-int InteriorPointQp::crossover_qr(const QpView& p) noexcept {
-  int q = 0;
-  for (int o = 0; o < n_cand_ && q < n_; ++o) {
-    const int i = order_[static_cast<std::size_t>(o)];
-    if (dropped_[static_cast<std::size_t>(i)]) continue;
-    auto col = QR_.col(q);
-    candidate_normal(p, i, col);
-    const double norm = col.norm();
-    for (int j = 0; j < q; ++j) {  // apply the reflectors H_0 .. H_{q-1}
-      col.tail(n_ - j).applyHouseholderOnTheLeft(QR_.col(j).segment(j + 1, n_ - j - 1), tau_[j],
+// Appends candidate i to the passive set's QR (QR_, tau_, set_, q_pass_). The columns are
+// [n_k; lambda e_q] (Tikhonov rows below the n rows of the normals), so no column is dependent;
+// false only when the set is full.
+bool InteriorPointQp::append_column(const QpView& p, int i) noexcept {
+  const int rows = 2 * n_;
+  if (q_pass_ >= n_) return false;
+  const int q = q_pass_;
+  auto col = QR_.col(q).head(rows);
+  candidate_normal(p, i, col.head(n_));
+  col.tail(n_).setZero();
+  col[n_ + q] = nnls_lambda_;
+  for (int j = 0; j < q; ++j) {  // apply the reflectors H_0 .. H_{q-1}
+    col.tail(rows - j).applyHouseholderOnTheLeft(QR_.col(j).segment(j + 1, rows - j - 1), tau_[j],
                                                  work_.data());
-    }
-    const double tail = col.tail(n_ - q).norm();
-    if (!(tail > kCrossoverIndep * norm)) continue;
-    double beta = 0.0;
-    col.tail(n_ - q).makeHouseholderInPlace(tau_[q], beta);
-    col[q] = beta;
-    set_[static_cast<std::size_t>(q++)] = i;
   }
-  return q;
+  double beta = 0.0;
+  col.tail(rows - q).makeHouseholderInPlace(tau_[q], beta);
+  col[q] = beta;
+  set_[static_cast<std::size_t>(q)] = i;
+  ++q_pass_;
+  return true;
 }
 
-bool InteriorPointQp::crossover(const QpView& p) noexcept {
-  crossover_candidates();
-  std::fill(dropped_.begin(), dropped_.begin() + n_cand_, std::uint8_t{0});
+// The passive set without the columns flagged in dropped_ (QR rebuilt).
+void InteriorPointQp::rebuild_passive(const QpView& p) noexcept {
+  int kept = 0;
+  for (int j = 0; j < q_pass_; ++j) {
+    const int i = set_[static_cast<std::size_t>(j)];
+    if (!dropped_[static_cast<std::size_t>(i)]) order_[static_cast<std::size_t>(kept++)] = i;
+  }
+  q_pass_ = 0;
+  for (int j = 0; j < kept; ++j) {
+    const int i = order_[static_cast<std::size_t>(j)];
+    if (!append_column(p, i)) in_set_[static_cast<std::size_t>(i)] = 0;
+  }
+}
+
+// Least squares on the passive set: u_[j] for set_[j] minimises |N_P u - r|^2 + lambda^2 |u|^2
+// (R u = (Qᵀ [r; 0]).head(q), r = H x + g).
+void InteriorPointQp::passive_least_squares() noexcept {
+  const int rows = 2 * n_;
+  auto b = ls_rhs_.head(rows);
+  b.head(n_) = tmp_n_;
+  b.tail(n_).setZero();
+  for (int j = 0; j < q_pass_; ++j) {
+    b.tail(rows - j).applyHouseholderOnTheLeft(QR_.col(j).segment(j + 1, rows - j - 1), tau_[j],
+                                               work_.data());
+  }
+  auto z = u_.head(q_pass_);
+  z = b.head(q_pass_);
+  QR_.topLeftCorner(q_pass_, q_pass_).triangularView<Eigen::Upper>().solveInPlace(z);
+}
+
+// res = r - N_P u into rho_ (u in cand_u_).
+void InteriorPointQp::nnls_residual(const QpView& p) noexcept {
+  rho_ = tmp_n_;
+  for (int j = 0; j < q_pass_; ++j) {
+    const int i = set_[static_cast<std::size_t>(j)];
+    candidate_normal(p, i, t_);
+    rho_ -= cand_u_[static_cast<std::size_t>(i)] * t_;
+  }
+}
+
+bool InteriorPointQp::crossover(const QpView& p, double slack_tol) noexcept {
+  crossover_candidates(p, slack_tol);
   tmp_n_.noalias() = p.H * x_.head(n_);
   tmp_n_ += p.g;
-  for (int pass = 0; pass <= kCrossoverDrops; ++pass) {
-    const int q = crossover_qr(p);
-    // u = R^{-1} (Qᵀ (H x + g)).head(q)
-    rho_ = tmp_n_;
-    for (int j = 0; j < q; ++j) {
-      rho_.tail(n_ - j).applyHouseholderOnTheLeft(QR_.col(j).segment(j + 1, n_ - j - 1), tau_[j],
-                                                  work_.data());
+  const double r_scale = std::max(1.0, tmp_n_.lpNorm<Eigen::Infinity>());
+  double col_scale = 0.0;
+  for (int i = 0; i < n_cand_; ++i) {
+    const int k = cand_k_[static_cast<std::size_t>(i)];
+    col_scale = std::max(col_scale, k < n_ ? 1.0 : p.A.row(k - n_).norm());
+  }
+  nnls_lambda_ = kNnlsRegularisation * std::max(col_scale, 1e-300);
+  for (int i = 0; i < n_cand_; ++i) cand_u_[static_cast<std::size_t>(i)] = 0.0;
+  for (int i = 0; i < n_cand_; ++i) in_set_[static_cast<std::size_t>(i)] = std::uint8_t{0};
+  for (int i = 0; i < n_cand_; ++i) dropped_[static_cast<std::size_t>(i)] = std::uint8_t{0};
+  for (int i = 0; i < n_cand_; ++i) blocked_[static_cast<std::size_t>(i)] = std::uint8_t{0};
+  q_pass_ = 0;
+  for (int i = 0; i < n_cand_; ++i) {  // equalities: always passive (free)
+    if (cand_side_[static_cast<std::size_t>(i)] == 0 && append_column(p, i)) in_set_[static_cast<std::size_t>(i)] = 1;
+  }
+  const int max_outer = 3 * n_cand_ + 10;
+  for (int outer = 0; outer <= max_outer; ++outer) {
+    // Inner loop: the least-squares solution on the passive set, kept feasible.
+    for (int inner = 0; inner <= n_cand_; ++inner) {
+      passive_least_squares();
+      double alpha = 1.0;
+      int blocking = -1;
+      for (int j = 0; j < q_pass_; ++j) {
+        const int i = set_[static_cast<std::size_t>(j)];
+        const double ui = cand_u_[static_cast<std::size_t>(i)];
+        if (cand_side_[static_cast<std::size_t>(i)] != 0 && u_[j] <= 0.0) {
+          const double a = ui / std::max(ui - u_[j], 1e-300);
+          if (a < alpha) {
+            alpha = a;
+            blocking = i;
+          }
+        }
+      }
+      bool removed = false;
+      for (int j = 0; j < q_pass_; ++j) {
+        const int i = set_[static_cast<std::size_t>(j)];
+        double& ui = cand_u_[static_cast<std::size_t>(i)];
+        ui += alpha * (u_[j] - ui);
+        if (cand_side_[static_cast<std::size_t>(i)] != 0 && (i == blocking || ui <= 0.0) &&
+            (blocking >= 0 || u_[j] <= 0.0)) {
+          ui = 0.0;
+          dropped_[static_cast<std::size_t>(i)] = 1;
+          in_set_[static_cast<std::size_t>(i)] = 0;
+          removed = true;
+        }
+      }
+      if (!removed) break;
+      rebuild_passive(p);
+      for (int i = 0; i < n_cand_; ++i) dropped_[static_cast<std::size_t>(i)] = std::uint8_t{0};
     }
-    auto u = u_.head(q);
-    u = rho_.head(q);
-    QR_.topLeftCorner(q, q).triangularView<Eigen::Upper>().solveInPlace(u);
-    int worst = -1;
-    double worst_u = 0.0;
-    for (int j = 0; j < q; ++j) {
-      const int i = set_[static_cast<std::size_t>(j)];
-      if (cand_side_[static_cast<std::size_t>(i)] != 0 && u[j] < worst_u) {
-        worst_u = u[j];
-        worst = i;
+    // The column with the largest n_kᵀ res joins the passive set; none: optimal.
+    nnls_residual(p);
+    int best = -1;
+    double best_w = 0.0;
+    for (int i = 0; i < n_cand_; ++i) {
+      if (in_set_[static_cast<std::size_t>(i)] || blocked_[static_cast<std::size_t>(i)]) continue;
+      candidate_normal(p, i, t_);
+      const double w = t_.dot(rho_);
+      if (w > best_w && w > kNnlsTol * r_scale * t_.norm()) {
+        best_w = w;
+        best = i;
       }
     }
-    if (worst < 0) {
+    if (best < 0) {
       v_.head(n_ + m_).setZero();
-      for (int j = 0; j < q; ++j) {
-        const int i = set_[static_cast<std::size_t>(j)];
+      for (int i = 0; i < n_cand_; ++i) {
         const int k = cand_k_[static_cast<std::size_t>(i)];
-        v_[k] += cand_side_[static_cast<std::size_t>(i)] < 0 ? -u[j] : u[j];
+        const double ui = cand_u_[static_cast<std::size_t>(i)];
+        v_[k] += cand_side_[static_cast<std::size_t>(i)] < 0 ? -ui : ui;
       }
       multipliers();
       return true;
     }
-    dropped_[static_cast<std::size_t>(worst)] = 1;
+    if (append_column(p, best)) {
+      in_set_[static_cast<std::size_t>(best)] = 1;
+    } else {
+      blocked_[static_cast<std::size_t>(best)] = 1;
+    }
   }
   return false;
 }
@@ -521,6 +634,7 @@ Status InteriorPointQp::solve(const QpView& p) noexcept {
   m_ = static_cast<int>(p.A.rows());
   if (n_ > n_cap_ || m_ > m_cap_ || n_ < 1) return info_.status = Status::invalid_input;
   classify(p);
+  separate_steps_ = p.H.cwiseAbs().maxCoeff() == 0.0;
   Status status = mehrotra_start(p) ? Status::iteration_limit : Status::ill_conditioned;
   best_merit_ = kInf;
   for (int it = 0; status == Status::iteration_limit && it <= settings_.max_iter; ++it) {
@@ -538,15 +652,16 @@ Status InteriorPointQp::solve(const QpView& p) noexcept {
     } else {
       // 3. Step: a fraction of the way to the boundary; a collapsed step retries as pure centring.
       direction(p, false);
-      double alpha = std::min(1.0, settings_.step_fraction * max_step());
-      if (!(alpha > kMinStep)) {
+      double alpha_p = 0.0, alpha_d = 0.0;
+      step_lengths(alpha_p, alpha_d);
+      if (!(std::min(alpha_p, alpha_d) > kMinStep)) {
         direction(p, true);
-        alpha = std::min(1.0, settings_.step_fraction * max_step());
+        step_lengths(alpha_p, alpha_d);
       }
-      if (!(alpha > kMinStep) || !dx_.allFinite()) {
+      if (!(std::min(alpha_p, alpha_d) > kMinStep) || !dx_.allFinite()) {
         status = Status::ill_conditioned;
       } else {
-        take_step(alpha);
+        take_step(alpha_p, alpha_d);
       }
     }
   }

@@ -39,6 +39,15 @@ Side side_of(const QpView& p, int k, const Eigen::Ref<const Eigen::VectorXd>& yb
   return {lower_of(p.bl[k - n]), upper_of(p.bu[k - n]), yr[k - n]};
 }
 
+// How far x*_j may lie from x_j: the farther bound of a finite box (exact), else max(1, |x_j|)
+// (an assumption: x* within the size of x).
+double distance_bound(const QpView& p, int j, double xj) {
+  const bool lo = std::isfinite(p.lb[j]) && std::abs(p.lb[j]) < kInfinity;
+  const bool up = std::isfinite(p.ub[j]) && std::abs(p.ub[j]) < kInfinity;
+  if (lo && up) return std::max({p.ub[j] - xj, xj - p.lb[j], 0.0});
+  return std::max(1.0, std::abs(xj));
+}
+
 }  // namespace
 
 KktResiduals kkt_residuals(const QpView& p, const Eigen::Ref<const Eigen::VectorXd>& x,
@@ -63,8 +72,11 @@ KktResiduals kkt_residuals(const QpView& p, const Eigen::Ref<const Eigen::Vector
                                  yb.lpNorm<Eigen::Infinity>(), aty.lpNorm<Eigen::Infinity>()});
   double stat = 0.0;
   long double xhx = 0.0L, gx = 0.0L;
+  long double rx = 0.0L;  // sum_j |r_d,j| |x*_j - x_j|_max: bounds r_dᵀ (x* - x), see the header
   for (int j = 0; j < n; ++j) {
-    stat = std::max(stat, std::abs(hx[j] + p.g[j] + yb[j] + aty[j]));
+    const double rj = std::abs(hx[j] + p.g[j] + yb[j] + aty[j]);
+    stat = std::max(stat, rj);
+    rx += static_cast<long double>(rj) * distance_bound(p, j, x[j]);
     xhx += static_cast<long double>(x[j]) * hx[j];
     gx += static_cast<long double>(p.g[j]) * x[j];
   }
@@ -98,11 +110,12 @@ KktResiduals kkt_residuals(const QpView& p, const Eigen::Ref<const Eigen::Vector
   const long double f = 0.5L * xhx + gx;
   const long double d = -0.5L * xhx - sigma;
   r.objective = static_cast<double>(f);
-  // The gap bounds |f(x) - f*| only up to sigma's round-off (each y_k b_k is a double product)
-  // and, for an x that violates a constraint, the multipliers times the violations (f(x) may lie
-  // that far below f*): both are counted, so huge multipliers cannot hide an error.
+  // The gap bounds |f(x) - f*| only up to sigma's round-off (each y_k b_k is a double product),
+  // for an x that violates a constraint, the multipliers times the violations (f(x) may lie
+  // that far below f*), and for a y that is not stationary, |r_d|ᵀ |x* - x| (distance_bound):
+  // all are counted, so huge multipliers cannot hide an error.
   const long double u = std::numeric_limits<double>::epsilon() / 2;
-  const long double err = std::abs(f - d) + u * sigma_abs + y_viol;
+  const long double err = std::abs(f - d) + u * sigma_abs + y_viol + rx;
   r.gap = static_cast<double>(err / std::max({1.0L, std::abs(f), std::abs(d)}));
   return r;
 }

@@ -44,6 +44,29 @@ TEST(qpKktCheck, WrongSignMultiplierOnAMissingSideIsRejected) {
   EXPECT_DOUBLE_EQ(truth.objective, -0.5);
 }
 
+// min -1e-9 x2, 0 <= x <= 1e3: f* = -1e-6 at x2 = 1e3. The point x = 0 with y = 0 leaves a
+// stationarity residual of 1e-9 (relative: passes the dual test) and f - d = 0, yet it is 1e-6
+// off f*: weak duality needs a stationary y. The residual times the distance to the farther
+// bound (1e-9 * 1e3) now enters the gap, so it is rejected, while the optimum still passes.
+TEST(qpKktCheck, StationarityResidualTimesTheBoxEntersTheGap) {
+  Data d{Eigen::MatrixXd::Zero(2, 2), Eigen::MatrixXd::Zero(0, 2), Eigen::VectorXd(2),
+         Eigen::VectorXd::Zero(2),    Eigen::VectorXd::Constant(2, 1e3), Eigen::VectorXd(0),
+         Eigen::VectorXd(0)};
+  d.g << 0.0, -1e-9;
+  const Eigen::VectorXd none(0);
+  const KktResiduals fake = check(d, Eigen::VectorXd::Zero(2), Eigen::VectorXd::Zero(2), none);
+  EXPECT_NEAR(fake.dual, 1e-9, 1e-15);
+  EXPECT_EQ(fake.primal, 0.0);
+  EXPECT_NEAR(fake.gap, 1e-6, 1e-12);  // f - d = 0; the residual term 1e-9 * 1e3
+  EXPECT_FALSE(kkt_certified(fake, KktTolerances{}));
+  Eigen::VectorXd x(2), yb(2);
+  x << 0.0, 1e3;
+  yb << 0.0, 1e-9;  // upper side of x2 active
+  const KktResiduals truth = check(d, x, yb, none);
+  EXPECT_TRUE(kkt_certified(truth, KktTolerances{}));
+  EXPECT_NEAR(truth.objective, -1e-6, 1e-18);
+}
+
 // Box LP min cᵀx, 0 <= x <= 1 (closed form f* = sum min(c_j, 0)): at any vertex v, y = -c is
 // stationary; at a wrong vertex the multipliers sit on inactive sides, the gap is positive and
 // bounds f(v) - f* (weak duality), at the right vertex the gap is zero.

@@ -110,7 +110,8 @@
 // gap) and normals; a ray of unboundedness is D d~ tested on the original data; non_convex is the
 // rule above applied to the original H. A scaled solve that ends without such a verified verdict
 // (ill_conditioned, iteration_limit, or a scaled H that fails the convexity rule while H passes)
-// is solved once more unscaled, warm started from its working set (Info::unscaled_retry). The
+// is solved once more unscaled, warm started from its working set (Info::unscaled_retry), and
+// that retry's optimal x is always KKT-checked (it follows a failed verdict). The
 // scaling is recomputed only when H or A change (O(passes (n^2 + n m))); solves that change only
 // g and bounds rescale those vectors. Not applied with Changes::H_is_leading_block (the nested
 // factors would not nest after scaling). Allocates nothing after resize().
@@ -377,6 +378,7 @@ private:
   int warm_n_ = -1;
   bool have_x_ = false;
   Info info_{};
+  bool verify_retry_ = false;  // in the unscaled retry of a failed scaled solve (always checked)
   InteriorPointQp ipm_;        // interior-point recovery (capacity n, m)
   Eigen::VectorXd ipm_norm_;   // row norms of the original A for its KKT check
 };

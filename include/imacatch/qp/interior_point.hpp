@@ -43,7 +43,7 @@ struct InteriorPointSettings {
   int max_iter = 200;
   double tol = 1e-12;            // primal, stationarity and complementarity, relative
   double reg = 1e-12;            // delta: primal regularisation, relative to max(1, max diag H + w)
-  double reg_eq = 1e-12;         // delta_e: equality regularisation, relative to max diag S
+  double reg_eq = 1e-18;         // delta_e: equality regularisation, relative to max diag S
   double step_fraction = 0.995;  // fraction of the step to the boundary
 };
 
@@ -72,9 +72,10 @@ public:
   Eigen::Ref<const Eigen::VectorXd> y_bounds() const { return yb_.head(n_); }
   Eigen::Ref<const Eigen::VectorXd> y_rows() const { return yr_.head(m_); }
   const InteriorPointInfo& info() const { return info_; }
-  // Replaces the multipliers by those of the active set read from the final point (see the
-  // crossover in the source): false if no sign-consistent set was found (y unchanged).
-  bool crossover(const QpView& p) noexcept;
+  // Replaces the multipliers by those of the constraints active at the final x (slack below
+  // slack_tol per unit row norm, relative to max(1, |b| / |a|)), by non-negative least squares
+  // (see the crossover in the source); false if it did not finish (y unchanged).
+  bool crossover(const QpView& p, double slack_tol) noexcept;
 
 private:
   static constexpr int kRefinementSteps = 2;
@@ -94,13 +95,17 @@ private:
                               Eigen::VectorXd& out) const noexcept;
   void solve_reduced(const QpView& p) noexcept;
   void solve_newton(const QpView& p, const Eigen::VectorXd& rcl, const Eigen::VectorXd& rcu) noexcept;
-  double max_step() const noexcept;
+  double max_step(bool primal, bool dual) const noexcept;
+  void step_lengths(double& alpha_p, double& alpha_d) const noexcept;
   double complementarity_after(double alpha) const noexcept;
-  void take_step(double alpha) noexcept;
+  void take_step(double alpha_p, double alpha_d) noexcept;
   void multipliers() noexcept;
   void candidate_normal(const QpView& p, int i, Eigen::Ref<Eigen::VectorXd> col) const noexcept;
-  void crossover_candidates() noexcept;
-  int crossover_qr(const QpView& p) noexcept;
+  void crossover_candidates(const QpView& p, double slack_tol) noexcept;
+  bool append_column(const QpView& p, int i) noexcept;
+  void rebuild_passive(const QpView& p) noexcept;
+  void passive_least_squares() noexcept;
+  void nnls_residual(const QpView& p) noexcept;
   bool mehrotra_start(const QpView& p) noexcept;
   void direction(const QpView& p, bool centre_only) noexcept;
   double merit() const noexcept;
@@ -131,20 +136,29 @@ private:
   Eigen::VectorXd dsl_a_, dsu_a_, dzl_a_, dzu_a_;  // the predictor's step
   Eigen::VectorXd lam_e_, rhs2_, wcx_;  // per equality: dlambda, refinement residual; w C dx
   Eigen::VectorXd rcl_, rcu_, v_, tmp_n_;
-  Eigen::MatrixXd M_, B_, G_, S_;  // M = L Lᵀ, sqrt(w) A, L^{-1} Eᵀ, S
+  // The factors in long double (64-bit mantissa): near rows parallel to 1e-7, M's condition
+  // passes 1e16 long before the interior point converges.
+  using Real = long double;
+  using FactorMatrix = Eigen::Matrix<Real, Eigen::Dynamic, Eigen::Dynamic>;
+  using FactorVector = Eigen::Matrix<Real, Eigen::Dynamic, 1>;
+  FactorMatrix M_, B_, G_, S_;  // M = L Lᵀ, sqrt(w) A, L^{-1} Eᵀ, S
+  FactorVector fa_, fb_;        // right-hand sides of the factor solves
   Eigen::VectorXd yb_, yr_;
   double delta_ = 0.0;
+  bool separate_steps_ = false;  // H = 0: primal and dual step lengths apart
   Eigen::VectorXd best_x_, best_v_;  // the point of the smallest merit so far
   double best_merit_ = 0.0;
   InteriorPointInfo best_info_;
-  // Crossover: candidates (constraint, side +1 lower / -1 upper / 0 equality, z / s), their
-  // order, dropped flags, the accepted set and its QR.
-  static constexpr double kCrossoverIndep = 1e-10;
-  static constexpr int kCrossoverDrops = 20;
-  int n_cand_ = 0;
+  // Crossover (NNLS): candidates (constraint, side +1 lower / -1 upper / 0 equality), their
+  // multipliers, flags (passive, leaving, dependent), the passive set and its QR.
+  static constexpr double kNnlsRegularisation = 1e-9;  // lambda relative to the largest column
+  double nnls_lambda_ = 0.0;
+  Eigen::VectorXd ls_rhs_;
+  static constexpr double kNnlsTol = 1e-15;
+  int n_cand_ = 0, q_pass_ = 0;
   std::vector<int> cand_k_, cand_side_, order_, set_;
-  std::vector<double> cand_ratio_;
-  std::vector<std::uint8_t> dropped_;
+  std::vector<double> cand_u_;
+  std::vector<std::uint8_t> dropped_, in_set_, blocked_;
   Eigen::MatrixXd QR_;
   Eigen::VectorXd tau_, u_, work_;
 };

@@ -22,10 +22,18 @@
 //                The reported gap adds sigma's round-off bound u sum_k |y_k b_k| (u = 2^-53:
 //                each product is a double) and sum_k |y_k| violation_k (an x outside a side may
 //                lie that far below f*), so multipliers of 1e8 on rows violated by 1e-9 cannot
-//                pass as a 1e-8 gap.
+//                pass as a 1e-8 gap. It also adds sum_j |r_d,j| D_j, r_d = H x + g + y_b + Aᵀ y_r:
+//                weak duality holds only for stationary y; with a residual r_d,
+//                f* >= d(y) + r_dᵀ (x* - x), and |x*_j - x_j| <= D_j, the distance to the
+//                farther bound for a variable with a finite box (exact), else max(1, |x_j|)
+//                (assumed: x* within the size of x). (Found
+//                with the interior-point recovery: on an LP with rows parallel to 1e-7, a point
+//                with relative stationarity 1.2e-9 and |x - x*| = 6.6 passed a 9.7e-9 gap with
+//                an objective 2.0e-8 off.)
 // A stationary point with a multiplier of the wrong sign or on an inactive side fails dual_sign
-// or gap; by weak duality f(x) - f* <= f(x) - d(y) for feasible x, and the added terms cover the
-// round-off and the violation, so gap bounds the objective error.
+// or gap; by weak duality f(x) - f* <= f(x) - d(y) for feasible x and stationary y, and the
+// added terms cover the round-off, the violation and the stationarity residual, so gap bounds
+// the objective error.
 //
 // Infeasibility (farkas_residuals, farkas_certified): y (y_b, y_r) certifies that no x satisfies
 // the constraints when w = y_b + Aᵀ y_r = 0 and sigma(y) < 0 (for any feasible x,
