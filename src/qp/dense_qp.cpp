@@ -1443,7 +1443,6 @@ Status DenseQp::conclude(const QpView& p, Status status) noexcept {
 }
 
 Status DenseQp::solve(const QpView& p, const Changes& changes) noexcept {
-  const auto t0 = std::chrono::steady_clock::now();
   const bool scaled = settings_.scaling && !changes.H_is_leading_block && p.H.rows() >= 1 &&
                       p.H.rows() <= n_cap_ && p.A.rows() <= m_cap_;
   Status status;
@@ -1460,9 +1459,10 @@ Status DenseQp::solve(const QpView& p, const Changes& changes) noexcept {
   }
   if (settings_.interior_point &&
       (status == Status::ill_conditioned || status == Status::iteration_limit)) {
+    const auto t0 = std::chrono::steady_clock::now();
     status = interior_point_recovery(p, scaled && (info_.scaled || info_.unscaled_retry), status);
     info_.status = status;
-    info_.solve_time_s =
+    info_.solve_time_s +=
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
   return status;
