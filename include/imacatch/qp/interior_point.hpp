@@ -12,23 +12,34 @@
 // Newton step. With w_k = z_l/s_l + z_u/s_u the step solves the reduced KKT system
 //   [M  Eᵀ; E  0] [dx; -dlambda] = [rho; -r_e],   M = H + Cᵀ diag(w) C + delta I,
 // by the Cholesky factor M = L Lᵀ and the Schur complement S = (L^{-1}Eᵀ)ᵀ (L^{-1}Eᵀ) + delta_e I
-// (Cholesky; delta_e keeps redundant equalities factorisable). delta, delta_e only shape the
-// direction: the residuals that decide convergence are those of the unregularised problem.
-// Mehrotra's predictor (complementarity target 0) gives the centring sigma = (mu_aff / mu)^3;
-// the corrector adds the second-order term ds_aff dz_aff. One step length for primal and dual
-// (H couples x and z), a fraction step_fraction of the distance to the boundary.
-// Start: x = 0 clipped into the bounds, slacks max(their value, 1), duals 1 (meant for scaled
-// data, as DenseQp's Ruiz-equilibrated problem); infeasible start, the residuals fall with the
-// steps.
+// (Cholesky; delta_e keeps redundant equalities factorisable), both in long double: near rows
+// parallel to 1e-7 M's condition passes 1e16 long before convergence (double factors: 84 of the
+// 108 near_parallel problems recovered instead of 92, at a seventh of the cost). delta = reg
+// max(1, max diag H), delta_e = reg_eq max(1, max diag S), each raised by 100 until the factor
+// exists; reg_eq is small (1e-18) because near-parallel equalities carry constraints of size 1e-7
+// that a larger shift erases. Two steps of iterative refinement against the unregularised M0.
+// delta, delta_e only shape the direction: the residuals that decide convergence are those of
+// the unregularised problem. Mehrotra's predictor (complementarity target 0) gives the centring
+// sigma = (mu_aff / mu)^3; the corrector adds the second-order term ds_aff dz_aff; a collapsed
+// step (alpha below 1e-10) is retried as a pure centring step. Step lengths: a fraction
+// step_fraction of the distance to the boundary, one for primal and dual when H couples them,
+// separate ones when H = 0 (an LP).
+// Start (Mehrotra): from x = 0 clipped into the bounds with unit slacks and duals, one full
+// affine Newton step, then slacks and duals shifted positive (meant for scaled data, as
+// DenseQp's Ruiz-equilibrated problem); infeasible start, the residuals fall with the steps.
 // Stop (optimal): primal residual (per side, relative to max(1, |b|)), stationarity relative to
 // max(1, |g|, |H x|, |Cᵀ v|) and the complementarity s'z / max(1, |f|) all below tol. Else
-// iteration_limit after max_iter steps, or ill_conditioned when the step collapses (alpha below
-// 1e-10) or the factorisation fails at the largest regularisation. No infeasibility or
-// unboundedness verdicts: DenseQp uses this only to recover points, and certifies them itself.
+// iteration_limit after max_iter steps, or ill_conditioned when the step collapses or the
+// factorisation fails at the largest regularisation; the point returned is then the best one
+// seen (smallest of the three residuals' maximum). No infeasibility or unboundedness verdicts:
+// DenseQp uses this only to recover points, and certifies them itself.
+// Crossover (crossover()): new multipliers for the final x by non-negative least squares on the
+// constraints active at x (see the source).
 //
-// Real-time shape: resize(n, m) allocates everything; solve() does not throw or log, and
-// allocates nothing for small problems (Eigen's blocked rank update and Cholesky may take heap
-// scratch for n above a few hundred). Cost per step O(m n^2 + n^3 + n m_e^2).
+// Real-time shape: resize(n, m) allocates everything; solve() and crossover() do not throw or
+// log, and allocate nothing for small problems (Eigen's blocked rank update and Cholesky may
+// take heap scratch for n above a few hundred). Cost per step O(m n^2 + n^3 + n m_e^2) in long
+// double: 2-10 s at n = 400 (19-64 steps); only failed DenseQp solves pay it.
 #include "imacatch/qp/qp_view.hpp"
 #include "imacatch/qp/status.hpp"
 
@@ -42,7 +53,7 @@ namespace imacatch::qp {
 struct InteriorPointSettings {
   int max_iter = 200;
   double tol = 1e-12;            // primal, stationarity and complementarity, relative
-  double reg = 1e-12;            // delta: primal regularisation, relative to max(1, max diag H + w)
+  double reg = 1e-12;            // delta: primal regularisation, relative to max(1, max diag H)
   double reg_eq = 1e-18;         // delta_e: equality regularisation, relative to max diag S
   double step_fraction = 0.995;  // fraction of the step to the boundary
 };
