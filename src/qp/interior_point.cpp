@@ -58,11 +58,11 @@ void InteriorPointQp::resize(int n, int m) {
   ls_rhs_.setZero(2 * n);
   yr_.setZero(m);
   fa_.setZero(n);
+  fr_.setZero(n);
   fb_.setZero(c);
   M_.setZero(n, n);
-  B_.setZero(m, n);
-  G_.setZero(n, c);
-  S_.setZero(c, c);
+  G_.setZero(n, n);  // at most n equalities (see solve)
+  S_.setZero(n, n);
 }
 
 // Sides of every bound and row: equality (equal finite sides), lower, upper, both or none.
@@ -156,6 +156,24 @@ bool InteriorPointQp::converged(const QpView& p) noexcept {
   return primal <= tol && info_.dual_residual <= tol && info_.complementarity <= tol;
 }
 
+// The lower triangle of M += Aᵀ diag(w_rows) A, row by row in long double, skipping the zeros
+// of each row (rows of the Maros-Meszaros kind are sparse: O(nnz_i n) per row).
+void InteriorPointQp::add_row_weights(const QpView& p, Eigen::Ref<FactorMatrix> M) noexcept {
+  auto row = fr_.head(n_);
+  for (int i = 0; i < m_; ++i) {
+    const double wi = w_[n_ + i];
+    if (!(wi > 0.0)) continue;
+    for (int j = 0; j < n_; ++j) row[j] = p.A(i, j);
+    for (int j = 0; j < n_; ++j) {
+      if (row[j] == 0) continue;
+      const Real f = static_cast<Real>(wi) * row[j];
+      for (int k = j; k < n_; ++k) {
+        if (row[k] != 0) M(k, j) += f * row[k];
+      }
+    }
+  }
+}
+
 // M = H + Cᵀ diag(w) C + delta I = L Lᵀ (lower triangle of M_) and, with equalities,
 // G = L^{-1} Eᵀ and S = Gᵀ G + delta_e I = L_S L_Sᵀ. delta grows by 100 until both factor.
 bool InteriorPointQp::factorize(const QpView& p) noexcept {
@@ -166,14 +184,12 @@ bool InteriorPointQp::factorize(const QpView& p) noexcept {
     if (kind == upper || kind == both) w += zu_[k] / su_[k];
     w_[k] = w;
   }
-  for (int i = 0; i < m_; ++i) {
-    B_.row(i).head(n_) = std::sqrt(static_cast<Real>(w_[n_ + i])) * p.A.row(i).cast<Real>();
-  }
+
   const double h_scale = std::max(1.0, p.H.diagonal().cwiseAbs().maxCoeff());
   auto M = M_.topLeftCorner(n_, n_);
   for (double reg = settings_.reg; reg <= 1e-2; reg *= 100.0) {
     M.triangularView<Eigen::Lower>() = p.H.cast<Real>();
-    if (m_ > 0) M.selfadjointView<Eigen::Lower>().rankUpdate(B_.topLeftCorner(m_, n_).transpose());
+    add_row_weights(p, M);
     M.diagonal() += w_.head(n_).cast<Real>();
     delta_ = reg * h_scale;
     M.diagonal().array() += static_cast<Real>(delta_);
@@ -634,6 +650,9 @@ Status InteriorPointQp::solve(const QpView& p) noexcept {
   m_ = static_cast<int>(p.A.rows());
   if (n_ > n_cap_ || m_ > m_cap_ || n_ < 1) return info_.status = Status::invalid_input;
   classify(p);
+  // More equalities than variables (necessarily redundant) are not handled: the factors are
+  // sized for n (a (n + m)^2 Schur complement in long double took 40 MB per planner pipeline).
+  if (m_eq_ > n_) return info_.status = Status::invalid_input;
   separate_steps_ = p.H.cwiseAbs().maxCoeff() == 0.0;
   Status status = mehrotra_start(p) ? Status::iteration_limit : Status::ill_conditioned;
   best_merit_ = kInf;

@@ -37,9 +37,10 @@
 // constraints active at x (see the source).
 //
 // Real-time shape: resize(n, m) allocates everything; solve() and crossover() do not throw or
-// log, and allocate nothing for small problems (Eigen's blocked rank update and Cholesky may
-// take heap scratch for n above a few hundred). Cost per step O(m n^2 + n^3 + n m_e^2) in long
-// double: 2-10 s at n = 400 (19-64 steps); only failed DenseQp solves pay it.
+// log, and allocate nothing for small problems (Eigen's blocked Cholesky may take heap scratch
+// for n above a few hundred). Cost per step O(sum_i nnz_i n + n^3 + n^2 m_e) in long double (M
+// is accumulated row by row, skipping zeros): 1.1-4.3 s at n = 400 (20-65 steps, one problem
+// per generator class); only failed DenseQp solves pay it. Memory: about 4 n^2 long doubles.
 #include "imacatch/qp/qp_view.hpp"
 #include "imacatch/qp/status.hpp"
 
@@ -77,7 +78,8 @@ public:
   int m() const { return m_cap_; }
   InteriorPointSettings& settings() { return settings_; }
 
-  // Solves p (sizes up to the capacity). Multipliers in OSQP's convention, as DenseQp's.
+  // Solves p (sizes up to the capacity; at most n equalities, else invalid_input). Multipliers
+  // in OSQP's convention, as DenseQp's.
   Status solve(const QpView& p) noexcept;
   Eigen::Ref<const Eigen::VectorXd> x() const { return x_.head(n_); }
   Eigen::Ref<const Eigen::VectorXd> y_bounds() const { return yb_.head(n_); }
@@ -89,6 +91,11 @@ public:
   bool crossover(const QpView& p, double slack_tol) noexcept;
 
 private:
+  // The factors in long double (64-bit mantissa): near rows parallel to 1e-7, M's condition
+  // passes 1e16 long before the interior point converges.
+  using Real = long double;
+  using FactorMatrix = Eigen::Matrix<Real, Eigen::Dynamic, Eigen::Dynamic>;
+  using FactorVector = Eigen::Matrix<Real, Eigen::Dynamic, 1>;
   static constexpr int kRefinementSteps = 2;
   static constexpr double kMinStep = 1e-10;  // a step below this has collapsed
   enum Kind : std::int8_t { none = 0, lower = 1, upper = 2, both = 3, equality = 4 };
@@ -99,6 +106,7 @@ private:
   void residuals(const QpView& p) noexcept;
   bool converged(const QpView& p) noexcept;
   bool factorize(const QpView& p) noexcept;
+  void add_row_weights(const QpView& p, Eigen::Ref<FactorMatrix> M) noexcept;
   void apply_factors(Eigen::VectorXd& r1, Eigen::Ref<Eigen::VectorXd> r2) noexcept;
   void equality_product(const QpView& p, const Eigen::VectorXd& v,
                         Eigen::Ref<Eigen::VectorXd> out) const noexcept;
@@ -147,13 +155,8 @@ private:
   Eigen::VectorXd dsl_a_, dsu_a_, dzl_a_, dzu_a_;  // the predictor's step
   Eigen::VectorXd lam_e_, rhs2_, wcx_;  // per equality: dlambda, refinement residual; w C dx
   Eigen::VectorXd rcl_, rcu_, v_, tmp_n_;
-  // The factors in long double (64-bit mantissa): near rows parallel to 1e-7, M's condition
-  // passes 1e16 long before the interior point converges.
-  using Real = long double;
-  using FactorMatrix = Eigen::Matrix<Real, Eigen::Dynamic, Eigen::Dynamic>;
-  using FactorVector = Eigen::Matrix<Real, Eigen::Dynamic, 1>;
-  FactorMatrix M_, B_, G_, S_;  // M = L Lᵀ, sqrt(w) A, L^{-1} Eᵀ, S
-  FactorVector fa_, fb_;        // right-hand sides of the factor solves
+  FactorMatrix M_, G_, S_;      // M = L Lᵀ, L^{-1} Eᵀ, S
+  FactorVector fa_, fb_, fr_;   // right-hand sides of the factor solves; one row of A
   Eigen::VectorXd yb_, yr_;
   double delta_ = 0.0;
   bool separate_steps_ = false;  // H = 0: primal and dual step lengths apart
