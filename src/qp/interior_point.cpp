@@ -37,8 +37,8 @@ void InteriorPointQp::resize(int n, int m) {
   kind_.assign(static_cast<std::size_t>(c), none);
   eq_k_.assign(static_cast<std::size_t>(c), 0);
   for (Eigen::VectorXd* v : {&lo_, &up_, &cx_, &sl_, &su_, &zl_, &zu_, &lam_, &rpl_, &rpu_, &re_,
-                             &w_, &h_, &dcx_, &dsl_, &dsu_, &dzl_, &dzu_, &dsl_a_, &dsu_a_,
-                             &dzl_a_, &dzu_a_, &rcl_, &rcu_, &v_, &dlam_, &rhs_e_, &lam_e_, &rhs2_, &wcx_}) {
+                             &w_, &h_, &dcx_, &dsl_, &dsu_, &dzl_, &dzu_, &rcl_, &rcu_, &v_,
+                             &dlam_, &rhs_e_, &lam_e_, &rhs2_, &wcx_}) {
     v->setZero(c);
   }
   for (Eigen::VectorXd* v : {&x_, &rd_, &rho_, &t_, &dx_, &tmp_n_, &yb_, &best_x_}) v->setZero(n);
@@ -558,88 +558,101 @@ void InteriorPointQp::nnls_residual(const QpView& p) noexcept {
   }
 }
 
-bool InteriorPointQp::crossover(const QpView& p, double slack_tol) noexcept {
-  crossover_candidates(p, slack_tol);
+// NNLS start: the right-hand side r = H x + g (tmp_n_), lambda from the largest column norm,
+// all multipliers zero, the equalities passive (free).
+void InteriorPointQp::nnls_start(const QpView& p) noexcept {
   tmp_n_.noalias() = p.H * x_.head(n_);
   tmp_n_ += p.g;
-  const double r_scale = std::max(1.0, tmp_n_.lpNorm<Eigen::Infinity>());
   double col_scale = 0.0;
   for (int i = 0; i < n_cand_; ++i) {
     const int k = cand_k_[static_cast<std::size_t>(i)];
     col_scale = std::max(col_scale, k < n_ ? 1.0 : p.A.row(k - n_).norm());
   }
   nnls_lambda_ = kNnlsRegularisation * std::max(col_scale, 1e-300);
-  for (int i = 0; i < n_cand_; ++i) cand_u_[static_cast<std::size_t>(i)] = 0.0;
-  for (int i = 0; i < n_cand_; ++i) in_set_[static_cast<std::size_t>(i)] = std::uint8_t{0};
-  for (int i = 0; i < n_cand_; ++i) dropped_[static_cast<std::size_t>(i)] = std::uint8_t{0};
-  for (int i = 0; i < n_cand_; ++i) blocked_[static_cast<std::size_t>(i)] = std::uint8_t{0};
-  q_pass_ = 0;
-  for (int i = 0; i < n_cand_; ++i) {  // equalities: always passive (free)
-    if (cand_side_[static_cast<std::size_t>(i)] == 0 && append_column(p, i)) in_set_[static_cast<std::size_t>(i)] = 1;
+  for (int i = 0; i < n_cand_; ++i) {
+    const auto si = static_cast<std::size_t>(i);
+    cand_u_[si] = 0.0;
+    in_set_[si] = dropped_[si] = blocked_[si] = 0;
   }
-  const int max_outer = 3 * n_cand_ + 10;
-  for (int outer = 0; outer <= max_outer; ++outer) {
-    // Inner loop: the least-squares solution on the passive set, kept feasible.
-    for (int inner = 0; inner <= n_cand_; ++inner) {
-      passive_least_squares();
-      double alpha = 1.0;
-      int blocking = -1;
-      for (int j = 0; j < q_pass_; ++j) {
-        const int i = set_[static_cast<std::size_t>(j)];
-        const double ui = cand_u_[static_cast<std::size_t>(i)];
-        if (cand_side_[static_cast<std::size_t>(i)] != 0 && u_[j] <= 0.0) {
-          const double a = ui / std::max(ui - u_[j], 1e-300);
-          if (a < alpha) {
-            alpha = a;
-            blocking = i;
-          }
+  q_pass_ = 0;
+  for (int i = 0; i < n_cand_; ++i) {
+    if (cand_side_[static_cast<std::size_t>(i)] == 0 && append_column(p, i)) {
+      in_set_[static_cast<std::size_t>(i)] = 1;
+    }
+  }
+}
+
+// Lawson-Hanson's inner loop: the least-squares solution on the passive set; while it has a
+// non-positive inequality entry, move from u towards it up to the first such entry (which
+// leaves with any other that reached zero) and solve again.
+void InteriorPointQp::nnls_feasible_least_squares(const QpView& p) noexcept {
+  for (int inner = 0; inner <= n_cand_; ++inner) {
+    passive_least_squares();
+    double alpha = 1.0;
+    int blocking = -1;
+    for (int j = 0; j < q_pass_; ++j) {
+      const auto i = static_cast<std::size_t>(set_[static_cast<std::size_t>(j)]);
+      if (cand_side_[i] != 0 && u_[j] <= 0.0) {
+        const double a = cand_u_[i] / std::max(cand_u_[i] - u_[j], 1e-300);
+        if (a < alpha) {
+          alpha = a;
+          blocking = static_cast<int>(i);
         }
       }
-      bool removed = false;
-      for (int j = 0; j < q_pass_; ++j) {
-        const int i = set_[static_cast<std::size_t>(j)];
-        double& ui = cand_u_[static_cast<std::size_t>(i)];
-        ui += alpha * (u_[j] - ui);
-        if (cand_side_[static_cast<std::size_t>(i)] != 0 && (i == blocking || ui <= 0.0) &&
-            (blocking >= 0 || u_[j] <= 0.0)) {
-          ui = 0.0;
-          dropped_[static_cast<std::size_t>(i)] = 1;
-          in_set_[static_cast<std::size_t>(i)] = 0;
-          removed = true;
-        }
-      }
-      if (!removed) break;
-      rebuild_passive(p);
-      for (int i = 0; i < n_cand_; ++i) dropped_[static_cast<std::size_t>(i)] = std::uint8_t{0};
     }
-    // The column with the largest n_kᵀ res joins the passive set; none: optimal.
-    nnls_residual(p);
-    int best = -1;
-    double best_w = 0.0;
-    for (int i = 0; i < n_cand_; ++i) {
-      if (in_set_[static_cast<std::size_t>(i)] || blocked_[static_cast<std::size_t>(i)]) continue;
-      candidate_normal(p, i, t_);
-      const double w = t_.dot(rho_);
-      if (w > best_w && w > kNnlsTol * r_scale * t_.norm()) {
-        best_w = w;
-        best = i;
+    bool removed = false;
+    for (int j = 0; j < q_pass_; ++j) {
+      const int i = set_[static_cast<std::size_t>(j)];
+      const auto si = static_cast<std::size_t>(i);
+      cand_u_[si] += alpha * (u_[j] - cand_u_[si]);
+      if (cand_side_[si] != 0 && (i == blocking || cand_u_[si] <= 0.0) &&
+          (blocking >= 0 || u_[j] <= 0.0)) {
+        cand_u_[si] = 0.0;
+        dropped_[si] = 1;
+        in_set_[si] = 0;
+        removed = true;
       }
     }
-    if (best < 0) {
+    if (!removed) return;
+    rebuild_passive(p);
+    for (int i = 0; i < n_cand_; ++i) dropped_[static_cast<std::size_t>(i)] = 0;
+  }
+}
+
+// The non-passive column with the largest n_kᵀ (r - N_P u) above kNnlsTol (relative), or -1.
+int InteriorPointQp::nnls_entering(const QpView& p) noexcept {
+  nnls_residual(p);
+  const double r_scale = std::max(1.0, tmp_n_.lpNorm<Eigen::Infinity>());
+  int best = -1;
+  double best_w = 0.0;
+  for (int i = 0; i < n_cand_; ++i) {
+    if (in_set_[static_cast<std::size_t>(i)] || blocked_[static_cast<std::size_t>(i)]) continue;
+    candidate_normal(p, i, t_);
+    const double w = t_.dot(rho_);
+    if (w > best_w && w > kNnlsTol * r_scale * t_.norm()) {
+      best_w = w;
+      best = i;
+    }
+  }
+  return best;
+}
+
+bool InteriorPointQp::crossover(const QpView& p, double slack_tol) noexcept {
+  crossover_candidates(p, slack_tol);
+  nnls_start(p);
+  for (int outer = 0; outer <= 3 * n_cand_ + 10; ++outer) {
+    nnls_feasible_least_squares(p);
+    const int entering = nnls_entering(p);
+    if (entering < 0) {  // optimal: the multipliers become v (inward normals: upper sides -u)
       v_.head(n_ + m_).setZero();
       for (int i = 0; i < n_cand_; ++i) {
-        const int k = cand_k_[static_cast<std::size_t>(i)];
-        const double ui = cand_u_[static_cast<std::size_t>(i)];
-        v_[k] += cand_side_[static_cast<std::size_t>(i)] < 0 ? -ui : ui;
+        const auto si = static_cast<std::size_t>(i);
+        v_[cand_k_[si]] += cand_side_[si] < 0 ? -cand_u_[si] : cand_u_[si];
       }
       multipliers();
       return true;
     }
-    if (append_column(p, best)) {
-      in_set_[static_cast<std::size_t>(best)] = 1;
-    } else {
-      blocked_[static_cast<std::size_t>(best)] = 1;
-    }
+    (append_column(p, entering) ? in_set_ : blocked_)[static_cast<std::size_t>(entering)] = 1;
   }
   return false;
 }

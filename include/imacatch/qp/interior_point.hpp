@@ -125,6 +125,9 @@ private:
   void rebuild_passive(const QpView& p) noexcept;
   void passive_least_squares() noexcept;
   void nnls_residual(const QpView& p) noexcept;
+  void nnls_start(const QpView& p) noexcept;
+  void nnls_feasible_least_squares(const QpView& p) noexcept;
+  int nnls_entering(const QpView& p) noexcept;
   bool mehrotra_start(const QpView& p) noexcept;
   void direction(const QpView& p, bool centre_only) noexcept;
   double merit() const noexcept;
@@ -152,7 +155,6 @@ private:
   Eigen::VectorXd rd_, rpl_, rpu_, re_;  // residuals: stationarity, lower, upper, equality
   Eigen::VectorXd w_, h_, rho_, t_, dlam_, rhs_e_;
   Eigen::VectorXd dx_, dcx_, dsl_, dsu_, dzl_, dzu_;  // the step
-  Eigen::VectorXd dsl_a_, dsu_a_, dzl_a_, dzu_a_;  // the predictor's step
   Eigen::VectorXd lam_e_, rhs2_, wcx_;  // per equality: dlambda, refinement residual; w C dx
   Eigen::VectorXd rcl_, rcu_, v_, tmp_n_;
   FactorMatrix M_, G_, S_;      // M = L Lᵀ, L^{-1} Eᵀ, S
