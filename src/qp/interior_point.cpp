@@ -125,9 +125,11 @@ void InteriorPointQp::residuals(const QpView& p) noexcept {
     rpu_[k] = (kind == upper || kind == both) ? (up_[k] - cx_[k]) - su_[k] : 0.0;
     re_[k] = kind == equality ? cx_[k] - lo_[k] : 0.0;
   }
-  tmp_n_.noalias() = p.H * x_;
-  rd_ = tmp_n_ + p.g - v_.head(n_);
-  if (m_ > 0) rd_.noalias() -= p.A.transpose() * v_.segment(n_, m_);
+  auto hx = tmp_n_.head(n_);
+  auto rd = rd_.head(n_);
+  hx.noalias() = p.H * x_.head(n_);
+  rd = hx + p.g - v_.head(n_);
+  if (m_ > 0) rd.noalias() -= p.A.transpose() * v_.segment(n_, m_);
 }
 
 // The stop test of the header; fills info_'s residuals.
@@ -140,16 +142,18 @@ bool InteriorPointQp::converged(const QpView& p) noexcept {
     primal = std::max(primal, r / std::max(1.0, b));
   }
   // Cᵀ v into rho_ as scratch.
-  rho_ = v_.head(n_);
-  if (m_ > 0) rho_.noalias() += p.A.transpose() * v_.segment(n_, m_);
+  auto ctv = rho_.head(n_);
+  const auto hx = tmp_n_.head(n_);
+  ctv = v_.head(n_);
+  if (m_ > 0) ctv.noalias() += p.A.transpose() * v_.segment(n_, m_);
   const double scale = std::max({1.0, p.g.lpNorm<Eigen::Infinity>(),
-                                 tmp_n_.lpNorm<Eigen::Infinity>(), rho_.lpNorm<Eigen::Infinity>()});
+                                 hx.lpNorm<Eigen::Infinity>(), ctv.lpNorm<Eigen::Infinity>()});
   const double sz = (n_sides_ > 0) ? sl_.head(n_ + m_).dot(zl_.head(n_ + m_)) +
                                          su_.head(n_ + m_).dot(zu_.head(n_ + m_))
                                    : 0.0;
-  info_.objective = 0.5 * x_.dot(tmp_n_) + p.g.dot(x_);
+  info_.objective = 0.5 * x_.head(n_).dot(hx) + p.g.dot(x_.head(n_));
   info_.primal_residual = primal;
-  info_.dual_residual = rd_.lpNorm<Eigen::Infinity>() / scale;
+  info_.dual_residual = rd_.head(n_).lpNorm<Eigen::Infinity>() / scale;
   info_.complementarity = sz / std::max(1.0, std::abs(info_.objective));
   info_.mu = n_sides_ > 0 ? sz / n_sides_ : 0.0;
   const double tol = settings_.tol;
@@ -218,7 +222,7 @@ bool InteriorPointQp::factorize(const QpView& p) noexcept {
 }
 
 // [dx; dlam_eq] from the factors: M dx - Eᵀ dlam = r1, E dx = r2 (regularised M and S).
-void InteriorPointQp::apply_factors(Eigen::VectorXd& r1, Eigen::Ref<Eigen::VectorXd> r2) noexcept {
+void InteriorPointQp::apply_factors(Eigen::Ref<Eigen::VectorXd> r1, Eigen::Ref<Eigen::VectorXd> r2) noexcept {
   auto a = fa_.head(n_);
   auto b = fb_.head(m_eq_);
   a = r1.cast<Real>();
@@ -239,7 +243,7 @@ void InteriorPointQp::apply_factors(Eigen::VectorXd& r1, Eigen::Ref<Eigen::Vecto
 }
 
 // E v (v: n) into out (m_eq) and out_n += Eᵀ l (l: m_eq).
-void InteriorPointQp::equality_product(const QpView& p, const Eigen::VectorXd& v,
+void InteriorPointQp::equality_product(const QpView& p, const Eigen::Ref<const Eigen::VectorXd>& v,
                                        Eigen::Ref<Eigen::VectorXd> out) const noexcept {
   for (int e = 0; e < m_eq_; ++e) {
     const int k = eq_k_[static_cast<std::size_t>(e)];
@@ -248,7 +252,7 @@ void InteriorPointQp::equality_product(const QpView& p, const Eigen::VectorXd& v
 }
 
 void InteriorPointQp::add_equality_transpose(const QpView& p, const Eigen::Ref<const Eigen::VectorXd>& l,
-                                             Eigen::VectorXd& out) const noexcept {
+                                             Eigen::Ref<Eigen::VectorXd> out) const noexcept {
   for (int e = 0; e < m_eq_; ++e) {
     const int k = eq_k_[static_cast<std::size_t>(e)];
     if (k < n_) {
@@ -264,25 +268,27 @@ void InteriorPointQp::add_equality_transpose(const QpView& p, const Eigen::Ref<c
 // (contracting: the error shrinks by delta / (lambda + delta) along each eigen-direction).
 void InteriorPointQp::solve_reduced(const QpView& p) noexcept {
   auto le = lam_e_.head(m_eq_);
-  dx_ = rho_;
+  auto dx = dx_.head(n_);
+  auto t = t_.head(n_);
+  dx = rho_.head(n_);
   le = rhs_e_.head(m_eq_);
-  apply_factors(dx_, le);
+  apply_factors(dx, le);
   for (int r = 0; r < kRefinementSteps; ++r) {
     // r1 = rho - (M0 dx - Eᵀ dlam), r2 = rhs_e - E dx.
-    dcx_.head(n_) = dx_;
-    if (m_ > 0) dcx_.segment(n_, m_).noalias() = p.A * dx_;
-    t_.noalias() = p.H * dx_;
-    t_ += w_.head(n_).cwiseProduct(dx_);
+    dcx_.head(n_) = dx;
+    if (m_ > 0) dcx_.segment(n_, m_).noalias() = p.A * dx;
+    t.noalias() = p.H * dx;
+    t += w_.head(n_).cwiseProduct(dx);
     if (m_ > 0) {
       wcx_.head(m_) = w_.segment(n_, m_).cwiseProduct(dcx_.segment(n_, m_));
-      t_.noalias() += p.A.transpose() * wcx_.head(m_);
+      t.noalias() += p.A.transpose() * wcx_.head(m_);
     }
-    t_.noalias() = rho_ - t_;
-    add_equality_transpose(p, le, t_);
-    equality_product(p, dx_, rhs2_.head(m_eq_));
+    t = rho_.head(n_) - t;
+    add_equality_transpose(p, le, t);
+    equality_product(p, dx, rhs2_.head(m_eq_));
     rhs2_.head(m_eq_) = rhs_e_.head(m_eq_) - rhs2_.head(m_eq_);
-    apply_factors(t_, rhs2_.head(m_eq_));
-    dx_ += t_;
+    apply_factors(t, rhs2_.head(m_eq_));
+    dx += t;
     le += rhs2_.head(m_eq_);
   }
 }
@@ -298,14 +304,14 @@ void InteriorPointQp::solve_newton(const QpView& p, const Eigen::VectorXd& rcl,
     h_[k] = h;
   }
   // rho = -r_d + Cᵀ h; the equality right-hand side -r_e.
-  rho_ = -rd_ + h_.head(n_);
-  if (m_ > 0) rho_.noalias() += p.A.transpose() * h_.segment(n_, m_);
+  rho_.head(n_) = -rd_.head(n_) + h_.head(n_);
+  if (m_ > 0) rho_.head(n_).noalias() += p.A.transpose() * h_.segment(n_, m_);
   for (int e = 0; e < m_eq_; ++e) rhs_e_[e] = -re_[eq_k_[static_cast<std::size_t>(e)]];
   solve_reduced(p);
   dlam_.setZero();
   for (int e = 0; e < m_eq_; ++e) dlam_[eq_k_[static_cast<std::size_t>(e)]] = lam_e_[e];
-  dcx_.head(n_) = dx_;
-  if (m_ > 0) dcx_.segment(n_, m_).noalias() = p.A * dx_;
+  dcx_.head(n_) = dx_.head(n_);
+  if (m_ > 0) dcx_.segment(n_, m_).noalias() = p.A * dx_.head(n_);
   for (int k = 0; k < n_ + m_; ++k) {
     const Kind kind = kind_[static_cast<std::size_t>(k)];
     dsl_[k] = dzl_[k] = dsu_[k] = dzu_[k] = 0.0;
@@ -348,7 +354,7 @@ double InteriorPointQp::complementarity_after(double alpha) const noexcept {
 }
 
 void InteriorPointQp::take_step(double alpha_p, double alpha_d) noexcept {
-  x_ += alpha_p * dx_;
+  x_.head(n_) += alpha_p * dx_.head(n_);
   const int c = n_ + m_;
   sl_.head(c) += alpha_p * dsl_.head(c);
   su_.head(c) += alpha_p * dsu_.head(c);
@@ -537,7 +543,7 @@ void InteriorPointQp::rebuild_passive(const QpView& p) noexcept {
 void InteriorPointQp::passive_least_squares() noexcept {
   const int rows = 2 * n_;
   auto b = ls_rhs_.head(rows);
-  b.head(n_) = tmp_n_;
+  b.head(n_) = tmp_n_.head(n_);
   b.tail(n_).setZero();
   for (int j = 0; j < q_pass_; ++j) {
     b.tail(rows - j).applyHouseholderOnTheLeft(QR_.col(j).segment(j + 1, rows - j - 1), tau_[j],
@@ -550,19 +556,21 @@ void InteriorPointQp::passive_least_squares() noexcept {
 
 // res = r - N_P u into rho_ (u in cand_u_).
 void InteriorPointQp::nnls_residual(const QpView& p) noexcept {
-  rho_ = tmp_n_;
+  auto res = rho_.head(n_);
+  auto col = t_.head(n_);
+  res = tmp_n_.head(n_);
   for (int j = 0; j < q_pass_; ++j) {
     const int i = set_[static_cast<std::size_t>(j)];
-    candidate_normal(p, i, t_);
-    rho_ -= cand_u_[static_cast<std::size_t>(i)] * t_;
+    candidate_normal(p, i, col);
+    res -= cand_u_[static_cast<std::size_t>(i)] * col;
   }
 }
 
 // NNLS start: the right-hand side r = H x + g (tmp_n_), lambda from the largest column norm,
 // all multipliers zero, the equalities passive (free).
 void InteriorPointQp::nnls_start(const QpView& p) noexcept {
-  tmp_n_.noalias() = p.H * x_.head(n_);
-  tmp_n_ += p.g;
+  tmp_n_.head(n_).noalias() = p.H * x_.head(n_);
+  tmp_n_.head(n_) += p.g;
   double col_scale = 0.0;
   for (int i = 0; i < n_cand_; ++i) {
     const int k = cand_k_[static_cast<std::size_t>(i)];
@@ -622,14 +630,16 @@ void InteriorPointQp::nnls_feasible_least_squares(const QpView& p) noexcept {
 // The non-passive column with the largest n_kᵀ (r - N_P u) above kNnlsTol (relative), or -1.
 int InteriorPointQp::nnls_entering(const QpView& p) noexcept {
   nnls_residual(p);
-  const double r_scale = std::max(1.0, tmp_n_.lpNorm<Eigen::Infinity>());
+  const double r_scale = std::max(1.0, tmp_n_.head(n_).lpNorm<Eigen::Infinity>());
+  const auto res = rho_.head(n_);
+  auto col = t_.head(n_);
   int best = -1;
   double best_w = 0.0;
   for (int i = 0; i < n_cand_; ++i) {
     if (in_set_[static_cast<std::size_t>(i)] || blocked_[static_cast<std::size_t>(i)]) continue;
-    candidate_normal(p, i, t_);
-    const double w = t_.dot(rho_);
-    if (w > best_w && w > kNnlsTol * r_scale * t_.norm()) {
+    candidate_normal(p, i, col);
+    const double w = col.dot(res);
+    if (w > best_w && w > kNnlsTol * r_scale * col.norm()) {
       best_w = w;
       best = i;
     }
@@ -690,7 +700,7 @@ Status InteriorPointQp::solve(const QpView& p) noexcept {
         direction(p, true);
         step_lengths(alpha_p, alpha_d);
       }
-      if (!(std::min(alpha_p, alpha_d) > kMinStep) || !dx_.allFinite()) {
+      if (!(std::min(alpha_p, alpha_d) > kMinStep) || !dx_.head(n_).allFinite()) {
         status = Status::ill_conditioned;
       } else {
         take_step(alpha_p, alpha_d);

@@ -52,6 +52,23 @@ TEST(qpInteriorPoint, RedundantEqualities) {
   EXPECT_NEAR(ip.y_rows()[2], 0.0, 1e-9);
 }
 
+// A workspace larger than the problem (DenseQp passes leading blocks, as the planner axes do):
+// the same steps and point as a workspace of the problem's own size, crossover included.
+TEST(qpInteriorPoint, LargerWorkspaceGivesTheSameSolve) {
+  std::mt19937 rng(27);
+  for (int k = 0; k < 4; ++k) {
+    const Problem p = test::hard_problem(rng, HardClass::near_parallel, 10 + 5 * k);
+    InteriorPointQp exact(p.n(), p.m()), larger(p.n() + 7, p.m() + 11);
+    const Status s = exact.solve(view_of(p));
+    ASSERT_EQ(larger.solve(view_of(p)), s) << "#" << k;
+    EXPECT_EQ(larger.info().iterations, exact.info().iterations) << "#" << k;
+    EXPECT_LT((larger.x() - exact.x()).cwiseAbs().maxCoeff(), 1e-12) << "#" << k;
+    ASSERT_EQ(larger.crossover(view_of(p), 1e-7), exact.crossover(view_of(p), 1e-7));
+    EXPECT_LT((larger.y_rows() - exact.y_rows()).cwiseAbs().maxCoeff(), 1e-12) << "#" << k;
+    EXPECT_LT((larger.y_bounds() - exact.y_bounds()).cwiseAbs().maxCoeff(), 1e-12) << "#" << k;
+  }
+}
+
 // Generator classes (unscaled data, as they come): an optimal status has the constructed
 // objective to 1e-8 and the test's own KKT measure below 1e-6; a status that is not optimal is
 // ill_conditioned (round-off stalled the last steps) with the point still within 1e-6. Most end

@@ -107,11 +107,11 @@ private:
   bool converged(const QpView& p) noexcept;
   bool factorize(const QpView& p) noexcept;
   void add_row_weights(const QpView& p, Eigen::Ref<FactorMatrix> M) noexcept;
-  void apply_factors(Eigen::VectorXd& r1, Eigen::Ref<Eigen::VectorXd> r2) noexcept;
-  void equality_product(const QpView& p, const Eigen::VectorXd& v,
+  void apply_factors(Eigen::Ref<Eigen::VectorXd> r1, Eigen::Ref<Eigen::VectorXd> r2) noexcept;
+  void equality_product(const QpView& p, const Eigen::Ref<const Eigen::VectorXd>& v,
                         Eigen::Ref<Eigen::VectorXd> out) const noexcept;
   void add_equality_transpose(const QpView& p, const Eigen::Ref<const Eigen::VectorXd>& l,
-                              Eigen::VectorXd& out) const noexcept;
+                              Eigen::Ref<Eigen::VectorXd> out) const noexcept;
   void solve_reduced(const QpView& p) noexcept;
   void solve_newton(const QpView& p, const Eigen::VectorXd& rcl, const Eigen::VectorXd& rcu) noexcept;
   double max_step(bool primal, bool dual) const noexcept;
