@@ -1,11 +1,14 @@
-# Catching in 3-D, first stage (issue 18): the paper's y-z throw (throw-2d.yaml: apex 0.83-0.98 m,
+# Catching in 3-D (issue 18): the paper's y-z throw (throw-2d.yaml: apex 0.83-0.98 m,
 # 0.96-1.19 m of travel in y) with a lateral component: the release's x velocity is drawn
 # uniformly in +-0.44 m/s, so the ball crosses the 0.35 m catching height up to +-0.30 m to either
 # side of the basket's start plane x = 0.45 m (0.68 s of flight). Seen by two event cameras
 # (perception.cameras: 2, each its own EROS + PUCK, pinhole calibrations fitted on 30 noisy pairs
 # in the catching volume, fused by triangulation) into the 3-D Kalman filter with gravity input.
-# Not yet of issue 18: the basket stays horizontal (the planner's orientation axes are not used),
-# the thrower stands where throw-2d's does (1.07 m of travel, not 1.5-2.5 m).
+# The basket faces the ball at the catch (planner.orient_basket; --set planner.orient_basket=false
+# keeps it horizontal). The catching point is the reachable region's nearest point to the ball's
+# crossing, within the capture radius (catch.capture_radius_m, default: basket half size - 2 ball
+# radii = 0.088 m): the box of the planner and the reach radius below. The thrower 1.5-2.5 m away
+# is configs/throw-3d-thrower.yaml.
 # Every seed draws the release uniformly within the ranges below.
 scenario: throw-3d
 method: VM-VIC
@@ -14,6 +17,14 @@ seed: 1
 
 catch:
   height_m: 0.35
+  # Catching points at most 0.71 m (x-y) from the base's z axis: beyond it the stretched arm
+  # cannot brake the catch velocity and level the basket out inside its joint box (late joint-2
+  # pinning, joint-1 velocity and EE-speed locks). Identified (README, "3-D catching"): the
+  # smallest robust loss (misses + 10 x locks, worst of R and R +- 0.01 m) over R = 0.66-0.76 m on
+  # seeds 1-100 (direct perception, facing); checked on seeds 101-200 and with event perception.
+  # The static reach of `imacatch pose-capacity configs/throw-3d.yaml --reach` (horizontal poses)
+  # is 0.765 m.
+  reach_radius_m: 0.71
 
 ball:
   mass_kg: 0.1
@@ -47,6 +58,7 @@ controller:             # the HQP catching controller (sec:method_hqp)
   velocity_feedforward: 1.0
 
 planner:
+  orient_basket: true     # the basket normal against the predicted incoming velocity at t_c
   interpolation: linear   # 100 Hz plan -> 1 kHz reference: linear (default) | euler
   fp_profile: step        # FP: the reference steps to the predicted point (paper) | time_optimal
 

@@ -6,6 +6,10 @@
 //   speed capacity in the controller's 0.8 box >= 1 m/s along -z and along the throw direction,
 //   acceleration capacity along -z >= 6 m/s^2 (the planner's a_max), joint-limit margin >= 0.3 rad;
 //   among the poses that pass, the largest min(v / 1, a / 6, margin / 0.3).
+// With --reach, the catching point's reach radius per azimuth (sim::reach_radius): the largest
+// distance from the base's z axis at which every joint of the catch pose can still stop from the
+// controller's velocity box before its position box, and the POC end d_lim below is inside that
+// box (sim::reach_margins); the smallest over the azimuths is the scenario's catch.reach_radius_m.
 #include "command_registry.hpp"
 
 #include "imacatch/experiment/scenario.hpp"
@@ -32,6 +36,8 @@ struct PoseOptions {
   double start_z = 0.47, drop_m = 0.12, d_lim_m = 0.13;
   double x_min = 0.40, x_max = 0.75, x_step = 0.05, y = 0.0;
   int seeds = 120;
+  bool reach = false;
+  double az_min_deg = -60.0, az_max_deg = 0.0, az_step_deg = 15.0;
 };
 
 // -z (the drop), the throw-2d nominal ball direction at the catch height, +y.
@@ -146,6 +152,44 @@ void search(imacatch::model::MujocoRobotModel& rm, const imacatch::sim::Capacity
   if (best_score < 1.0) throw imacatch::app::CommandError("no pose passes the criterion", imacatch::app::kExitNotSuccess);
 }
 
+// --reach: the reach radius (sim::reach_radius) over the azimuths, at the catching height and
+// d_lim below it (the POC end), with the criterion's margins (sim::reach_margins); the smallest
+// is the scenario's catch.reach_radius_m.
+void reach(imacatch::model::MujocoRobotModel& rm, const imacatch::sim::CapacityLimits& lim, const Vec7& q0,
+           const imacatch::experiment::Scenario& sc, const PoseOptions& o) {
+  imacatch::sim::ReachQuery rq;
+  rq.heights = {sc.catch_height_m, sc.catch_height_m - sc.poc.d_lim_m};
+  Vec7 at_catch, at_rest;
+  imacatch::sim::reach_margins(imacatch::control::JointLimitsConfig{}, at_catch, at_rest);
+  rq.required = {at_catch, at_rest};
+  std::printf("reach: catching point walked radially out from %.2f m, basket horizontal, by continuation from the start pose;\n"
+              "criterion: at the catch (z = %.3f m) every joint stops from the controller's velocity box before its position box\n"
+              "(margin [rad] %.3f %.3f %.3f %.3f %.3f %.3f %.3f); at the POC end (z = %.3f m, d_lim below) the position box (%.3f rad)\n",
+              rq.r_start_m, rq.heights[0], at_catch(0), at_catch(1), at_catch(2), at_catch(3), at_catch(4), at_catch(5),
+              at_catch(6), rq.heights[1], at_rest(0));
+  std::printf("%14s %12s %10s %22s\n", "azimuth [deg]", "radius [m]", "slack", "binding just beyond");
+  double smallest = INFINITY;
+  const int n = static_cast<int>(std::floor((o.az_max_deg - o.az_min_deg) / o.az_step_deg + 1e-9));
+  for (int k = 0; k <= n; ++k) {
+    const double az = o.az_min_deg + o.az_step_deg * k;
+    rq.azimuth_rad = az * M_PI / 180.0;
+    const imacatch::sim::ReachResult r = imacatch::sim::reach_radius(rm, lim, q0, rq);
+    if (!r.found) {
+      std::printf("%14.1f %12s (the poses at %.2f m already fail)\n", az, "-", rq.r_start_m);
+      continue;
+    }
+    const char* where = r.binding_height == 0 ? "catch" : "POC end";
+    if (r.binding_joint > 0)
+      std::printf("%14.1f %12.4f %10.4f %14s joint %d\n", az, r.radius_m, r.slack_rad, where, r.binding_joint);
+    else
+      std::printf("%14.1f %12.4f %10.4f %14s no pose\n", az, r.radius_m, r.slack_rad, where);
+    smallest = std::min(smallest, r.radius_m);
+  }
+  std::fflush(stdout);
+  if (!std::isfinite(smallest)) throw imacatch::app::CommandError("pose-capacity --reach: no reachable azimuth", imacatch::app::kExitNotSuccess);
+  std::printf("reach radius (smallest over the azimuths): %.3f m  -> catch.reach_radius_m\n", smallest);
+}
+
 void setup_pose_capacity(CLI::App& sub) {
   auto o = std::make_shared<PoseOptions>();
   sub.add_option("scenario", o->scenario, "scenario file for robot.q0_rad (default: the testbed's q0)");
@@ -157,16 +201,23 @@ void setup_pose_capacity(CLI::App& sub) {
   sub.add_option("--x-step", o->x_step, "--search: start x step [m]")->check(CLI::PositiveNumber);
   sub.add_option("--y", o->y, "--search: start y [m]");
   sub.add_option("--seeds", o->seeds, "--search: random IK seeds per start point")->check(CLI::Range(1, 10000));
+  sub.add_flag("--reach", o->reach, "the catching point's reach radius per azimuth (catch.reach_radius_m; documented criterion)");
+  sub.add_option("--azimuth-min", o->az_min_deg, "--reach: first azimuth [deg] (default -60)")->check(CLI::Range(-180.0, 180.0));
+  sub.add_option("--azimuth-max", o->az_max_deg, "--reach: last azimuth [deg] (default 0)")->check(CLI::Range(-180.0, 180.0));
+  sub.add_option("--azimuth-step", o->az_step_deg, "--reach: azimuth step [deg] (default 15)")->check(CLI::PositiveNumber);
   sub.callback([o] {
     using namespace imacatch;
     sim::TestbedConfig cfg;
+    experiment::Scenario scenario;
     if (!o->scenario.empty()) {
-      cfg = experiment::testbed_config(experiment::load_scenario(o->scenario, experiment::parse_overrides(o->set)));
+      scenario = experiment::load_scenario(o->scenario, experiment::parse_overrides(o->set));
+      cfg = experiment::testbed_config(scenario);
     }
     const sim::Testbed bed(cfg);
     model::MujocoRobotModel rm(bed.model());
     const sim::CapacityLimits lim = sim::panda_limits();
     if (o->search) return search(rm, lim, *o);
+    if (o->reach) return reach(rm, lim, cfg.q0, scenario, *o);
     Vec7 q = cfg.q0;
     if (!o->q0.empty()) {
       for (int i = 0; i < 7; ++i) q(i) = o->q0[static_cast<std::size_t>(i)];

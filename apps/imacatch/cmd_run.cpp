@@ -25,7 +25,7 @@ struct RunOptions {
 void setup_run(CLI::App& sub) {
   auto opts = std::make_shared<RunOptions>();
   sub.add_option("scenario", opts->scenario, "scenario file (configs/*.yaml)")->required();
-  sub.add_option("--method", opts->method, "method: HOLD, FP-KL, FP-KH, VM-KL, VM-KH, VM-SIC, VM-VIC, each optionally -DIM");
+  sub.add_option("--method", opts->method, "method: HOLD, FP-KL, FP-KH, VM-KL, VM-KH, VM-SIC, VM-VIC, each optionally -DIM or -RMM");
   sub.add_option("--out", opts->out, "output folder (default out/<scenario>)");
   sub.add_option("--seed", opts->seed, "random seed (overrides the scenario's)")->check(imacatch::app::seed_value());
   sub.add_option("--set", opts->set, "override a scenario field, e.g. --set ball.restitution=0.5")->take_all();

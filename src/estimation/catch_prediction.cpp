@@ -66,6 +66,34 @@ double surface_time(const BallisticKalmanFilter<N>& kf, double tau_plane, const 
   return lo <= hi ? hi : std::nan("");
 }
 
+// The reachable catching region's nearest point to p (x-y): inside the workspace box and no
+// farther than the reach radius from the base's z axis (pulled radially in, then kept in the box).
+Eigen::Vector2d nearest_reachable(const CatchConfig& c, const Eigen::Vector2d& p) noexcept {
+  Eigen::Vector2d q = p;
+  for (int a = 0; a < 2; ++a) q(a) = std::clamp(q(a), c.workspace_min(a), c.workspace_max(a));
+  const double r = q.norm();
+  if (c.reach_radius_m > 0.0 && r > c.reach_radius_m) {
+    q *= c.reach_radius_m / r;
+    for (int a = 0; a < 2; ++a) q(a) = std::clamp(q(a), c.workspace_min(a), c.workspace_max(a));
+  }
+  return q;
+}
+
+// Whether the catching point is in the reachable region (nearest_reachable), or within the
+// capture radius of it (CatchConfig::capture_radius_m): then it moves to the region's nearest
+// point and the offset from the ball's crossing is recorded. A raised catch lies on the box's
+// edge up to round-off.
+bool capture(const CatchConfig& c, CatchPrediction& out) noexcept {
+  const double edge = out.raised ? 1e-9 : 0.0;
+  const Eigen::Vector2d nearest = nearest_reachable(c, out.position.head<2>());
+  const double offset = (nearest - out.position.head<2>()).norm();
+  if (offset <= edge) return true;
+  if (offset > c.capture_radius_m) return false;
+  out.position.head<2>() = nearest;
+  out.capture_offset_m = offset;
+  return true;
+}
+
 }  // namespace
 
 template <int N>
@@ -128,12 +156,9 @@ CatchPrediction predict_catch(const BallisticKalmanFilter<N>& kf, double t_now,
   out.ball_position(2) = h;
   out.position = out.ball_position;
   out.position(2) = out.raised ? h - c.ball_radius_m : c.catch_height_m;
-  const double edge = out.raised ? 1e-9 : 0.0;  // a raised catch lies on the box's edge (round-off)
-  for (int a = 0; a < 2; ++a) {
-    if (out.position(a) < c.workspace_min(a) - edge || out.position(a) > c.workspace_max(a) + edge) {
-      out.status = CatchStatus::outside_workspace;
-      return out;
-    }
+  if (!capture(c, out)) {
+    out.status = CatchStatus::outside_workspace;
+    return out;
   }
   double max_sigma_p = 0.0;
   for (int a = 0; a < 3; ++a) max_sigma_p = std::max(max_sigma_p, std::sqrt(std::max(out.covariance(a, a), 0.0)));

@@ -50,6 +50,10 @@ void CatchConfig::validate() const {
           "CatchConfig.workspace_min/workspace_max", "must be finite with min <= max");
   require(unobserved_position.allFinite(), "CatchConfig.unobserved_position", "must be finite");
   require(std::isfinite(surface_top_m), "CatchConfig.surface_top_m", "must be finite");
+  require(std::isfinite(capture_radius_m) && capture_radius_m >= 0.0, "CatchConfig.capture_radius_m",
+          "must be finite and >= 0");
+  require(std::isfinite(reach_radius_m) && reach_radius_m >= 0.0, "CatchConfig.reach_radius_m",
+          "must be finite and >= 0");
 }
 
 template <int N>

@@ -88,6 +88,8 @@ void read_catch(YamlReader& top, Scenario& s) {
     s.catch_height_m = c.number("height_m", s.catch_height_m, kCatchHeightRange.lo, kCatchHeightRange.hi);
   }
   s.catch_surface_top_m = c.number("surface_top_m", s.catch_surface_top_m, 0.0, kCatchHeightRange.hi);
+  if (c.has("capture_radius_m")) s.catch_capture_radius_m = c.number("capture_radius_m", 0.0, 0.0, 0.3);
+  s.catch_reach_radius_m = c.number("reach_radius_m", s.catch_reach_radius_m, 0.0, 1.5);
   c.finish();
 }
 
@@ -277,6 +279,12 @@ void check_cross_fields(const Scenario& s, const std::string& source) {
                           std::to_string(s.ball.radius_m) + ")");
   }
 
+  const double plate = s.testbed.basket_half_size_m - s.ball.radius_m;  // farthest centre on the plate
+  if (s.capture_radius() > plate) {
+    throw ConfigError(ErrorSite::in_file(source, s.catch_capture_radius_m ? "catch.capture_radius_m" : "testbed.basket_half_size_m"),
+                      std::to_string(s.capture_radius()) + " m capture radius: the ball's centre would land beyond the plate (" +
+                          "testbed.basket_half_size_m - ball.radius_m = " + std::to_string(plate) + " m)");
+  }
   check_thrower(s, source);
   if (s.ball.release_time_s >= s.duration_s) {
     throw ConfigError(ErrorSite::in_file(source, "ball.release_time_s"),

@@ -158,7 +158,10 @@ TrialSetup make_trial_setup(const Scenario& sc) {
   p.catching.ball_radius_m = sc.ball.radius_m;
   p.catching.unobserved_position = nominal;
   p.catching.surface_top_m = sc.catch_surface_top_m;
-  if (sc.catch_surface_top_m > sc.catch_height_m) {  // the surface's box: the planner's (reachable) x-y box
+  p.catching.capture_radius_m = sc.capture_radius();
+  p.catching.reach_radius_m = sc.catch_reach_radius_m;
+  // The surface's and the capture's box: the planner's (reachable) x-y box.
+  if (sc.catch_surface_top_m > sc.catch_height_m || p.catching.capture_radius_m > 0.0) {
     for (int a = 0; a < 2; ++a) {
       p.catching.workspace_min(a) = std::max(p.catching.workspace_min(a), p.planner.limits.x_min(a));
       p.catching.workspace_max(a) = std::min(p.catching.workspace_max(a), p.planner.limits.x_max(a));

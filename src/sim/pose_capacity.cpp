@@ -189,4 +189,95 @@ bool solve_basket_pose(control::RobotModel& model, const CapacityLimits& limits,
          ((q - limits.q_min).array() > 0.0).all() && ((limits.q_max - q).array() > 0.0).all();
 }
 
+namespace {
+// min over joints of (distance to the nearer range end - required), and its 1-based joint.
+double margin_slack(const Vec7& q, const CapacityLimits& limits, const Vec7& required, int& joint) {
+  double m = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < 7; ++i) {
+    const double d = std::min(q(i) - limits.q_min(i), limits.q_max(i) - q(i)) - required(i);
+    if (d < m) {
+      m = d;
+      joint = i + 1;
+    }
+  }
+  return m;
+}
+
+// The poses at radius r (every height), continued from qs: their smallest slack, or -inf if a
+// pose does not exist (joint -1).
+double slack_at(control::RobotModel& model, const CapacityLimits& limits, const ReachQuery& rq, double r,
+                std::vector<Vec7>& qs, int& joint, int& height) {
+  double m = std::numeric_limits<double>::infinity();
+  joint = -1;
+  height = -1;
+  for (std::size_t k = 0; k < rq.heights.size(); ++k) {
+    const Eigen::Vector3d target(r * std::cos(rq.azimuth_rad), r * std::sin(rq.azimuth_rad), rq.heights[k]);
+    if (!solve_basket_pose(model, limits, target, qs[k])) {
+      joint = -1;
+      height = static_cast<int>(k);
+      return -std::numeric_limits<double>::infinity();
+    }
+    int j = -1;
+    const double mk = margin_slack(qs[k], limits, rq.required[k], j);
+    if (mk < m) {
+      m = mk;
+      joint = j;
+      height = static_cast<int>(k);
+    }
+  }
+  return m;
+}
+}  // namespace
+
+void reach_margins(const control::JointLimitsConfig& box, Vec7& at_catch, Vec7& at_rest) {
+  at_rest = Vec7::Constant(box.position_margin_rad);
+  for (int i = 0; i < 7; ++i) {
+    const double v = box.velocity_scale * box.dq_max(i), a = box.acceleration_scale * box.ddq_max(i);
+    at_catch(i) = box.position_margin_rad + v * v / (2.0 * a);
+  }
+}
+
+ReachResult reach_radius(control::RobotModel& model, const CapacityLimits& limits, const Vec7& seed, const ReachQuery& rq) {
+  ReachResult res;
+  if (rq.required.size() != rq.heights.size() || rq.heights.empty()) return res;
+  // Each height's pose continued from the one above it at the start radius; every step from the
+  // last good poses.
+  std::vector<Vec7> good(rq.heights.size(), seed);
+  int joint = -1, height = -1;
+  double m = slack_at(model, limits, rq, rq.r_start_m, good, joint, height);
+  if (m < 0.0) return res;
+  double lo = rq.r_start_m, hi = lo, m_lo = m;
+  for (;;) {  // step out until the criterion fails
+    hi = std::min(lo + rq.step_m, rq.r_end_m);
+    if (hi <= lo) break;
+    std::vector<Vec7> next = good;
+    m = slack_at(model, limits, rq, hi, next, joint, height);
+    if (m < 0.0) break;
+    lo = hi;
+    m_lo = m;
+    good = next;
+  }
+  res.binding_joint = joint;
+  res.binding_height = height;
+  while (hi - lo > rq.tol_m) {  // bisect [lo, hi]
+    const double mid = 0.5 * (lo + hi);
+    std::vector<Vec7> next = good;
+    m = slack_at(model, limits, rq, mid, next, joint, height);
+    if (m >= 0.0) {
+      lo = mid;
+      m_lo = m;
+      good = next;
+    } else {
+      hi = mid;
+      res.binding_joint = joint;
+      res.binding_height = height;
+    }
+  }
+  res.found = true;
+  res.radius_m = lo;
+  res.q = good;
+  res.slack_rad = m_lo;
+  return res;
+}
+
 }  // namespace imacatch::sim

@@ -224,6 +224,19 @@ TEST(Scenario, StereoAndRedundancyKeysParseAndValidate) {
   EXPECT_NE(e.find("catch.surface_top_m: -0.1 is out of range"), std::string::npos) << e;
   e = error_of("catch:\n  surface_top_m: oops\n");
   EXPECT_NE(e.find("catch.surface_top_m"), std::string::npos) << e;
+  // The capture radius: unset, the basket's half size minus two ball radii; at most the plate.
+  EXPECT_FALSE(d.catch_capture_radius_m.has_value());
+  EXPECT_NEAR(d.capture_radius(), d.testbed.basket_half_size_m - 2.0 * d.ball.radius_m, 1e-15);
+  EXPECT_NEAR(d.capture_radius(), 0.15 - 0.062, 1e-12);
+  EXPECT_DOUBLE_EQ(parse_scenario("catch:\n  capture_radius_m: 0\n", "t.yaml").capture_radius(), 0.0);
+  EXPECT_NEAR(parse_scenario("testbed:\n  basket_half_size_m: 0.2\n", "t.yaml").capture_radius(), 0.2 - 0.062, 1e-12);
+  e = error_of("catch:\n  capture_radius_m: 0.12\n");  // 0.15 - 0.031 = 0.119 m is the plate's edge
+  EXPECT_NE(e.find("catch.capture_radius_m"), std::string::npos) << e;
+  EXPECT_NE(e.find("beyond the plate"), std::string::npos) << e;
+  e = error_of("catch:\n  capture_radius_m: -0.01\n");
+  EXPECT_NE(e.find("catch.capture_radius_m: -0.01 is out of range"), std::string::npos) << e;
+  e = error_of("testbed:\n  basket_half_size_m: 0.08\n");  // the default radius 0.018 m fits, and is kept
+  EXPECT_EQ(e, "") << e;
   const Scenario t = load_scenario((imacatch::test::config_dir() / "throw-3d.yaml").string());
   EXPECT_EQ(t.perception.cameras, 2);
   EXPECT_EQ(t.estimator.filter, "3d");

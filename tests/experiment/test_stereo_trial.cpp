@@ -64,7 +64,7 @@ TEST(StereoTrial, TheBasketFacesTheBallWhenOriented) {
   // Seed 1's throw comes in 28 degrees off the vertical; a horizontal basket meets it at that
   // angle, an oriented one (planner.orient_basket) within a few degrees (truth: the testbed's
   // ball velocity and the robot model's basket normal at the first contact).
-  const experiment::TrialResult flat = experiment::run_trial(throw3d({{"seed", "1"}}));
+  const experiment::TrialResult flat = experiment::run_trial(throw3d({{"seed", "1"}, {"planner.orient_basket", "false"}}));
   const experiment::TrialResult facing = experiment::run_trial(throw3d({{"seed", "1"}, {"planner.orient_basket", "true"}}));
   const auto flat_deg = metrics::compute_metrics(flat.log).normal_angle_deg;
   const auto facing_deg = metrics::compute_metrics(facing.log).normal_angle_deg;
@@ -97,9 +97,10 @@ TEST(StereoTrial, TheCatchingSurfaceCatchesAThrowThatLeavesThePlannersBox) {
   // fixed plane no catch is predicted and the ball is never touched; with catch.surface_top_m it
   // is caught higher up its path, inside the box (testbed truth: the basket's catching point at
   // the first contact).
-  const auto run = [](const char* top) {
+  const auto run = [](const char* top) {  // without the capture radius, which would catch it on the plane
     return experiment::run_trial(throw3d({{"seed", "103"}, {"planner.orient_basket", "true"},
-                                          {"perception.mode", "direct"}, {"catch.surface_top_m", top}}));
+                                          {"perception.mode", "direct"}, {"catch.surface_top_m", top},
+                                          {"catch.capture_radius_m", "0"}}));
   };
   const experiment::TrialResult plane = run("0");
   EXPECT_FALSE(metrics::compute_metrics(plane.log).t_contact_s.has_value());
@@ -111,5 +112,58 @@ TEST(StereoTrial, TheCatchingSurfaceCatchesAThrowThatLeavesThePlannersBox) {
   EXPECT_LT(contact->x_m.z(), 0.75 + 0.02);
   EXPECT_GE(contact->x_m.x(), 0.25 - 0.01);  // inside the planner's box (x >= 0.25 m)
   EXPECT_FALSE(surface.log.safety_lock) << surface.log.lock_reason;
+  EXPECT_TRUE(m.success);
+}
+
+TEST(StereoTrial, TheCaptureRadiusCatchesAThrowCrossingJustOutsideTheBox) {
+  // Seed 16 crosses the catching plane at x = 0.17 m, 0.08 m outside the planner's x >= 0.25 m:
+  // with the paper's fixed box (capture radius 0) no catch is predicted and the ball is never
+  // touched; with the default radius (basket half size - 2 ball radii = 0.088 m) the basket goes
+  // to the box's nearest point and the ball lands on the plate, off its centre.
+  const auto run = [](std::vector<std::pair<std::string, std::string>> extra) {
+    std::vector<std::pair<std::string, std::string>> ov{{"seed", "16"}, {"planner.orient_basket", "true"},
+                                                        {"perception.mode", "direct"}};
+    ov.insert(ov.end(), extra.begin(), extra.end());
+    return experiment::run_trial(throw3d(ov));
+  };
+  const experiment::TrialResult fixed = run({{"catch.capture_radius_m", "0"}});
+  EXPECT_FALSE(metrics::compute_metrics(fixed.log).t_contact_s.has_value());
+  const experiment::TrialResult captured = run({});
+  const metrics::TrialMetrics m = metrics::compute_metrics(captured.log);
+  ASSERT_TRUE(m.t_contact_s.has_value());
+  const auto contact = std::find_if(captured.log.rows.begin(), captured.log.rows.end(), [](const auto& r) { return r.in_contact; });
+  EXPECT_LT(contact->ball_x_m.x(), 0.25 - 0.05);  // the ball itself comes down outside the box
+  const double offset = (contact->ball_x_m - contact->x_m).head<2>().norm();
+  EXPECT_GT(offset, 0.05);   // off the basket's centre,
+  EXPECT_LT(offset, 0.15);   // but on its 0.15 m half-size plate
+  EXPECT_FALSE(captured.log.safety_lock) << captured.log.lock_reason;
+  EXPECT_TRUE(m.success);
+}
+
+TEST(StereoTrial, TheReachRadiusKeepsAFarCatchInsideTheArmsReach) {
+  // Seed 144 crosses the catching plane 0.78 m from the base's z axis. Caught there (no reach
+  // radius), the stretched arm cannot brake the catch velocity inside its joint box: joint 2 is
+  // pinned at its position box, the CLIK is box-limited, joint 1's torque swings between its
+  // +-87 N m clamps and the basket oscillates until the EE-speed reflex (1.71 m/s). With
+  // throw-3d's reach radius (0.71 m) the basket catches it 0.71 m out, the ball landing off the
+  // basket's centre (within the capture radius), and nothing clamps or locks (testbed truth).
+  const auto run = [](std::vector<std::pair<std::string, std::string>> extra) {
+    // The whole 2.5 s trial: at 1.5 s the ball still rolls in the basket.
+    std::vector<std::pair<std::string, std::string>> ov{{"seed", "144"}, {"perception.mode", "direct"}, {"duration_s", "2.5"}};
+    ov.insert(ov.end(), extra.begin(), extra.end());
+    return experiment::run_trial(throw3d(ov));
+  };
+  const experiment::TrialResult far = run({{"catch.reach_radius_m", "0"}});
+  EXPECT_TRUE(far.log.safety_lock);
+  EXPECT_GT(metrics::compute_metrics(far.log).torque_saturated, 50);
+  const experiment::TrialResult reach = run({});
+  const metrics::TrialMetrics m = metrics::compute_metrics(reach.log);
+  ASSERT_TRUE(m.t_contact_s.has_value());
+  const auto contact = std::find_if(reach.log.rows.begin(), reach.log.rows.end(), [](const auto& r) { return r.in_contact; });
+  EXPECT_GT(contact->ball_x_m.head<2>().norm(), 0.71 + 0.03);  // the ball comes down beyond the reach
+  EXPECT_LT(contact->x_m.head<2>().norm(), 0.71 + 0.01);       // the basket stays inside it
+  EXPECT_FALSE(reach.log.safety_lock) << reach.log.lock_reason;
+  EXPECT_EQ(m.torque_saturated, 0);
+  EXPECT_LT(reach.safety_peaks.joint_velocity_ratio, 0.95);
   EXPECT_TRUE(m.success);
 }

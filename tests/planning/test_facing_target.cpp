@@ -40,6 +40,21 @@ TEST(FacingTarget, NormalIsAntiParallelToTheIncomingVelocity) {
   EXPECT_EQ(t.velocity, v);  // the linear axes still match the ball's velocity
 }
 
+TEST(FacingTarget, KeepsTheCaptureOffset) {
+  // A captured crossing (estimation::CatchConfig::capture_radius_m): the catching point is the
+  // box's nearest point, 0.05 m from the ball's crossing in x; the tilted basket keeps that offset.
+  const Eigen::Vector3d v(-0.4, 1.5, -3.0);
+  ie::CatchPrediction p = prediction(v);
+  p.position.x() += 0.05;
+  p.capture_offset_m = 0.05;
+  const ip::CatchTarget t = ip::to_facing_catch_target(p, 0.7854, 0.031);
+  const Eigen::Vector3d n = ip::basket_normal(t.orientation);
+  const Eigen::Vector3d centred = p.ball_position - 0.031 * n;  // the basket under the ball
+  EXPECT_NEAR(t.position.x() - centred.x(), 0.05, 1e-15);
+  EXPECT_NEAR(t.position.y() - centred.y(), 0.0, 1e-15);
+  EXPECT_NEAR(t.position.z() - centred.z(), 0.0, 1e-15);
+}
+
 TEST(FacingTarget, TiltIsCappedTowardsTheIncomingDirection) {
   const Eigen::Vector3d v(0.0, 2.0, -1.0);  // 63 degrees from the vertical
   const double cap = 0.5;

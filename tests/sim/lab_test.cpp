@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include "imacatch/control/joint_limits.hpp"
 #include "imacatch/model/mujoco_robot_model.hpp"
 #include "imacatch/sim/pose_capacity.hpp"
 #include "imacatch/sim/sensor_filter.hpp"
@@ -220,6 +221,52 @@ TEST(PoseCapacity, SpeedCapacityMatchesAnIndependentFormulation) {
       EXPECT_TRUE(((c.joint.cwiseAbs() - lim.dq_max).array() <= 1e-9).all());
     }
   }
+}
+
+TEST(PoseCapacity, ReachRadiusIsWhereTheMarginCriterionFails) {
+  // sim::reach_radius along azimuth -20 deg from throw-3d's start pose, at the catch and POC-end
+  // heights with the criterion's margins: the poses it returns are horizontal-basket poses at the
+  // radius (forward kinematics) meeting every margin; 2 mm further out (continued from them) a
+  // margin fails or no pose exists. The margins against their closed form.
+  TestbedConfig cfg = base_config();
+  cfg.q0 << -1.754404, 0.995841, 1.165251, -1.806890, 2.100256, 1.105038, -1.677807;
+  Testbed tb(cfg);
+  imacatch::model::MujocoRobotModel rm(tb.model());
+  const auto lim = imacatch::sim::panda_limits();
+  Vec7 at_catch, at_rest;
+  imacatch::control::JointLimitsConfig box;
+  imacatch::sim::reach_margins(box, at_catch, at_rest);
+  EXPECT_NEAR(at_catch(1), 0.05 + (0.8 * 2.175) * (0.8 * 2.175) / (2.0 * 7.5), 1e-12);  // joint 2
+  EXPECT_NEAR(at_catch(6), 0.05 + (0.8 * 2.61) * (0.8 * 2.61) / (2.0 * 20.0), 1e-12);
+  EXPECT_EQ(at_rest, Vec7::Constant(0.05));
+  imacatch::sim::ReachQuery rq;
+  rq.azimuth_rad = -20.0 * M_PI / 180.0;
+  rq.heights = {0.35, 0.26};
+  rq.required = {at_catch, at_rest};
+  const imacatch::sim::ReachResult r = imacatch::sim::reach_radius(rm, lim, cfg.q0, rq);
+  ASSERT_TRUE(r.found);
+  EXPECT_GT(r.radius_m, 0.6);
+  EXPECT_LT(r.radius_m, 0.9);
+  auto meets = [&](const Vec7& q, const Vec7& req) {
+    for (int i = 0; i < 7; ++i)
+      if (std::min(q(i) - lim.q_min(i), lim.q_max(i) - q(i)) < req(i)) return false;
+    return true;
+  };
+  for (std::size_t k = 0; k < 2; ++k) {
+    rm.update(r.q[k], Vec7::Zero());
+    const Eigen::Vector3d want(r.radius_m * std::cos(rq.azimuth_rad), r.radius_m * std::sin(rq.azimuth_rad), rq.heights[k]);
+    EXPECT_LT((rm.catch_position() - want).norm(), 1e-8);
+    EXPECT_GT(rm.catch_rotation().col(2).z(), 1.0 - 1e-9);  // horizontal basket
+    EXPECT_TRUE(meets(r.q[k], rq.required[k])) << "height " << k;
+  }
+  bool beyond_ok = true;
+  for (std::size_t k = 0; k < 2; ++k) {
+    Vec7 q = r.q[k];
+    const double rr = r.radius_m + 0.002;
+    const Eigen::Vector3d target(rr * std::cos(rq.azimuth_rad), rr * std::sin(rq.azimuth_rad), rq.heights[k]);
+    if (!imacatch::sim::solve_basket_pose(rm, lim, target, q) || !meets(q, rq.required[k])) beyond_ok = false;
+  }
+  EXPECT_FALSE(beyond_ok);
 }
 
 TEST(PoseCapacity, TwoVariableLpOnAKnownPolygon) {

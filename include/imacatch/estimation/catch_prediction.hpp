@@ -52,6 +52,17 @@ struct CatchConfig {
   // get there) inside the box and not above surface_top_m; it must be on the descending branch.
   // surface_top_m <= catch_height_m: off (the paper's fixed plane; outside_workspace).
   double surface_top_m = 0.0;
+  // The capture radius (issue 18): the basket is a plate, not a point. A plane (or surface)
+  // crossing outside the box by at most capture_radius_m in x-y is still caught: the catching
+  // point is the box's nearest point, and the ball lands that far off the basket's centre.
+  // 0 (default, the paper): such a crossing is outside_workspace. The scenario's default is the
+  // basket's half size minus two ball radii (experiment::Scenario::catch_capture_radius_m).
+  double capture_radius_m = 0.0;
+  // The reach (issue 18): catching points no farther than reach_radius_m (x-y) from the base's z
+  // axis; a crossing beyond it is caught there (pulled radially in), within the capture radius.
+  // Where the arm, stretched out, cannot brake and level the basket out inside its joint box
+  // (sim::reach_radius, `imacatch pose-capacity --reach`). 0 (default): no limit beyond the box.
+  double reach_radius_m = 0.0;
   // World coordinates of axes the filter does not estimate (1-D: x, y of the drop), at rest.
   Eigen::Vector3d unobserved_position{0.45, 0.0, 0.0};
 
@@ -69,6 +80,7 @@ struct CatchPrediction {
   Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();  // [x_o; xdot_o]
   int measurements = 0;
   bool raised = false;          // caught on the catching surface above catch_height_m
+  double capture_offset_m = 0.0;  // > 0: the box's nearest point, this far (x-y) from the ball's crossing
   bool usable() const noexcept { return status == CatchStatus::ok; }
 };
 

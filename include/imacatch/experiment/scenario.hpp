@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 
 #include <cstdint>
+#include <algorithm>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -145,6 +146,19 @@ struct Scenario {
   // throw crossing the catching plane outside the planner's x-y box is caught higher up its path,
   // where it is inside the box. 0 (default, the paper): off.
   double catch_surface_top_m = 0.0;
+  // catch.capture_radius_m (estimation::CatchConfig::capture_radius_m): a crossing at most this far
+  // (x-y) outside the planner's box is caught by the box's nearest point, off the basket's centre.
+  // Unset: testbed.basket_half_size_m - 2 ball.radius_m (0.088 m), so that the ball's centre lands
+  // at least one ball diameter inside the plate's edge (0 for a plate under two radii). 0: the
+  // paper's fixed box.
+  std::optional<double> catch_capture_radius_m;
+  // catch.reach_radius_m (estimation::CatchConfig::reach_radius_m): catching points at most this
+  // far (x-y) from the base's z axis; 0 (default): off. throw-3d.yaml's value is the one
+  // `imacatch pose-capacity configs/throw-3d.yaml --reach` prints.
+  double catch_reach_radius_m = 0.0;
+  double capture_radius() const {
+    return catch_capture_radius_m ? *catch_capture_radius_m : std::max(0.0, testbed.basket_half_size_m - 2.0 * ball.radius_m);
+  }
   std::string interpolation = "linear";  // planner.interpolation: linear | euler
   // controller.velocity_feedforward: CLIK rhs += f xdot_d (not in eq:min_kyn_clik, which lags a
   // moving reference by xdot_d / K_p: 22 mm at 1 m/s with K_H = 45).

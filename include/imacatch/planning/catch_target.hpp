@@ -23,7 +23,8 @@ inline CatchTarget to_catch_target(const estimation::CatchPrediction& p) noexcep
 // (R_d = Exp(phi) R_start; the horizontal basket is phi = 0, as the planner's orientation axes
 // assume). The catching point moves so that the ball's centre at t_c is one radius above the
 // tilted basket along its normal: x_c = p_ball(t_c) - r n (on the horizontal basket this is the
-// paper's x_o(t_c)). The linear axes still match xdot_o(t_c).
+// paper's x_o(t_c)), shifted in x-y by the capture offset of a crossing just outside the
+// workspace (CatchConfig::capture_radius_m; zero otherwise). The linear axes still match xdot_o(t_c).
 inline CatchTarget to_facing_catch_target(const estimation::CatchPrediction& p, double max_tilt_rad,
                                           double ball_radius_m) noexcept {
   CatchTarget t = to_catch_target(p);
@@ -39,6 +40,7 @@ inline CatchTarget to_facing_catch_target(const estimation::CatchPrediction& p, 
   t.orientation = tilt * k / s;
   const Eigen::Vector3d n = Eigen::AngleAxisd(tilt, k / s) * z;
   t.position = p.ball_position - ball_radius_m * n;
+  t.position.head<2>() += p.position.head<2>() - p.ball_position.head<2>();  // the capture offset
   return t;
 }
 

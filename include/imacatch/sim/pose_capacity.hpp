@@ -14,6 +14,7 @@
 
 #include <Eigen/Core>
 
+#include "imacatch/control/joint_limits.hpp"
 #include "imacatch/control/robot_model.hpp"
 
 namespace imacatch::sim {
@@ -71,5 +72,33 @@ PoseCapacity pose_capacity(control::RobotModel& model, const control::Vec7& q, c
 // Gauss-Newton. Returns false if it does not converge to 1e-9 inside the joint ranges.
 bool solve_basket_pose(control::RobotModel& model, const CapacityLimits& limits, const Eigen::Vector3d& target,
                        control::Vec7& q);
+
+// The reach of the catching point along an azimuth (issue 18): walking it radially out from
+// r_start_m at every height of `heights` (basket horizontal), each pose by continuation from the
+// last one (the first from `seed`), the largest radial distance r from the base's z axis at which
+// every height's pose exists with every joint i at least required[k](i) from its range ends
+// (steps of step_m, then bisection to tol_m). Beyond it the stretched arm cannot brake the catch
+// and level the basket out inside its joint box (reach_margins: the criterion).
+struct ReachResult {
+  bool found = false;        // the pose at r_start_m already fails: false
+  double radius_m = 0.0;
+  std::vector<control::Vec7> q;  // per height, at radius_m
+  double slack_rad = 0.0;    // min over heights and joints of (distance to the range end - required)
+  int binding_joint = -1;    // 1-based, the joint failing just beyond radius_m (-1: no pose there)
+  int binding_height = -1;   // its index in heights
+};
+struct ReachQuery {
+  double azimuth_rad = 0.0;
+  std::vector<double> heights;
+  std::vector<control::Vec7> required;  // per height: joint-limit margin required [rad]
+  double r_start_m = 0.35, r_end_m = 1.2, step_m = 0.01, tol_m = 5e-4;
+};
+// The criterion's margins: at the catch every joint can still stop from the controller's
+// velocity box before the controller's position box, position_margin + (velocity_scale
+// dq_max)^2 / (2 acceleration_scale ddq_max) (joint 2: 0.05 + 0.202 rad); at the POC end, where
+// the arm has stopped, the position box's margin alone.
+void reach_margins(const control::JointLimitsConfig& box, control::Vec7& at_catch, control::Vec7& at_rest);
+ReachResult reach_radius(control::RobotModel& model, const CapacityLimits& limits, const control::Vec7& seed,
+                         const ReachQuery& query);
 
 }  // namespace imacatch::sim
