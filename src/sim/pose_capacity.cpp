@@ -240,33 +240,33 @@ void reach_margins(const control::JointLimitsConfig& box, Vec7& at_catch, Vec7& 
 ReachResult reach_radius(control::RobotModel& model, const CapacityLimits& limits, const Vec7& seed, const ReachQuery& rq) {
   ReachResult res;
   if (rq.required.size() != rq.heights.size() || rq.heights.empty()) return res;
-  // Each height's pose continued from the one above it at the start radius; every step from the
-  // last good poses.
+  // The last radius that met the criterion: its poses (every height continued from the one above
+  // it at the start radius) and slack.
   std::vector<Vec7> good(rq.heights.size(), seed);
+  double m_lo = 0.0;
   int joint = -1, height = -1;
-  double m = slack_at(model, limits, rq, rq.r_start_m, good, joint, height);
-  if (m < 0.0) return res;
-  double lo = rq.r_start_m, hi = lo, m_lo = m;
+  // Tries radius r continued from the good poses; on success they move to r.
+  auto meets = [&](double r) {
+    std::vector<Vec7> next = good;
+    const double m = slack_at(model, limits, rq, r, next, joint, height);
+    if (m < 0.0) return false;
+    good = next;
+    m_lo = m;
+    return true;
+  };
+  if (!meets(rq.r_start_m)) return res;
+  double lo = rq.r_start_m, hi = lo;
   for (;;) {  // step out until the criterion fails
     hi = std::min(lo + rq.step_m, rq.r_end_m);
-    if (hi <= lo) break;
-    std::vector<Vec7> next = good;
-    m = slack_at(model, limits, rq, hi, next, joint, height);
-    if (m < 0.0) break;
+    if (hi <= lo || !meets(hi)) break;
     lo = hi;
-    m_lo = m;
-    good = next;
   }
   res.binding_joint = joint;
   res.binding_height = height;
   while (hi - lo > rq.tol_m) {  // bisect [lo, hi]
     const double mid = 0.5 * (lo + hi);
-    std::vector<Vec7> next = good;
-    m = slack_at(model, limits, rq, mid, next, joint, height);
-    if (m >= 0.0) {
+    if (meets(mid)) {
       lo = mid;
-      m_lo = m;
-      good = next;
     } else {
       hi = mid;
       res.binding_joint = joint;
