@@ -212,16 +212,26 @@ int HqpController::stage_solve() noexcept {
 }
 
 namespace {
-// Conditional integration: x_new is kept only if it stays within `bound` of the measured value,
-// or does not move further away from it than x_old was; otherwise x_old is kept. So the
-// reference never runs away from the arm, and never moves in a direction it was not going
-// (near a joint limit it cannot be pushed past it).
+// The band of the header: x is kept within `bound` of the measured value (clamped to its edge).
+double clamp_to_band(double x, double measured, double bound) noexcept {
+  return std::clamp(x, measured - bound, measured + bound);
+}
+// Conditional integration (near the position box): x_new is kept only if it stays within `bound`
+// of the measured value, or does not move further away from it than x_old was; else x_old.
 double integrate_conditionally(double x_old, double x_new, double measured, double bound) noexcept {
   const double e_new = std::abs(x_new - measured);
   if (e_new <= bound || e_new <= std::abs(x_old - measured)) return x_new;
   return x_old;
 }
 }  // namespace
+
+// Joint i's previous reference q*_prev is within the distance the controller's box needs to stop
+// the joint from its velocity limit, dq_lim^2 / (2 ddq_lim), of its position box.
+bool HqpController::near_position_box(int i) const noexcept {
+  const double v = limits_.dq_lim()(i), a = limits_.ddq_lim()(i);
+  const double d = std::min(limits_.q_hi()(i) - q_prev_(i), q_prev_(i) - limits_.q_lo()(i));
+  return d < v * v / (2.0 * a);
+}
 
 void HqpController::stage_integrate(const Vec7& q, const Vec7& dq) noexcept {
   q_star_ = q_prev_ + dq_star_ * cfg_.dt_s;
@@ -235,8 +245,18 @@ void HqpController::stage_integrate(const Vec7& q, const Vec7& dq) noexcept {
     for (int i = 0; i < 7; ++i) {
       const double e_max = kq(i) > 0.0 ? cfg_.spring_torque_fraction * cfg_.tau_max_Nm(i) / kq(i) : INFINITY;
       const double v_max = kd(i) > 0.0 ? cfg_.damping_torque_fraction * cfg_.tau_max_Nm(i) / kd(i) : INFINITY;
-      const double qs = integrate_conditionally(q_prev_(i), q_star_(i), q(i), e_max);
-      const double vs = integrate_conditionally(dq_prev_(i), dq_star_(i), dq(i), v_max);
+      double qs = 0.0, vs = 0.0;
+      if (near_position_box(i)) {
+        qs = integrate_conditionally(q_prev_(i), q_star_(i), q(i), e_max);
+        vs = integrate_conditionally(dq_prev_(i), dq_star_(i), dq(i), v_max);
+      } else {
+        qs = clamp_to_band(q_star_(i), q(i), e_max);
+        // Never to a velocity outside the position and velocity rows at q* (the acceleration
+        // row about it would start from outside the box).
+        double v_lo = 0.0, v_hi = 0.0;
+        limits_.position_velocity_rows(i, qs, cfg_.dt_s, v_lo, v_hi);
+        vs = std::clamp(clamp_to_band(dq_star_(i), dq(i), v_max), std::min(v_lo, dq_star_(i)), std::max(v_hi, dq_star_(i)));
+      }
       if (qs != q_star_(i) || vs != dq_star_(i)) diag_.windup_limited = true;
       q_star_(i) = qs;
       dq_prev_(i) = vs;

@@ -41,36 +41,43 @@ double braking_speed(double a, double dt, double d) noexcept {
 }
 }  // namespace
 
+// The position rows (with braking and return) intersected with the velocity box, for joint i.
+bool JointLimits::position_velocity_rows(int i, double q_prev, double dt, double& lo, double& hi) const noexcept {
+  bool plain = true;
+  const double v = dq_lim_(i), a = ddq_lim_(i);
+  // Position row, upper side.
+  const double d_hi = q_hi_(i) - q_prev;
+  if (d_hi >= 0.0) {
+    hi = std::min(d_hi / dt, braking_speed(a, dt, d_hi));
+  } else {
+    hi = cfg_.return_rate_per_s * d_hi;  // < 0: move back inside
+    plain = false;
+  }
+  // Position row, lower side.
+  const double d_lo = q_prev - q_lo_(i);
+  if (d_lo >= 0.0) {
+    lo = -std::min(d_lo / dt, braking_speed(a, dt, d_lo));
+  } else {
+    lo = -cfg_.return_rate_per_s * d_lo;  // > 0
+    plain = false;
+  }
+  // Intersect with the velocity box; clip (not empty) if the return asks for more than v.
+  hi = std::clamp(hi, -v, v);
+  lo = std::clamp(lo, -v, v);
+  if (lo > hi) {  // cannot happen with q_lo < q_hi, kept for safety against rounding
+    lo = hi = 0.5 * (lo + hi);
+    plain = false;
+  }
+  return plain;
+}
+
 // eq:qp_constraints (with the braking and return rules of the header).
 bool JointLimits::compute(const Vec7& q_prev, const Vec7& dq_prev, double dt, Vec7& lb, Vec7& ub) const noexcept {
   bool plain = true;
   for (int i = 0; i < 7; ++i) {
-    const double v = dq_lim_(i), a = ddq_lim_(i);
-    // Position row, upper side.
-    const double d_hi = q_hi_(i) - q_prev(i);
-    double hi;
-    if (d_hi >= 0.0) {
-      hi = std::min(d_hi / dt, braking_speed(a, dt, d_hi));
-    } else {
-      hi = cfg_.return_rate_per_s * d_hi;  // < 0: move back inside
-      plain = false;
-    }
-    // Position row, lower side.
-    const double d_lo = q_prev(i) - q_lo_(i);
-    double lo;
-    if (d_lo >= 0.0) {
-      lo = -std::min(d_lo / dt, braking_speed(a, dt, d_lo));
-    } else {
-      lo = -cfg_.return_rate_per_s * d_lo;  // > 0
-      plain = false;
-    }
-    // Intersect with the velocity box; clip (not empty) if the return asks for more than v.
-    hi = std::clamp(hi, -v, v);
-    lo = std::clamp(lo, -v, v);
-    if (lo > hi) {  // cannot happen with q_lo < q_hi, kept for safety against rounding
-      lo = hi = 0.5 * (lo + hi);
-      plain = false;
-    }
+    const double a = ddq_lim_(i);
+    double lo = 0.0, hi = 0.0;
+    if (!position_velocity_rows(i, q_prev(i), dt, lo, hi)) plain = false;
     // Acceleration row around the previous optimum velocity.
     const double a_lo = dq_prev(i) - a * dt, a_hi = dq_prev(i) + a * dt;
     if (hi < a_lo) {

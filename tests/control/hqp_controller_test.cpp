@@ -447,3 +447,58 @@ TEST(HqpController, AntiWindupBoundsTheReferenceOfABlockedArm) {
   EXPECT_GT(without.max_ratio, 4.0);  // the same run winds up without the bounds
   EXPECT_GT(without.saturated, 0);    // ... and the clamp is reported
 }
+
+// Anti-windup when the arm is driven (an impact, the inertial coupling of the other joints): the
+// measured joints 1-4 swing +-0.1 rad at 2 Hz whatever the command (peak 1.26 rad/s), against a
+// reference that holds the start pose. A reference frozen when the gap widens (the former rule)
+// loses the arm: the spring K_q (q* - q) then pulls with up to 300 N m. Kept in the band of the
+// header, the spring never exceeds spring_torque_fraction * tau_max and the damper
+// K_d (qdot* - qdot) never exceeds damping_torque_fraction * tau_max by more than one tick of the
+// acceleration box and of the measured velocity's change (0.015-0.02 rad/s).
+TEST(HqpController, AntiWindupKeepsTheReferenceWithADrivenArm) {
+  struct Outcome {
+    double spring_ratio = 0.0, damper_ratio = 0.0;  // max_i |torque share| / (fraction tau_max_i)
+  };
+  const auto run = [](bool anti_windup) {
+    TestbedConfig tc = no_ball_config();
+    Testbed tb(tc);
+    MujocoRobotModel model(tb.model());
+    HqpControllerConfig cc;
+    cc.anti_windup = anti_windup;
+    HqpController ctrl(cc, model);
+    const Vec7 q0 = tb.measure().q;
+    model.update(q0, Vec7::Zero());
+    CartesianReference ref;
+    ref.x_d = model.catch_position();
+    ref.R_d = model.catch_rotation();
+    ref.u = Eigen::Vector3d(0, 0, -1);
+    const double A = 0.1, w = 2.0 * M_PI * 2.0, dt = cc.dt_s;
+    Outcome o;
+    for (int k = 0; k < 1000; ++k) {
+      Vec7 q = q0, dq = Vec7::Zero();
+      for (int i = 0; i < 4; ++i) {
+        q(i) += A * std::sin(w * k * dt + i);
+        dq(i) = A * w * std::cos(w * k * dt + i);
+      }
+      ctrl.update(q, dq, ref);
+      const Vec7& kq = ctrl.impedance().config().stiffness_Nm_per_rad;
+      const Vec7& kd = ctrl.impedance().damping();
+      for (int i = 0; i < 7; ++i) {
+        const double spring = std::abs(kq(i) * (ctrl.q_star()(i) - q(i)));
+        const double damper = std::abs(kd(i) * (ctrl.dq_star()(i) - dq(i)));
+        o.spring_ratio = std::max(o.spring_ratio, spring / (cc.spring_torque_fraction * cc.tau_max_Nm(i)));
+        // The allowance: one tick of the acceleration box and of the measured velocity's change.
+        const double slack = kd(i) * (cc.limits.ddq_max(i) * dt + A * w * w * dt);
+        o.damper_ratio = std::max(o.damper_ratio, (damper - slack) / (cc.damping_torque_fraction * cc.tau_max_Nm(i)));
+      }
+    }
+    return o;
+  };
+  const Outcome with = run(true), without = run(false);
+  std::printf("[anti-windup] driven arm, 1 s: spring / its share %.3f, damper / its share %.3f; "
+              "without: %.2f, %.2f\n",
+              with.spring_ratio, with.damper_ratio, without.spring_ratio, without.damper_ratio);
+  EXPECT_LE(with.spring_ratio, 1.0 + 1e-9);
+  EXPECT_LE(with.damper_ratio, 1.0 + 1e-9);
+  EXPECT_GT(without.spring_ratio, 3.0);  // the same run loses the arm without the band
+}

@@ -15,16 +15,30 @@
 // arm cannot follow (a joint torque-limited, an impact pushing the basket), the CLIK keeps asking
 // for velocity, q* runs ahead of q, and the impedance spring K_q (q* - q) grows without bound: on
 // the 1-D drop with VM-K_H joint 3's q* ran 0.092 rad ahead (276 N m of spring on an 87 N m joint).
-// Conditional integration (the textbook remedy for an integrator behind a saturating actuator)
-// keeps the reference within what the actuators can deliver, per joint:
-//   position   q*_i = q*_prev,i + qdot*_i dt is taken only if |q*_i - q_i| <= e_max_i or it does
-//              not grow |q* - q|; else q*_prev,i is kept. e_max_i = spring_torque_fraction *
-//              tau_max_i / K_q,i (0.5 * 87 / 3000 = 14.5 mrad on joints 1-3; 2.4-3 mrad on 5-7);
-//   velocity   the next tick's acceleration rows are taken about qdot*_i only if |qdot*_i - qdot_i|
-//              <= v_max_i = damping_torque_fraction * tau_max_i / K_d,i or it does not grow that
-//              gap; else about the previous one (the reference velocity waits for the arm).
-// Within the bounds (normal tracking) the controller is exactly the paper's; a reference moves
-// only in directions it was already going, so it is never pushed past a joint limit. Why not
+// The reference state is kept inside a band about the measured state (integrator clamping, the
+// back-calculation form of anti-windup for an integrator behind a saturating actuator), per joint:
+//   position   q*_i = q*_prev,i + qdot*_i dt, then clamped to q_i +- e_max_i, e_max_i =
+//              spring_torque_fraction * tau_max_i / K_q,i (0.5 * 87 / 3000 = 14.5 mrad on joints
+//              1-3; 2.4-3 mrad on 5-7);
+//   velocity   the next tick's acceleration rows are taken about qdot*_i clamped to
+//              qdot_i +- v_max_i, v_max_i = damping_torque_fraction * tau_max_i / K_d,i (and to
+//              the position and velocity rows at q*).
+// So the spring never pulls with more than its share of tau_max, and the damper's reference is
+// never more than v_max (plus one tick of the acceleration box) from the measured velocity,
+// whatever the arm does. Near the position box -- q*_prev within dq_lim^2 / (2 ddq_lim) of it,
+// the distance the box needs to stop the joint from its velocity limit (0.10 rad on joint 1,
+// 0.20 on joint 2) -- the reference is instead integrated conditionally: a new value is taken
+// only if it stays within the bound or does not widen the gap, else the old one is kept. There the
+// box holds the reference at the limit and the spring and damper may use the whole tau_max to
+// stop an arm carried towards it; a band would let the reference give way to the arm's rebound
+// and the QP re-accelerate it into the limit (HqpController.JointLimitsHoldWhenTheReferenceAsks-
+// ForMore: joint 1 then passes its end stop by 4 mrad). Away from the box the conditional rule
+// is what failed: on a 3-D throw caught at a stretched pose (throw-3d seed 34) joint 3 was driven
+// at -0.5 rad/s through the inertial coupling while its frozen reference velocity stayed at
+// +0.15 rad/s, the damper asked for 155 * 0.65 = 100 N m, the command sat on the 87 N m clamp for
+// 203 ticks and the self-motion grew into a joint-velocity lock; with the band: 0 clamped ticks,
+// caught.
+// Within the band (normal tracking) the controller is exactly the paper's. Why not
 // take the boxes about the measured state always: that feeds the sensor's noise and the
 // impact's velocity jump straight into the box, and detaches q* from the paper's formulation
 // during ordinary tracking, where there is nothing to wind up.
@@ -149,6 +163,7 @@ private:
   void regularisation_only(qp::HqpLevel& l) noexcept;
   int stage_solve() noexcept;
   void stage_integrate(const Vec7& q, const Vec7& dq) noexcept;
+  bool near_position_box(int i) const noexcept;
   void stage_impedance(const Vec7& q, const Vec7& dq) noexcept;
   void stage_saturate() noexcept;
   ControllerStatus status_of(int solved, bool dim_ok, bool plain) const noexcept;

@@ -54,6 +54,9 @@ public:
   // Returns true if the plain intersection of eq:qp_constraints was non-empty (false: one of the
   // recoveries above was used).
   bool compute(const Vec7& q_prev, const Vec7& dq_prev, double dt, Vec7& lb, Vec7& ub) const noexcept;
+  // The position rows (braking and return rules) intersected with the velocity box for joint i at
+  // q_prev, without the acceleration row. Returns false if a recovery rule was used.
+  bool position_velocity_rows(int i, double q_prev, double dt, double& lo, double& hi) const noexcept;
 
   const JointLimitsConfig& config() const noexcept { return cfg_; }
   // The limits after margins and scales.
