@@ -17,13 +17,14 @@ seed: 1
 
 catch:
   height_m: 0.35
-  # Catching points at most 0.72 m (x-y) from the base's z axis: beyond it the stretched arm
-  # cannot brake the catch velocity inside its joint box (joint 2 runs into its end stop or its
-  # velocity limit). Identified (README, "3-D catching"): the smallest robust loss (misses + 10 x
-  # locks, worst of R and R +- 0.01 m) over R = 0.66-0.80 m on seeds 1-100 (direct perception,
-  # facing); checked on seeds 101-200 and with event perception. The static reach of
-  # `imacatch pose-capacity configs/throw-3d.yaml --reach` (horizontal poses) is 0.765-0.778 m.
-  reach_radius_m: 0.72
+  # Catching points at most 0.74 m (x-y) from the base's z axis: beyond it the stretched arm
+  # cannot brake the catch velocity inside its joint box (joint 2 runs into its end stop, or the
+  # observer's reflex trips). Identified (README, "3-D catching"): the smallest robust loss
+  # (misses + 10 x locks, worst of R and R +- 0.01 m) over R = 0.66-0.80 m on seeds 1-100
+  # (direct perception, facing); 0.73-0.75 m tie at 0 and the plateau's centre is taken. Checked
+  # on seeds 101-200 and with event perception. The static reach of `imacatch pose-capacity
+  # configs/throw-3d.yaml --reach` (horizontal poses) is 0.765-0.778 m.
+  reach_radius_m: 0.74
 
 ball:
   mass_kg: 0.1

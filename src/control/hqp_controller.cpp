@@ -226,11 +226,14 @@ double integrate_conditionally(double x_old, double x_new, double measured, doub
 }  // namespace
 
 // Joint i's previous reference q*_prev is within the distance the controller's box needs to stop
-// the joint from its velocity limit, dq_lim^2 / (2 ddq_lim), of its position box.
-bool HqpController::near_position_box(int i) const noexcept {
+// the joint from its velocity limit, dq_lim^2 / (2 ddq_lim), of its nearer position limit, and the
+// arm moves away from that limit (measured velocity dq_i).
+bool HqpController::rebounding_from_position_box(int i, double dq_i) const noexcept {
   const double v = limits_.dq_lim()(i), a = limits_.ddq_lim()(i);
-  const double d = std::min(limits_.q_hi()(i) - q_prev_(i), q_prev_(i) - limits_.q_lo()(i));
-  return d < v * v / (2.0 * a);
+  const double d_hi = limits_.q_hi()(i) - q_prev_(i), d_lo = q_prev_(i) - limits_.q_lo()(i);
+  const bool upper = d_hi < d_lo;
+  if (std::min(d_hi, d_lo) >= v * v / (2.0 * a)) return false;
+  return upper ? dq_i < 0.0 : dq_i > 0.0;
 }
 
 void HqpController::stage_integrate(const Vec7& q, const Vec7& dq) noexcept {
@@ -246,7 +249,7 @@ void HqpController::stage_integrate(const Vec7& q, const Vec7& dq) noexcept {
       const double e_max = kq(i) > 0.0 ? cfg_.spring_torque_fraction * cfg_.tau_max_Nm(i) / kq(i) : INFINITY;
       const double v_max = kd(i) > 0.0 ? cfg_.damping_torque_fraction * cfg_.tau_max_Nm(i) / kd(i) : INFINITY;
       double qs = 0.0, vs = 0.0;
-      if (near_position_box(i)) {
+      if (rebounding_from_position_box(i, dq(i))) {
         qs = integrate_conditionally(q_prev_(i), q_star_(i), q(i), e_max);
         vs = integrate_conditionally(dq_prev_(i), dq_star_(i), dq(i), v_max);
       } else {

@@ -146,9 +146,9 @@ TEST(StereoTrial, TheReachRadiusKeepsAFarCatchInsideTheArmsReach) {
   // (0.765 m, pose-capacity --reach). Caught there (no reach radius, basket 0.79 m out), the
   // stretched arm cannot brake the catch velocity: joint 2 keeps turning at ~1 rad/s towards its
   // limit under a -75 N m command and runs into its end stop 0.18 s after the contact (link-side
-  // torque 118 N m, a torque-sensor range lock). With throw-3d's reach radius (0.72 m) the basket
-  // catches it 0.72 m out, the ball landing off the basket's centre (within the capture radius),
-  // and nothing locks (testbed truth).
+  // torque 118 N m, a torque-sensor range lock). With throw-3d's reach radius (0.74 m) the basket
+  // catches it 0.74 m out, the ball landing off the basket's centre (within the capture radius),
+  // and nothing clamps or locks (testbed truth).
   const auto run = [](std::vector<std::pair<std::string, std::string>> extra) {
     // The whole 2.5 s trial: at 1.5 s the ball still rolls in the basket.
     std::vector<std::pair<std::string, std::string>> ov{{"seed", "46"}, {"perception.mode", "direct"}, {"duration_s", "2.5"}};
@@ -161,13 +161,10 @@ TEST(StereoTrial, TheReachRadiusKeepsAFarCatchInsideTheArmsReach) {
   const metrics::TrialMetrics m = metrics::compute_metrics(reach.log);
   ASSERT_TRUE(m.t_contact_s.has_value());
   const auto contact = std::find_if(reach.log.rows.begin(), reach.log.rows.end(), [](const auto& r) { return r.in_contact; });
-  EXPECT_GT(contact->ball_x_m.head<2>().norm(), 0.72 + 0.05);  // the ball comes down beyond the reach
-  EXPECT_LT(contact->x_m.head<2>().norm(), 0.72 + 0.005);      // the basket stays inside it
+  EXPECT_GT(contact->ball_x_m.head<2>().norm(), 0.74 + 0.05);  // the ball comes down beyond the reach
+  EXPECT_LT(contact->x_m.head<2>().norm(), 0.74 + 0.005);      // the basket stays inside it
   EXPECT_FALSE(reach.log.safety_lock) << reach.log.lock_reason;
-  // Joint 2 still passes near its position box (21 clamped ticks, reported in metrics.json); its
-  // velocity stays at least 5 % below the limit.
-  std::printf("[reach] seed 46 at 0.72 m: %d clamped ticks, joint velocity %.3f of its limit\n", m.torque_saturated,
-              reach.safety_peaks.joint_velocity_ratio);
+  EXPECT_EQ(m.torque_saturated, 0);
   EXPECT_LT(reach.safety_peaks.joint_velocity_ratio, 0.95);
   EXPECT_TRUE(m.success);
 }

@@ -25,19 +25,21 @@
 //              the position and velocity rows at q*).
 // So the spring never pulls with more than its share of tau_max, and the damper's reference is
 // never more than v_max (plus one tick of the acceleration box) from the measured velocity,
-// whatever the arm does. Near the position box -- q*_prev within dq_lim^2 / (2 ddq_lim) of it,
-// the distance the box needs to stop the joint from its velocity limit (0.10 rad on joint 1,
-// 0.20 on joint 2) -- the reference is instead integrated conditionally: a new value is taken
-// only if it stays within the bound or does not widen the gap, else the old one is kept. There the
-// box holds the reference at the limit and the spring and damper may use the whole tau_max to
-// stop an arm carried towards it; a band would let the reference give way to the arm's rebound
-// and the QP re-accelerate it into the limit (HqpController.JointLimitsHoldWhenTheReferenceAsks-
-// ForMore: joint 1 then passes its end stop by 4 mrad). Away from the box the conditional rule
-// is what failed: on a 3-D throw caught at a stretched pose (throw-3d seed 34) joint 3 was driven
-// at -0.5 rad/s through the inertial coupling while its frozen reference velocity stayed at
-// +0.15 rad/s, the damper asked for 155 * 0.65 = 100 N m, the command sat on the 87 N m clamp for
-// 203 ticks and the self-motion grew into a joint-velocity lock; with the band: 0 clamped ticks,
-// caught.
+// whatever the arm does. One exception: a joint rebounding from its position box -- q*_prev
+// within dq_lim^2 / (2 ddq_lim) of its nearer limit (the distance the box needs to stop the joint
+// from its velocity limit: 0.10 rad on joint 1, 0.20 on joint 2) and the arm moving away from
+// that limit. Its reference is integrated conditionally (a new value only if it stays within the
+// bound or does not widen the gap, else the old one), so it stays where the box holds it. A band
+// would let the reference give way to the rebound, and the QP, still asking for the limit,
+// re-accelerates it into the limit with the arm behind it
+// (HqpController.JointLimitsHoldWhenTheReferenceAsksForMore: joint 1 then passes its end stop by
+// 4 mrad). Elsewhere the band's reference velocity is also clamped to the position and velocity
+// rows at q* (the braking speed), so the band never speeds the reference into a limit.
+// Everywhere else the conditional rule is what failed: on a 3-D throw caught at a stretched pose
+// (throw-3d seed 34) joint 3 was driven at -0.5 rad/s through the inertial coupling while its
+// frozen reference velocity stayed at +0.15 rad/s, the damper asked for 155 * 0.65 = 100 N m, the
+// command sat on the 87 N m clamp for 203 ticks and the self-motion grew into a joint-velocity
+// lock; with the band: 0 clamped ticks, caught.
 // Within the band (normal tracking) the controller is exactly the paper's. Why not
 // take the boxes about the measured state always: that feeds the sensor's noise and the
 // impact's velocity jump straight into the box, and detaches q* from the paper's formulation
@@ -163,7 +165,7 @@ private:
   void regularisation_only(qp::HqpLevel& l) noexcept;
   int stage_solve() noexcept;
   void stage_integrate(const Vec7& q, const Vec7& dq) noexcept;
-  bool near_position_box(int i) const noexcept;
+  bool rebounding_from_position_box(int i, double dq_i) const noexcept;
   void stage_impedance(const Vec7& q, const Vec7& dq) noexcept;
   void stage_saturate() noexcept;
   ControllerStatus status_of(int solved, bool dim_ok, bool plain) const noexcept;
