@@ -396,6 +396,30 @@ TEST(HqpController, TickAllocatesNothing) {
 
 }  // namespace
 
+// The two anti-windup tests' set-up: the testbed at its start pose (no ball), the controller with
+// or without anti-windup, and a reference holding the start pose.
+struct StartPoseRig {
+  static HqpControllerConfig config(bool anti_windup) {
+    HqpControllerConfig c;
+    c.anti_windup = anti_windup;
+    return c;
+  }
+  explicit StartPoseRig(bool anti_windup)
+      : tc(no_ball_config()), tb(tc), model(tb.model()), cc(config(anti_windup)), ctrl(cc, model), q0(tb.measure().q) {
+    model.update(q0, Vec7::Zero());
+    ref.x_d = model.catch_position();
+    ref.R_d = model.catch_rotation();
+    ref.u = Eigen::Vector3d(0, 0, -1);
+  }
+  TestbedConfig tc;
+  Testbed tb;
+  MujocoRobotModel model;
+  HqpControllerConfig cc;
+  HqpController ctrl;
+  Vec7 q0;
+  CartesianReference ref;
+};
+
 // Anti-windup (hqp_controller.hpp): a blocked arm (the measured state frozen, as against an
 // obstacle) under a reference running away at 0.5 m/s. Without it q* integrates away from q and
 // the spring K_q (q* - q) passes every torque limit; with it |q*_i - q_i| stays within
@@ -407,18 +431,11 @@ TEST(HqpController, AntiWindupBoundsTheReferenceOfABlockedArm) {
     int saturated = 0, windup = 0;
   };
   const auto run = [](bool anti_windup) {
-    TestbedConfig tc = no_ball_config();
-    Testbed tb(tc);
-    MujocoRobotModel model(tb.model());
-    HqpControllerConfig cc;
-    cc.anti_windup = anti_windup;
-    HqpController ctrl(cc, model);
-    const Vec7 q = tb.measure().q, dq = Vec7::Zero();
-    model.update(q, dq);
-    CartesianReference ref;
-    ref.x_d = model.catch_position();
-    ref.R_d = model.catch_rotation();
-    ref.u = Eigen::Vector3d(0, 0, -1);
+    StartPoseRig rig(anti_windup);
+    const HqpControllerConfig& cc = rig.cc;
+    HqpController& ctrl = rig.ctrl;
+    CartesianReference& ref = rig.ref;
+    const Vec7 q = rig.q0, dq = Vec7::Zero();
     const Eigen::Vector3d x0 = ref.x_d, dir(0.0, 0.0, -1.0);
     const Vec7 e_max = cc.spring_torque_fraction * cc.tau_max_Nm.cwiseQuotient(cc.impedance.stiffness_Nm_per_rad);
     Outcome o;
@@ -460,18 +477,11 @@ TEST(HqpController, AntiWindupKeepsTheReferenceWithADrivenArm) {
     double spring_ratio = 0.0, damper_ratio = 0.0;  // max_i |torque share| / (fraction tau_max_i)
   };
   const auto run = [](bool anti_windup) {
-    TestbedConfig tc = no_ball_config();
-    Testbed tb(tc);
-    MujocoRobotModel model(tb.model());
-    HqpControllerConfig cc;
-    cc.anti_windup = anti_windup;
-    HqpController ctrl(cc, model);
-    const Vec7 q0 = tb.measure().q;
-    model.update(q0, Vec7::Zero());
-    CartesianReference ref;
-    ref.x_d = model.catch_position();
-    ref.R_d = model.catch_rotation();
-    ref.u = Eigen::Vector3d(0, 0, -1);
+    StartPoseRig rig(anti_windup);
+    const HqpControllerConfig& cc = rig.cc;
+    HqpController& ctrl = rig.ctrl;
+    const CartesianReference& ref = rig.ref;
+    const Vec7 q0 = rig.q0;
     const double A = 0.1, w = 2.0 * M_PI * 2.0, dt = cc.dt_s;
     Outcome o;
     for (int k = 0; k < 1000; ++k) {
