@@ -17,7 +17,8 @@
 // release at y in [-1.7, -1.5] m, z in [0.25, 0.45] m, apex and travel drawn in those ranges.
 // Throw3DFacing (issue 18): the same throws with a lateral velocity in +-0.44 m/s (throw-3d.yaml)
 // and the basket facing the ball (planning::to_facing_catch_target, tilt <= 45 degrees): the
-// orientation axes are planned too instead of resting at 0.
+// orientation axes are planned too instead of resting at 0. Throw3DFacing64: 64 more such throws
+// (another seed). Thrower3DFacing: 64 throws from 1.5-2.5 m (thrower_throws below).
 #include "imacatch/planning/catch_target.hpp"
 #include "imacatch/planning/reference_interpolator.hpp"
 #include "imacatch/planning/velocity_matching_planner.hpp"
@@ -63,6 +64,24 @@ std::vector<Flight> paper_like_throws(int count, unsigned seed, double lateral_m
              Eigen::Vector3d(0.0, 0.0, std::sqrt(2 * kG * (apex - z0)))};
     f.v0.y() = travel / f.tc();
     f.v0.x() = lateral_mps * (2.0 * U(rng) - 1.0);
+    out.push_back(f);
+  }
+  return out;
+}
+
+// Throws from a thrower 1.5-2.5 m away (throw-3d-thrower.yaml's range): released at 0.9-1.1 m
+// from a point at that distance and an azimuth of +-30 degrees about -y of an aim point within
+// +-0.2 m of the basket's start (x, y), flight times 0.45-0.8 s.
+std::vector<Flight> thrower_throws(int count, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  std::vector<Flight> out;
+  for (int n = 0; n < count; ++n) {
+    const Eigen::Vector3d aim(0.45 + 0.4 * (U(rng) - 0.5), 0.4 * (U(rng) - 0.5), 0.35 + 0.031);
+    const double d = 1.5 + U(rng), az = (U(rng) - 0.5) * 1.0472, tf = 0.45 + 0.35 * U(rng);
+    const Eigen::Vector3d p0 = aim + Eigen::Vector3d(d * std::sin(az), -d * std::cos(az), 0.0) +
+                               Eigen::Vector3d(0, 0, 0.9 + 0.2 * U(rng) - aim.z());
+    Flight f{p0, (aim - p0) / tf + Eigen::Vector3d(0, 0, 0.5 * kG * tf)};
     out.push_back(f);
   }
   return out;
@@ -160,9 +179,17 @@ void BM_VmPlannerSolve_Throw2DRandom(benchmark::State& state) {
 void BM_VmPlannerSolve_Throw3DFacing(benchmark::State& state) {
   run(state, paper_like_throws(16, 2024, 0.44), /*facing=*/true);
 }
+void BM_VmPlannerSolve_Throw3DFacing64(benchmark::State& state) {  // 64 more lateral throws
+  run(state, paper_like_throws(64, 7, 0.44), /*facing=*/true);
+}
+void BM_VmPlannerSolve_Thrower3DFacing(benchmark::State& state) {
+  run(state, thrower_throws(64, 11), /*facing=*/true);
+}
 BENCHMARK(BM_VmPlannerSolve_Drop1D)->UseManualTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_VmPlannerSolve_Throw2D)->UseManualTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_VmPlannerSolve_Throw2DRandom)->UseManualTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_VmPlannerSolve_Throw3DFacing)->UseManualTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_VmPlannerSolve_Throw3DFacing64)->UseManualTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_VmPlannerSolve_Thrower3DFacing)->UseManualTime()->Unit(benchmark::kMicrosecond);
 
 }  // namespace

@@ -69,14 +69,27 @@ double best_terminal_velocity(int T, double dt, double v0, double d, double v_ma
   return std::clamp(v_target, r.lo, std::max(r.lo, r.hi));
 }
 
+namespace {
+// sum_{i=0}^{T-1} min(V, v0 + (i+1) delta) in closed form: the first k terms ramp (v0 + (i+1) delta
+// < V), the remaining T - k sit at V.
+double ramp_sum(int T, double v0, double V, double delta) noexcept {
+  const double steps = (V - v0) / delta - 1.0;  // the ramp's terms: i < steps
+  double k = 0.0;
+  if (steps > 0.0) k = steps >= T ? T : std::ceil(steps);
+  double s = 0.0;
+  if (k > 0.0) s += k * v0 + delta * (k * (k + 1.0) / 2.0);
+  if (k < T) s += (T - k) * V;
+  return s;
+}
+}  // namespace
+
 void reachable_displacement(int T, double dt, double v0, double v_max, double a_max, double& d_lo,
                             double& d_hi) noexcept {
   d_lo = d_hi = 0.0;
+  if (T < 1) return;
   const double delta = a_max * dt;
-  for (int i = 0; i < T; ++i) {
-    d_hi += dt * std::min(v_max, v0 + (i + 1) * delta);
-    d_lo += dt * std::max(-v_max, v0 - (i + 1) * delta);
-  }
+  d_hi = dt * ramp_sum(T, v0, v_max, delta);
+  d_lo = -dt * ramp_sum(T, -v0, v_max, delta);
 }
 
 }  // namespace imacatch::planning

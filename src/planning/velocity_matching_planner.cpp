@@ -11,13 +11,22 @@ namespace imacatch::planning {
 namespace {
 // A feasible velocity sequence with the best reachable terminal velocity u (clamp of v_o to the
 // reachable range): the convex combination of the lower and upper envelopes at u
-// (kinematic_bound.hpp) that meets the displacement. false if there is none.
-bool envelope_guess(const qp::AxisPlannerProblem& p, Eigen::VectorXd& v) {
+// (kinematic_bound.hpp) that meets the displacement. false if there is none, or (only_unique) if
+// it is not the only feasible sequence ending at u: then v_o is within reach or u sits on the
+// velocity box (v_o beyond v_max with displacement to spare), and the optimum's working set is
+// not the envelope's. When it is the only one (u at a reachable bound set by the displacement),
+// the optimum's working set is the envelope's unless the terminal mismatch is of the order of
+// rho's pull, which a warm re-plan uses.
+bool envelope_guess(const qp::AxisPlannerProblem& p, Eigen::VectorXd& v, bool only_unique = false) {
   if (!std::isfinite(p.v_max) || !std::isfinite(p.a_max)) return false;
   const double d = p.x_target - p.x0;
   const TerminalVelocityRange r =
       reachable_terminal_velocity(p.T, p.dt, p.v_prev, d, p.v_max, p.a_max);
   if (!r.feasible) return false;
+  const double box_margin = 1e-9 * p.v_max;
+  const bool unique_hi = p.v_target > r.hi && r.hi < p.v_max - box_margin;
+  const bool unique_lo = p.v_target < r.lo && r.lo > -p.v_max + box_margin;
+  if (only_unique && !unique_hi && !unique_lo) return false;
   const double u = std::clamp(p.v_target, r.lo, r.hi);
   const double delta = p.a_max * p.dt;
   double s_lo = 0.0, s_hi = 0.0;
@@ -121,8 +130,14 @@ PlanStatus VelocityMatchingPlanner::plan(const ReferenceState& now, const CatchT
     if (d < d_lo - slack || d > d_hi + slack || p.x_target < p.x_min - box_slack || p.x_target > p.x_max + box_slack) {
       o.status = qp::Status::infeasible;
     } else {
-      if (!has_plan_ && envelope_guess(p, guess_)) qps_[a].guess_working_set(p, guess_.head(T));
-      o.status = qps_[a].solve(p);
+      if (qps_[a].try_closed_form(p)) {
+        o.status = qp::Status::optimal;
+      } else {
+        if (envelope_guess(p, guess_, /*only_unique=*/has_plan_)) {
+          qps_[a].guess_working_set(p, guess_.head(T));
+        }
+        o.status = qps_[a].solve(p, /*closed_form=*/false);
+      }
       solve_time_s_ += qps_[a].info().solve_time_s;
     }
     if (o.status != qp::Status::optimal) {

@@ -1,6 +1,9 @@
 // Per-axis velocity-matching planner QP (eq:general_QP_formulation); see axis_planner_qp.hpp.
 #include "imacatch/qp/axis_planner_qp.hpp"
 
+#include "imacatch/qp/axis_closed_form.hpp"
+
+#include <chrono>
 #include <cmath>
 
 namespace imacatch::qp {
@@ -101,13 +104,14 @@ AxisPlannerQp::AxisPlannerQp(int T_max, const DenseQpSettings& settings)
   bl_.setZero(1 + 2 * T_max);
   bu_.setZero(1 + 2 * T_max);
   v_.setZero(T_max);
+  cf_v_.setZero(T_max);
 }
 
 // Internal order: time reversed, w_j = v_{T-1-j}. Then H_T is the leading block of H_{T_max}
 // (H(0,0) = 1 + rho, H(j,j) = 2 rho, off-diagonals -rho), so one factorisation serves every
 // horizon, and row 1 + 2j (position) / 2 + 2j (acceleration) of reversed time j keeps its index
 // when the horizon shrinks, so the working set carries over from tick to tick.
-Status AxisPlannerQp::solve(const AxisPlannerProblem& p) noexcept {
+Status AxisPlannerQp::solve(const AxisPlannerProblem& p, bool closed_form) noexcept {
   if (!valid(p, T_max_)) {
     info_ = Info{};
     info_.status = Status::invalid_input;
@@ -117,6 +121,7 @@ Status AxisPlannerQp::solve(const AxisPlannerProblem& p) noexcept {
   const int T = p.T;
   constant_ = 0.5 * p.v_target * p.v_target + 0.5 * p.rho * p.v_prev * p.v_prev;
   double structured_time = 0.0;
+  if (closed_form && try_closed_form(p)) return Status::optimal;
   if (structured_) {
     const Status s = banded_.solve(p);
     if (s == Status::optimal) {
@@ -186,6 +191,27 @@ Status AxisPlannerQp::solve(const AxisPlannerProblem& p) noexcept {
   path_ = AxisPlannerPath::dense;
   if (structured_ && s == Status::optimal) import_dense_working_set(T);
   return s;
+}
+
+// The closed-form path: the optimum when no inequality row (or only the terminal velocity row)
+// is active; its working set becomes the structured solver's warm start.
+bool AxisPlannerQp::try_closed_form(const AxisPlannerProblem& p) noexcept {
+  if (!structured_ || !valid(p, T_max_)) return false;
+  const auto t0 = std::chrono::steady_clock::now();
+  AxisClosedForm cf;
+  if (!solve_axis_closed_form(p, cf_v_.head(p.T), cf)) return false;
+  v_.head(p.T) = cf_v_.head(p.T);
+  T_ = p.T;
+  constant_ = 0.5 * p.v_target * p.v_target + 0.5 * p.rho * p.v_prev * p.v_prev;
+  banded_.reset_warm_start();
+  banded_.set_working(AxisRow::velocity, 0, cf.terminal_side);
+  info_ = Info{};
+  info_.status = Status::optimal;
+  info_.objective = cf.cost - constant_;
+  info_.solve_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  path_ = AxisPlannerPath::closed_form;
+  return true;
 }
 
 // Dense (time-reversed) indices are time-to-go: bound j = velocity j, row 1 + 2j = position j,

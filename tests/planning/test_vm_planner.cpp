@@ -11,6 +11,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -145,6 +146,38 @@ TEST(KinematicBound, ContinuousLimitFromRest) {
   EXPECT_NEAR(best_terminal_velocity(5000, 1e-4, 0.0, -0.02, 1.0, 6.0, -3.0), -1.0, 1e-9);
   EXPECT_NEAR(best_terminal_velocity(5000, 1e-4, 0.0, -0.12, 1.0, 6.0, -3.0), -1.0, 1e-9);
   EXPECT_FALSE(reachable_terminal_velocity(10, 0.01, 0.0, -0.5, 1.0, 6.0).feasible);
+}
+
+TEST(KinematicBound, ReachableDisplacementEqualsTheSampleSum) {
+  // The closed-form ramp sums against the definition, sum_i dt min(v_max, v0 + (i+1) a_max dt)
+  // (and the mirrored lower bound), also with an infinite limit and v0 outside the box.
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  const double inf = std::numeric_limits<double>::infinity();
+  for (int trial = 0; trial < 500; ++trial) {
+    const int T = 1 + static_cast<int>(120 * U(rng));
+    const double dt = 0.002 + 0.01 * U(rng);
+    const double v_max = trial % 50 == 0 ? inf : 0.2 + 2.0 * U(rng);
+    const double a_max = trial % 50 == 1 ? inf : 0.5 + 30.0 * U(rng);
+    const double v0 = (trial % 7 == 0 ? 3.0 : 1.0) * (2.0 * U(rng) - 1.0);
+    double lo_ref = 0.0, hi_ref = 0.0;
+    for (int i = 0; i < T; ++i) {
+      hi_ref += dt * std::min(v_max, v0 + (i + 1) * a_max * dt);
+      lo_ref += dt * std::max(-v_max, v0 - (i + 1) * a_max * dt);
+    }
+    double lo = 0.0, hi = 0.0;
+    reachable_displacement(T, dt, v0, v_max, a_max, lo, hi);
+    if (std::isinf(hi_ref)) {
+      EXPECT_EQ(hi, hi_ref) << "trial " << trial;
+    } else {
+      EXPECT_NEAR(hi, hi_ref, 1e-12 * std::max(1.0, std::abs(hi_ref))) << "trial " << trial;
+    }
+    if (std::isinf(lo_ref)) {
+      EXPECT_EQ(lo, lo_ref) << "trial " << trial;
+    } else {
+      EXPECT_NEAR(lo, lo_ref, 1e-12 * std::max(1.0, std::abs(lo_ref))) << "trial " << trial;
+    }
+  }
 }
 
 TEST(VelocityMatchingPlanner, UnreachableCatchPlansToTheNearestFeasiblePoint) {

@@ -7,6 +7,8 @@ imacatch_add_test(test_qp_interior_point SOURCES test_interior_point.cpp DEPS im
 imacatch_add_test(test_qp_kkt_check SOURCES test_kkt_check.cpp DEPS imacatch_qp)
 imacatch_add_test(test_qp_hqp SOURCES test_hqp.cpp DEPS imacatch_qp)
 imacatch_add_test(test_qp_axis_planner SOURCES test_axis_planner_qp.cpp DEPS imacatch_qp)
+# The closed-form path (no row, or only the terminal velocity row, active) against the dense one.
+imacatch_add_test(test_qp_axis_closed_form SOURCES test_axis_closed_form.cpp DEPS imacatch_qp)
 # The structured planner-axis solver against the dense one, also on whole planner runs.
 imacatch_add_test(test_qp_axis_banded SOURCES test_axis_banded_qp.cpp DEPS imacatch_qp imacatch_planning
   TIMEOUT 120)

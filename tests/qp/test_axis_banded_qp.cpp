@@ -147,7 +147,9 @@ void replans_equal_dense(const Throw& f, int& structured, int& solved) {
       const AxisPlannerQp& q = vm.axis_qp(a);
       if (p.x0 == p.x_target && p.v_prev == 0.0 && p.v_target == 0.0) continue;  // skipped
       ++solved;
-      if (q.last_path() == AxisPlannerPath::structured) ++structured;
+      // Either fast path (no dense fallback); the closed form takes the axes with at most the
+      // terminal velocity row active.
+      if (q.last_path() == AxisPlannerPath::structured || q.last_path() == AxisPlannerPath::closed_form) ++structured;
       AxisPlannerQp dense(cfg.T_max);
       dense.set_structured(false);
       ASSERT_EQ(dense.solve(p), Status::optimal) << "tick " << k << " axis " << a;

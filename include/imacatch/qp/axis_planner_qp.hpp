@@ -14,7 +14,9 @@
 // and one Cholesky factor (computed when rho changes) serves every horizon; (3) constraints keep
 // their index as the horizon shrinks, so the previous tick's working set warm-starts the next;
 // (4) A is rebuilt (and its row norms recomputed) only when T or dt changes.
-// Solvers: first AxisBandedQp (axis_banded_qp.hpp: the same problem in scaled positions, where
+// Solvers: first the closed form of axis_closed_form.hpp (no inequality row active, or only the
+// terminal velocity row: a 2x2 system and an O(T) check, the optimum itself when it is a KKT
+// point); then AxisBandedQp (axis_banded_qp.hpp: the same problem in scaled positions, where
 // every constraint is local, solved by a primal-dual active set on a banded KKT system, O(T) per
 // working-set change, warm-started by time-to-go); if that does not certify an optimum (outside
 // its scope, infeasible problems, a dependent working set, no convergence) DenseQp
@@ -45,13 +47,14 @@ DenseProblem axis_planner_dense_form(const AxisPlannerProblem& p);
 DenseProblem stack_block_diagonal(const std::vector<DenseProblem>& parts);
 
 // Which solver a solve() used.
-enum class AxisPlannerPath : std::int8_t { none = 0, structured = 1, dense = 2 };
+enum class AxisPlannerPath : std::int8_t { none = 0, structured = 1, dense = 2, closed_form = 3 };
 
 class AxisPlannerQp {
 public:
   explicit AxisPlannerQp(int T_max = 100, const DenseQpSettings& settings = {});
 
-  // false: always DenseQp (the reference path, e.g. for comparisons). Default true.
+  // false: always DenseQp (the reference path, e.g. for comparisons). Default true: the closed
+  // form, then AxisBandedQp, then DenseQp.
   void set_structured(bool on) noexcept { structured_ = on; }
   bool structured() const noexcept { return structured_; }
   AxisPlannerPath last_path() const noexcept { return path_; }
@@ -63,8 +66,11 @@ public:
 
   // Solves one axis. No allocation (a new rho re-factorises, O(T_max^3)). Returns invalid_input
   // for T outside [1, T_max], dt <= 0, rho <= 0, NaN; infeasible if the catch position cannot be
-  // reached within the limits.
-  Status solve(const AxisPlannerProblem& p) noexcept;
+  // reached within the limits. closed_form = false: the caller has just tried try_closed_form(p).
+  Status solve(const AxisPlannerProblem& p, bool closed_form = true) noexcept;
+  // The closed-form path alone (structured mode only): true if it certified the optimum, which is
+  // then in v() (path closed_form); false changes nothing.
+  bool try_closed_form(const AxisPlannerProblem& p) noexcept;
 
   Eigen::Ref<const Eigen::VectorXd> v() const { return v_.head(T_); }  // v_0..v_{T-1}
   // Of the last solve (either path): status, iterations (working-set solves on the structured
@@ -88,7 +94,7 @@ private:
   bool structured_ = true;
   AxisPlannerPath path_ = AxisPlannerPath::none;
   Eigen::MatrixXd H_, A_;
-  Eigen::VectorXd g_, lb_, ub_, bl_, bu_, v_;
+  Eigen::VectorXd g_, lb_, ub_, bl_, bu_, v_, cf_v_;
   int last_T_ = -1;
   int T_ = 0;
   double last_dt_ = 0.0;

@@ -1,0 +1,190 @@
+// The closed-form planner-axis path (axis_closed_form.hpp) against a cold dense solve: it must
+// return the dense optimum whenever it answers, answer whenever the dense optimum has no active
+// row but (possibly) the terminal velocity, and refuse otherwise.
+#include "imacatch/qp/axis_closed_form.hpp"
+#include "imacatch/qp/axis_planner_qp.hpp"
+#include "axis_test_utils.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+namespace imacatch::qp {
+namespace {
+
+using test::random_planner_problem;
+
+Eigen::VectorXd dense_optimum(const AxisPlannerProblem& p, double& cost) {
+  AxisPlannerQp dense(p.T);
+  dense.set_structured(false);
+  EXPECT_EQ(dense.solve(p), Status::optimal);
+  cost = dense.cost();
+  return dense.v();
+}
+
+// Rows of the dense optimum within tol of their bounds, the terminal velocity row excluded.
+int near_active_rows(const AxisPlannerProblem& p, const Eigen::VectorXd& v, double tol) {
+  int n = 0;
+  double prev = p.v_prev, x = p.x0;
+  for (int i = 0; i < p.T; ++i) {
+    const bool last = i + 1 == p.T;
+    if (!last && std::abs(std::abs(v[i]) - p.v_max) < tol) ++n;
+    if (std::abs(std::abs(v[i] - prev) - p.dt * p.a_max) < tol) ++n;
+    x += p.dt * v[i];
+    if (!last && (std::abs(x - p.x_min) < tol || std::abs(x - p.x_max) < tol)) ++n;
+    prev = v[i];
+  }
+  return n;
+}
+
+// Wide limits: the optimum has no active row (the velocity match is within reach).
+AxisPlannerProblem free_problem(std::mt19937& rng) {
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  AxisPlannerProblem p;
+  p.T = std::uniform_int_distribution<int>(2, 100)(rng);
+  p.dt = 0.01;
+  p.rho = std::pow(10.0, -5.0 + 3.0 * std::abs(U(rng)));
+  p.v_max = 1.0;
+  p.a_max = 25.0;
+  p.x0 = 0.4 + 0.1 * U(rng);
+  p.v_prev = 0.2 * U(rng);
+  const double tau = p.T * p.dt;
+  p.x_target = p.x0 + 0.2 * tau * U(rng);
+  p.v_target = 0.3 * U(rng);
+  p.x_min = -1.0;
+  p.x_max = 2.0;
+  return p;
+}
+
+TEST(qpAxisClosedForm, NoActiveRowEqualsTheDenseOptimum) {
+  std::mt19937 rng(7);
+  Eigen::VectorXd v(100);
+  int answered = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const AxisPlannerProblem p = free_problem(rng);
+    double cost = 0.0;
+    const Eigen::VectorXd ref = dense_optimum(p, cost);
+    if (near_active_rows(p, ref, 1e-9) > 0 || std::abs(ref[p.T - 1]) >= p.v_max - 1e-9) continue;
+    AxisClosedForm cf;
+    ASSERT_TRUE(solve_axis_closed_form(p, v, cf)) << "trial " << trial << " T " << p.T;
+    ++answered;
+    EXPECT_EQ(cf.terminal_side, 0);
+    EXPECT_LT((v.head(p.T) - ref).lpNorm<Eigen::Infinity>(), 1e-9) << "trial " << trial;
+    EXPECT_NEAR(cf.cost, cost, 1e-10 * std::max(1.0, cost)) << "trial " << trial;
+  }
+  EXPECT_GT(answered, 150);
+}
+
+TEST(qpAxisClosedForm, TerminalVelocityPinnedEqualsTheDenseOptimum) {
+  // A ball faster than the planner's v_max: v_o = +-(1.2..3) m/s with |v| <= 1 m/s.
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  Eigen::VectorXd v(100);
+  int pinned_low = 0, pinned_up = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    AxisPlannerProblem p = free_problem(rng);
+    p.T = std::max(p.T, 30);  // time to reach v_max within a_max
+    const double sign = U(rng) < 0.5 ? -1.0 : 1.0;
+    p.v_target = sign * (1.2 + 1.8 * U(rng));
+    p.x_target = p.x0 + sign * 0.5 * p.T * p.dt * U(rng) * 0.5;
+    double cost = 0.0;
+    const Eigen::VectorXd ref = dense_optimum(p, cost);
+    AxisClosedForm cf;
+    const bool ok = solve_axis_closed_form(p, v, cf);
+    if (near_active_rows(p, ref, 1e-9) > 0) {
+      EXPECT_FALSE(ok && (v.head(p.T) - ref).lpNorm<Eigen::Infinity>() > 1e-8) << "trial " << trial;
+      continue;
+    }
+    ASSERT_TRUE(ok) << "trial " << trial;
+    EXPECT_EQ(cf.terminal_side, sign < 0 ? 1 : -1);
+    EXPECT_DOUBLE_EQ(v[p.T - 1], sign * p.v_max);
+    EXPECT_LT((v.head(p.T) - ref).lpNorm<Eigen::Infinity>(), 1e-9) << "trial " << trial;
+    EXPECT_NEAR(cf.cost, cost, 1e-10 * std::max(1.0, cost)) << "trial " << trial;
+    (sign < 0 ? pinned_low : pinned_up)++;
+  }
+  EXPECT_GT(pinned_low, 40);
+  EXPECT_GT(pinned_up, 40);
+}
+
+TEST(qpAxisClosedForm, ConstrainedProblemsAreRefusedOrExact) {
+  // The randomised problems of the structured solver's tests: velocity, acceleration and
+  // position rows often active. An answer must be the dense optimum; a refusal must have a row
+  // (other than the terminal velocity) active at the dense optimum.
+  std::mt19937 rng(9);
+  Eigen::VectorXd v(100);
+  int answered = 0, refused = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const int T = std::uniform_int_distribution<int>(2, 100)(rng);
+    const AxisPlannerProblem p = random_planner_problem(rng, T, /*wide=*/trial % 2 == 1);
+    double cost = 0.0;
+    const Eigen::VectorXd ref = dense_optimum(p, cost);
+    AxisClosedForm cf;
+    if (solve_axis_closed_form(p, v, cf)) {
+      ++answered;
+      EXPECT_LT((v.head(T) - ref).lpNorm<Eigen::Infinity>(), 1e-8) << "trial " << trial;
+      EXPECT_NEAR(cf.cost, cost, 1e-9 * std::max(1.0, cost)) << "trial " << trial;
+    } else {
+      ++refused;
+      EXPECT_GT(near_active_rows(p, ref, 1e-7), 0) << "trial " << trial << " T " << T;
+    }
+  }
+  EXPECT_GT(answered, 10);
+  EXPECT_GT(refused, 100);
+}
+
+TEST(qpAxisClosedForm, InvalidOrOutOfScopeInputIsRefused) {
+  AxisPlannerProblem p;
+  p.T = 10;
+  p.rho = 1e-3;
+  p.v_max = 1.0;
+  p.a_max = 6.0;
+  p.x_target = 0.01;
+  Eigen::VectorXd v(10);
+  AxisClosedForm cf;
+  ASSERT_TRUE(solve_axis_closed_form(p, v, cf));
+  AxisPlannerProblem q = p;
+  q.T = 1;  // no free variable: left to the solvers
+  EXPECT_FALSE(solve_axis_closed_form(q, v, cf));
+  q = p;
+  q.T = 11;  // beyond the output's capacity
+  EXPECT_FALSE(solve_axis_closed_form(q, v, cf));
+  q = p;
+  q.v_target = std::nan("");
+  EXPECT_FALSE(solve_axis_closed_form(q, v, cf));
+  q = p;
+  q.x_max = 0.005;  // target outside the box
+  EXPECT_FALSE(solve_axis_closed_form(q, v, cf));
+  q = p;
+  q.x_target = 1.0;  // unreachable: the unconstrained candidate breaks the velocity box
+  EXPECT_FALSE(solve_axis_closed_form(q, v, cf));
+}
+
+TEST(qpAxisClosedForm, AxisPlannerQpTakesItAndWarmStartsTheStructuredSolver) {
+  AxisPlannerProblem p;
+  p.T = 40;
+  p.rho = 1e-5;
+  p.v_max = 1.0;
+  p.a_max = 6.0;
+  p.x_target = -0.2;
+  p.v_target = -2.5;  // out of the velocity box: pinned at -v_max
+  AxisPlannerQp q(50);
+  ASSERT_EQ(q.solve(p), Status::optimal);
+  EXPECT_EQ(q.last_path(), AxisPlannerPath::closed_form);
+  EXPECT_EQ(q.structured_solver().working(AxisRow::velocity, 0), 1);  // lower side, j = 0
+  double cost = 0.0;
+  const Eigen::VectorXd ref = dense_optimum(p, cost);
+  EXPECT_LT((Eigen::VectorXd(q.v()) - ref).lpNorm<Eigen::Infinity>(), 1e-9);
+  EXPECT_NEAR(q.cost(), cost, 1e-12 + 1e-10 * cost);
+  // A failed attempt changes nothing.
+  AxisPlannerProblem hard = p;
+  hard.x_target = 0.3;  // 0.3 m up in 0.4 s from rest while ending at -1 m/s: rows active
+  const Eigen::VectorXd before = q.v();
+  EXPECT_FALSE(q.try_closed_form(hard));
+  EXPECT_EQ(Eigen::VectorXd(q.v()), before);
+  ASSERT_EQ(q.solve(hard), Status::optimal);
+  EXPECT_NE(q.last_path(), AxisPlannerPath::closed_form);
+}
+
+}  // namespace
+}  // namespace imacatch::qp
