@@ -12,11 +12,11 @@ namespace {
 // A feasible velocity sequence with the best reachable terminal velocity u (clamp of v_o to the
 // reachable range): the convex combination of the lower and upper envelopes at u
 // (kinematic_bound.hpp) that meets the displacement. false if there is none, or (only_unique) if
-// it is not the only feasible sequence ending at u: then v_o is within reach or u sits on the
-// velocity box (v_o beyond v_max with displacement to spare), and the optimum's working set is
-// not the envelope's. When it is the only one (u at a reachable bound set by the displacement),
-// the optimum's working set is the envelope's unless the terminal mismatch is of the order of
-// rho's pull, which a warm re-plan uses.
+// it is not the only feasible sequence ending at u (v_o within reach, or u on the velocity box
+// with displacement to spare) or it leaves the position box: then the optimum's working set is
+// not the envelope's. When it is the only one (u at a reachable bound set by the displacement)
+// and inside the box, the optimum's working set is the envelope's unless the terminal mismatch is
+// of the order of rho's pull; a warm re-plan then starts from it.
 bool envelope_guess(const qp::AxisPlannerProblem& p, Eigen::VectorXd& v, bool only_unique = false) {
   if (!std::isfinite(p.v_max) || !std::isfinite(p.a_max)) return false;
   const double d = p.x_target - p.x0;
@@ -42,6 +42,13 @@ bool envelope_guess(const qp::AxisPlannerProblem& p, Eigen::VectorXd& v, bool on
     const double lo = std::max({-p.v_max, p.v_prev - (i + 1) * delta, u - back});
     const double hi = std::min({p.v_max, p.v_prev + (i + 1) * delta, u + back});
     v[i] = w * lo + (1.0 - w) * hi;
+  }
+  if (!only_unique) return true;
+  // The envelope ignores the position box: outside it, it is not the optimum's working set.
+  double x = p.x0;
+  for (int i = 0; i + 1 < p.T; ++i) {
+    x += p.dt * v[i];
+    if (x < p.x_min || x > p.x_max) return false;
   }
   return true;
 }

@@ -21,11 +21,14 @@
 // trapezoid reference lags the Euler plan by dt (v_prev - v_i) / 2 per accelerating sample, which
 // a saturated axis cannot make up; the residual at t_c was 0.2-1.3 mm (3 mm on a 2-D throw).
 // Axes at rest on their target with zero target velocity skip the QP (v = 0 is the optimum).
-// Solver warm starts: the previous tick's working set; for the first plan (no plan yet) and for
-// nearest-feasible re-solves the active constraints of a closed-form kinematic envelope with the
-// best reachable terminal velocity (kinematic_bound.hpp), which is the optimum itself when the
-// velocity match is out of reach. A target outside the closed-form reachable displacement skips
-// the (certainly infeasible) first QP.
+// Each axis first tries the closed form of qp/axis_closed_form.hpp (certified optimum when at most
+// the terminal velocity row is active). Solver warm starts otherwise: the previous tick's working
+// set; for the first plan (no plan yet) and for nearest-feasible re-solves the active constraints
+// of a closed-form kinematic envelope with the best reachable terminal velocity
+// (kinematic_bound.hpp); on a re-plan also that envelope when it is the only feasible sequence
+// ending at that velocity (the velocity match out of reach because of the displacement, not of
+// v_max) and stays inside the position box. A target outside the closed-form reachable
+// displacement skips the (certainly infeasible) first QP.
 #include "imacatch/planning/plan_types.hpp"
 #include "imacatch/qp/axis_planner_qp.hpp"
 
