@@ -29,6 +29,7 @@ AxisBandedQp::AxisBandedQp(int T_max, const AxisBandedSettings& settings)
   for (std::size_t t = 0; t < 3; ++t) {
     ws_[t].assign(static_cast<std::size_t>(n + 1), 0);
     ws_saved_[t].assign(static_cast<std::size_t>(n + 1), 0);
+    ws_sweep_[t].assign(static_cast<std::size_t>(n + 1), 0);
     u_[t].assign(static_cast<std::size_t>(n + 1), 0.0);
   }
   first_.assign(static_cast<std::size_t>(N), 0);
@@ -53,6 +54,7 @@ AxisBandedQp::AxisBandedQp(int T_max, const AxisBandedSettings& settings)
 
 void AxisBandedQp::reset_warm_start() noexcept {
   for (auto& w : ws_) std::fill(w.begin(), w.end(), std::int8_t{0});
+  guessed_ = false;
 }
 
 void AxisBandedQp::guess_working_set(const AxisPlannerProblem& p,
@@ -78,6 +80,7 @@ void AxisBandedQp::guess_working_set(const AxisPlannerProblem& p,
     if (i + 1 < T) mark(ws_[kBox], j, x, p.x_min, p.x_max);
     prev = v[i];
   }
+  guessed_ = true;
 }
 
 int AxisBandedQp::working(AxisRow row, int j) const noexcept {
@@ -414,16 +417,16 @@ void AxisBandedQp::refine_step() noexcept {
   z_.head(N) += res_.head(N);
 }
 
-// The inactive row violated most (distance in y beyond feas_tol relative to its bound).
-bool AxisBandedQp::most_violated(int& type_out, int& i_out, int& side_out) noexcept {
+// Calls visit(type, i, side, distance) for every inactive row violated beyond feas_tol (relative
+// to its bound): side +1 below its lower bound, -1 above its upper bound; distance in y.
+template <class Visit>
+void AxisBandedQp::for_each_violated(Visit&& visit) noexcept {
   // Full sequence y_0..y_T (y_0 = 0, y_T = Y) and whether each is free.
   double* yf = yfull_.data();
   yf[0] = 0.0;
   for (int k = 0; k < nf_; ++k) yf[k + 1] = y_[k];
   yf[T_] = Y_;
   auto free2 = [&](int m) { return m >= 1 && m <= T_ - 1 ? 1.0 : 0.0; };
-  double worst = 0.0;
-  bool found = false;
   for (int type = 0; type < 3; ++type) {
     double lo = 0.0, up = 0.0;
     if (!bounds(type, lo, up)) continue;
@@ -459,16 +462,24 @@ bool AxisBandedQp::most_violated(int& type_out, int& i_out, int& side_out) noexc
       } else if (type == kAcc) {
         nn = i == 0 ? 1.0 : free2(i + 1) + 4.0 * free2(i) + free2(i - 1);
       }
-      viol /= std::sqrt(nn);
-      if (viol > worst) {
-        worst = viol;
-        type_out = type;
-        i_out = i;
-        side_out = side;
-        found = true;
-      }
+      visit(type, i, side, viol / std::sqrt(nn));
     }
   }
+}
+
+// The inactive row violated most (distance in y beyond feas_tol relative to its bound).
+bool AxisBandedQp::most_violated(int& type_out, int& i_out, int& side_out) noexcept {
+  double worst = 0.0;
+  bool found = false;
+  for_each_violated([&](int type, int i, int side, double dist) {
+    if (dist > worst) {
+      worst = dist;
+      type_out = type;
+      i_out = i;
+      side_out = side;
+      found = true;
+    }
+  });
   return found;
 }
 
@@ -573,6 +584,65 @@ Status AxisBandedQp::warm_start(const AxisPlannerProblem& p, double dtol, int& i
   }
   allow_drop_ = false;
   return Status::optimal;
+}
+
+// 1b. Primal-dual active-set sweeps (a start from a guessed working set, e.g. a first plan): every
+// violated row joins the working set and every wrong-sign row leaves it at once, and the equality
+// QP is solved again, while more than one row would change (up to kActiveSetSweeps times). Where
+// Goldfarb-Idnani adds one row per working-set solve, a sweep settles a whole acceleration ramp.
+// A sweep whose working set turns out dependent is undone. The warm start's drop loop then makes
+// the start dual feasible again for step 2, which certifies the result.
+// solves: the working-set solves it made (its own budget; step 2 keeps max_iter).
+Status AxisBandedQp::active_set_sweeps(const AxisPlannerProblem& p, double dtol, int& solves) noexcept {
+  constexpr int kActiveSetSweeps = 8;
+  int last_changes = std::numeric_limits<int>::max();
+  for (int sweep = 0; sweep < kActiveSetSweeps; ++sweep) {
+    int changes = 0;
+    for (int r = 0; r < N_; ++r) {
+      const auto ru = static_cast<std::size_t>(r);
+      const int type = row_type_[ru];
+      if (type >= 0 && !dead_[ru] &&
+          u_[static_cast<std::size_t>(type)][static_cast<std::size_t>(row_j_[ru])] < -dtol) {
+        ++changes;
+      }
+    }
+    for_each_violated([&](int, int, int, double) { ++changes; });
+    // Few changes, or no progress (the sweeps' one-in-one-out tail): step 2 finishes.
+    if (changes <= 2 || changes >= last_changes) break;
+    last_changes = changes;
+    ++solves;
+    for (std::size_t t = 0; t < 3; ++t) {
+      std::copy(ws_[t].begin(), ws_[t].begin() + T_ + 1, ws_sweep_[t].begin());
+    }
+    int first = nf_;
+    for (int r = 0; r < N_; ++r) {
+      const auto ru = static_cast<std::size_t>(r);
+      const int type = row_type_[ru];
+      if (type < 0 || dead_[ru]) continue;
+      const auto j = static_cast<std::size_t>(row_j_[ru]);
+      if (u_[static_cast<std::size_t>(type)][j] < -dtol) {
+        ws_[static_cast<std::size_t>(type)][j] = 0;
+        first = std::min(first, block_of(type, natural(type, row_j_[ru])));
+      }
+    }
+    for_each_violated([&](int type, int i, int side, double) {
+      const auto j = static_cast<std::size_t>(type == kBox ? T_ - i : T_ - 1 - i);
+      ws_[static_cast<std::size_t>(type)][j] = static_cast<std::int8_t>(side);
+      u_[static_cast<std::size_t>(type)][j] = 0.0;
+      first = std::min(first, block_of(type, i));
+    });
+    allow_drop_ = true;
+    const bool ok = refactor(first) && solve_eqp(false, false);
+    allow_drop_ = false;
+    if (!ok) {
+      for (std::size_t t = 0; t < 3; ++t) {
+        std::copy(ws_sweep_[t].begin(), ws_sweep_[t].begin() + T_ + 1, ws_[t].begin());
+      }
+      break;
+    }
+  }
+  if (solves == 0) return Status::optimal;  // no sweep: the warm start's solution stands
+  return warm_start(p, dtol, solves);
 }
 
 // 2. Goldfarb-Idnani iterations on the banded KKT system: add the most violated row with the
@@ -738,18 +808,22 @@ Status AxisBandedQp::solve(const AxisPlannerProblem& p) noexcept {
   }
   int iters = 0;
   bool changed = false;
+  const bool guessed = guessed_;
+  guessed_ = false;
   s = warm_start(p, dtol, iters);
+  int sweep_solves = 0;
+  if (s == Status::optimal && guessed) s = active_set_sweeps(p, dtol, sweep_solves);
   if (s == Status::optimal) s = dual_iterations(dtol, htrace, iters, changed);
   if (s == Status::optimal && changed) s = polish(dtol);
   if (s != Status::optimal) {
     for (std::size_t t = 0; t < 3; ++t) {
       std::copy(ws_saved_[t].begin(), ws_saved_[t].begin() + T_ + 1, ws_[t].begin());
     }
-    info_.iterations = iters;
+    info_.iterations = iters + sweep_solves;
     T_ = 0;
     return done(s);
   }
-  info_.iterations = iters + 1;
+  info_.iterations = iters + sweep_solves + 1;
   info_.objective = store_solution(p);
   return done(Status::optimal);
 }

@@ -2,6 +2,7 @@
 // DenseQp on the dense velocity form: random instances cold and from arbitrary warm starts,
 // receding-horizon re-plans of the VelocityMatchingPlanner on the hard 2-D throw and on
 // randomised throws like the paper's, infeasible problems (left to the dense path).
+#include "imacatch/planning/catch_target.hpp"
 #include "imacatch/planning/reference_interpolator.hpp"
 #include "imacatch/planning/velocity_matching_planner.hpp"
 #include "imacatch/qp/axis_banded_qp.hpp"
@@ -184,6 +185,51 @@ TEST(qpAxisBanded, RandomisedPaperThrowsReplanEqualTheDenseSolver) {
     replans_equal_dense(f, structured, solved);
   }
   EXPECT_GT(structured, 0.95 * solved);
+}
+
+TEST(qpAxisBanded, ThrowerFirstPlansNeedNoDenseFallback) {
+  // First plans (cold: envelope guess, then the active-set sweeps) of throws from 1.5-2.5 m
+  // (bench_planning's Thrower3DFacing generator, another seed), basket facing: large lateral moves
+  // whose optimum accelerates at a_max at both ends, some against the position box. Before the
+  // sweeps, Goldfarb-Idnani needed 24-34 single-row changes and 2 of 64 such plans exceeded its
+  // budget (dense fallback).
+  using namespace imacatch::planning;
+  std::mt19937 rng(12);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  const PlannerConfig cfg;
+  ReferenceState s0;
+  s0.x << 0.45, 0.0, 0.47, 0.0, 0.0, 0.0;
+  int iterated = 0;
+  for (int n = 0; n < 64; ++n) {
+    const Eigen::Vector3d aim(0.45 + 0.4 * (U(rng) - 0.5), 0.4 * (U(rng) - 0.5), 0.35 + 0.031);
+    const double d = 1.5 + U(rng), az = (U(rng) - 0.5) * 1.0472, tf = 0.45 + 0.35 * U(rng);
+    const Eigen::Vector3d p0 = aim + Eigen::Vector3d(d * std::sin(az), -d * std::cos(az), 0.0) +
+                               Eigen::Vector3d(0, 0, 0.9 + 0.2 * U(rng) - aim.z());
+    const Eigen::Vector3d v0 = (aim - p0) / tf + Eigen::Vector3d(0, 0, 0.5 * 9.81 * tf);
+    estimation::CatchPrediction pred;
+    pred.t_c = tf;
+    pred.ball_position = aim;
+    pred.position = aim - Eigen::Vector3d(0, 0, 0.031);
+    pred.velocity = v0 + Eigen::Vector3d(0, 0, -9.81 * tf);
+    VelocityMatchingPlanner vm(cfg);
+    const PlanStatus st = vm.plan(s0, to_facing_catch_target(pred, 0.7854, 0.031));
+    ASSERT_TRUE(st == PlanStatus::catch_plan || st == PlanStatus::nearest_feasible) << "throw " << n;
+    for (int a = 0; a < 6; ++a) {
+      const AxisPlannerProblem& p = vm.problem(a);
+      if (vm.outcome(a).clamped) continue;  // re-solved from its own guess
+      const AxisPlannerQp& q = vm.axis_qp(a);
+      if (p.x0 == p.x_target && p.v_prev == 0.0 && p.v_target == 0.0) continue;  // skipped
+      EXPECT_NE(q.last_path(), AxisPlannerPath::dense) << "throw " << n << " axis " << a;
+      if (q.last_path() == AxisPlannerPath::structured) ++iterated;
+      AxisPlannerQp dense(cfg.T_max);
+      dense.set_structured(false);
+      ASSERT_EQ(dense.solve(p), Status::optimal) << "throw " << n << " axis " << a;
+      const Eigen::VectorXd v = vm.current_plan().v.row(a).head(p.T).transpose();
+      EXPECT_LT((v - Eigen::VectorXd(dense.v())).lpNorm<Eigen::Infinity>(), 1e-8)
+          << "throw " << n << " axis " << a;
+    }
+  }
+  EXPECT_GT(iterated, 32);  // the structured solver did the work on many axes
 }
 
 }  // namespace
