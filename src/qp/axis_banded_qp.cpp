@@ -549,6 +549,23 @@ double AxisBandedQp::build_cost(const AxisPlannerProblem& p) noexcept {
   return htrace;
 }
 
+// Every working-set row whose multiplier has the wrong sign (below -dtol) leaves; returns the first
+// block whose rows changed (nf_ if none).
+int AxisBandedQp::drop_wrong_sign_rows(double dtol) noexcept {
+  int first = nf_;
+  for (int r = 0; r < N_; ++r) {
+    const auto ru = static_cast<std::size_t>(r);
+    const int type = row_type_[ru];
+    if (type < 0 || dead_[ru]) continue;
+    const auto j = static_cast<std::size_t>(row_j_[ru]);
+    if (u_[static_cast<std::size_t>(type)][j] < -dtol) {
+      ws_[static_cast<std::size_t>(type)][j] = 0;
+      first = std::min(first, block_of(type, natural(type, row_j_[ru])));
+    }
+  }
+  return first;
+}
+
 // 1. Warm start: the equality QP of the previous working set (dependent rows skipped; the
 // factor of the blocks whose rows did not change is reused), then drop the rows whose
 // multiplier has the wrong sign until none has: the minimiser on the remaining set is dual
@@ -567,17 +584,7 @@ Status AxisBandedQp::warm_start(const AxisPlannerProblem& p, double dtol, int& i
   fact_rho_ = p.rho;
   if (!refactor(from) || !solve_eqp(false, false)) return Status::iteration_limit;
   for (;;) {
-    int first_drop = nf;
-    for (int r = 0; r < N_; ++r) {
-      const auto ru = static_cast<std::size_t>(r);
-      const int type = row_type_[ru];
-      if (type < 0 || dead_[ru]) continue;
-      const auto j = static_cast<std::size_t>(row_j_[ru]);
-      if (u_[static_cast<std::size_t>(type)][j] < -dtol) {
-        ws_[static_cast<std::size_t>(type)][j] = 0;
-        first_drop = std::min(first_drop, block_of(type, natural(type, row_j_[ru])));
-      }
-    }
+    const int first_drop = drop_wrong_sign_rows(dtol);
     if (first_drop == nf) break;
     if (++iters > settings_.max_iter) return Status::iteration_limit;
     if (!refactor(first_drop) || !solve_eqp(false, false)) return Status::iteration_limit;
@@ -614,17 +621,7 @@ Status AxisBandedQp::active_set_sweeps(const AxisPlannerProblem& p, double dtol,
     for (std::size_t t = 0; t < 3; ++t) {
       std::copy(ws_[t].begin(), ws_[t].begin() + T_ + 1, ws_sweep_[t].begin());
     }
-    int first = nf_;
-    for (int r = 0; r < N_; ++r) {
-      const auto ru = static_cast<std::size_t>(r);
-      const int type = row_type_[ru];
-      if (type < 0 || dead_[ru]) continue;
-      const auto j = static_cast<std::size_t>(row_j_[ru]);
-      if (u_[static_cast<std::size_t>(type)][j] < -dtol) {
-        ws_[static_cast<std::size_t>(type)][j] = 0;
-        first = std::min(first, block_of(type, natural(type, row_j_[ru])));
-      }
-    }
+    int first = drop_wrong_sign_rows(dtol);
     for_each_violated([&](int type, int i, int side, double) {
       const auto j = static_cast<std::size_t>(type == kBox ? T_ - i : T_ - 1 - i);
       ws_[static_cast<std::size_t>(type)][j] = static_cast<std::int8_t>(side);

@@ -101,6 +101,7 @@ private:
   Status load_problem(const AxisPlannerProblem& p) noexcept;
   double build_cost(const AxisPlannerProblem& p) noexcept;
   Status warm_start(const AxisPlannerProblem& p, double dtol, int& iters) noexcept;
+  int drop_wrong_sign_rows(double dtol) noexcept;
   Status active_set_sweeps(const AxisPlannerProblem& p, double dtol, int& solves) noexcept;
   Status dual_iterations(double dtol, double htrace, int& iters, bool& changed) noexcept;
   Status add_row(int pt, int pi, int pside, double htrace, int& iters) noexcept;
