@@ -17,7 +17,8 @@ namespace {
 // not the envelope's. When it is the only one (u at a reachable bound set by the displacement)
 // and inside the box, the optimum's working set is the envelope's unless the terminal mismatch is
 // of the order of rho's pull; a warm re-plan then starts from it.
-bool envelope_guess(const qp::AxisPlannerProblem& p, Eigen::VectorXd& v, bool only_unique = false) {
+bool envelope_guess(const qp::AxisPlannerProblem& p, Eigen::VectorXd& v, bool only_unique = false,
+                    bool only_in_box = false) {
   if (!std::isfinite(p.v_max) || !std::isfinite(p.a_max)) return false;
   const double d = p.x_target - p.x0;
   const TerminalVelocityRange r =
@@ -43,7 +44,7 @@ bool envelope_guess(const qp::AxisPlannerProblem& p, Eigen::VectorXd& v, bool on
     const double hi = std::min({p.v_max, p.v_prev + (i + 1) * delta, u + back});
     v[i] = w * lo + (1.0 - w) * hi;
   }
-  if (!only_unique) return true;
+  if (!only_unique && !only_in_box) return true;
   // The envelope ignores the position box: outside it, it is not the optimum's working set.
   double x = p.x0;
   for (int i = 0; i + 1 < p.T; ++i) {
@@ -140,8 +141,10 @@ PlanStatus VelocityMatchingPlanner::plan(const ReferenceState& now, const CatchT
       if (qps_[a].try_closed_form(p)) {
         o.status = qp::Status::optimal;
       } else {
-        if (envelope_guess(p, guess_, /*only_unique=*/has_plan_)) {
+        if (envelope_guess(p, guess_, /*only_unique=*/has_plan_, /*only_in_box=*/true)) {
           qps_[a].guess_working_set(p, guess_.head(T));
+        } else if (!has_plan_) {
+          qps_[a].reset_warm_start();  // cold: from the unconstrained optimum, sweeps first
         }
         o.status = qps_[a].solve(p, /*closed_form=*/false);
       }

@@ -593,6 +593,43 @@ Status AxisBandedQp::warm_start(const AxisPlannerProblem& p, double dtol, int& i
   return Status::optimal;
 }
 
+// The rows a sweep adds: every violated velocity and acceleration row (ramps and plateaus are
+// runs of them), but of each run of consecutive violated position rows only the most violated one
+// (a smooth path touches the box at a point; the whole run would over-constrain it and the sweeps
+// would oscillate). apply: put them in the working set and lower first to the first block
+// touched. Returns their number.
+int AxisBandedQp::sweep_additions(bool apply, int& first) noexcept {
+  int count = 0, run_end = -2, run_side = 0, best_i = -1;
+  double best = 0.0;
+  auto add = [&](int type, int i, int side) {
+    ++count;
+    if (!apply) return;
+    const auto j = static_cast<std::size_t>(type == kBox ? T_ - i : T_ - 1 - i);
+    ws_[static_cast<std::size_t>(type)][j] = static_cast<std::int8_t>(side);
+    u_[static_cast<std::size_t>(type)][j] = 0.0;
+    first = std::min(first, block_of(type, i));
+  };
+  auto close_run = [&] {
+    if (best_i >= 0) add(kBox, best_i, run_side);
+    best_i = -1;
+  };
+  for_each_violated([&](int type, int i, int side, double dist) {
+    if (type != kBox) {
+      add(type, i, side);
+      return;
+    }
+    if (i != run_end + 1 || side != run_side) close_run();
+    run_end = i;
+    run_side = side;
+    if (best_i < 0 || dist > best) {
+      best_i = i;
+      best = dist;
+    }
+  });
+  close_run();
+  return count;
+}
+
 // 1b. Primal-dual active-set sweeps (a start from a guessed working set, e.g. a first plan): every
 // violated row joins the working set and every wrong-sign row leaves it at once, and the equality
 // QP is solved again, while more than one row would change (up to kActiveSetSweeps times). Where
@@ -613,7 +650,8 @@ Status AxisBandedQp::active_set_sweeps(const AxisPlannerProblem& p, double dtol,
         ++changes;
       }
     }
-    for_each_violated([&](int, int, int, double) { ++changes; });
+    int unused = nf_;
+    changes += sweep_additions(false, unused);
     // Few changes, or no progress (the sweeps' one-in-one-out tail): step 2 finishes.
     if (changes <= 2 || changes >= last_changes) break;
     last_changes = changes;
@@ -622,12 +660,7 @@ Status AxisBandedQp::active_set_sweeps(const AxisPlannerProblem& p, double dtol,
       std::copy(ws_[t].begin(), ws_[t].begin() + T_ + 1, ws_sweep_[t].begin());
     }
     int first = drop_wrong_sign_rows(dtol);
-    for_each_violated([&](int type, int i, int side, double) {
-      const auto j = static_cast<std::size_t>(type == kBox ? T_ - i : T_ - 1 - i);
-      ws_[static_cast<std::size_t>(type)][j] = static_cast<std::int8_t>(side);
-      u_[static_cast<std::size_t>(type)][j] = 0.0;
-      first = std::min(first, block_of(type, i));
-    });
+    sweep_additions(true, first);
     allow_drop_ = true;
     const bool ok = refactor(first) && solve_eqp(false, false);
     allow_drop_ = false;
@@ -805,8 +838,15 @@ Status AxisBandedQp::solve(const AxisPlannerProblem& p) noexcept {
   }
   int iters = 0;
   bool changed = false;
-  const bool guessed = guessed_;
+  // A guessed or an empty (cold) working set: the active-set sweeps first.
+  bool guessed = guessed_;
   guessed_ = false;
+  if (!guessed) {
+    guessed = true;
+    for (std::size_t t = 0; t < 3 && guessed; ++t) {
+      guessed = std::all_of(ws_[t].begin(), ws_[t].begin() + T_ + 1, [](std::int8_t w) { return w == 0; });
+    }
+  }
   s = warm_start(p, dtol, iters);
   int sweep_solves = 0;
   if (s == Status::optimal && guessed) s = active_set_sweeps(p, dtol, sweep_solves);

@@ -51,7 +51,9 @@
 namespace imacatch::qp {
 
 struct AxisBandedSettings {
-  int max_iter = 40;         // working-set solves per call before giving up
+  // Working-set solves per call before giving up (to the dense fallback, whose solve costs about
+  // as much as 100 of them at T = 70).
+  int max_iter = 100;
   double feas_tol = 1e-10;   // accepted violation, relative to max(1, |bound|)
   double dual_tol = 1e-10;   // accepted wrong-sign multiplier, relative to max(1, |v_o|, |v_prev|)
 };
@@ -102,6 +104,7 @@ private:
   double build_cost(const AxisPlannerProblem& p) noexcept;
   Status warm_start(const AxisPlannerProblem& p, double dtol, int& iters) noexcept;
   int drop_wrong_sign_rows(double dtol) noexcept;
+  int sweep_additions(bool apply, int& first) noexcept;
   Status active_set_sweeps(const AxisPlannerProblem& p, double dtol, int& solves) noexcept;
   Status dual_iterations(double dtol, double htrace, int& iters, bool& changed) noexcept;
   Status add_row(int pt, int pi, int pside, double htrace, int& iters) noexcept;
