@@ -23,6 +23,11 @@ bool valid(const AxisPlannerProblem& p, int T_max) {
          p.v_max >= 0.0 && p.a_max >= 0.0;
 }
 
+// The planner cost's part that the dense form's objective leaves out (1/2 v_o^2 + rho/2 v_prev^2).
+double objective_constant(const AxisPlannerProblem& p) {
+  return 0.5 * p.v_target * p.v_target + 0.5 * p.rho * p.v_prev * p.v_prev;
+}
+
 }  // namespace
 
 // Natural order (for dumps and tests): variables v_0..v_{T-1};
@@ -58,7 +63,7 @@ DenseProblem axis_planner_dense_form(const AxisPlannerProblem& p) {
     d.bl(1 + T + i) = -dv + (i == 0 ? p.v_prev : 0.0);
     d.bu(1 + T + i) = dv + (i == 0 ? p.v_prev : 0.0);
   }
-  d.constant = 0.5 * p.v_target * p.v_target + 0.5 * p.rho * p.v_prev * p.v_prev;
+  d.constant = objective_constant(p);
   return d;
 }
 
@@ -119,7 +124,7 @@ Status AxisPlannerQp::solve(const AxisPlannerProblem& p, bool closed_form) noexc
     return Status::invalid_input;
   }
   const int T = p.T;
-  constant_ = 0.5 * p.v_target * p.v_target + 0.5 * p.rho * p.v_prev * p.v_prev;
+  constant_ = objective_constant(p);
   double structured_time = 0.0;
   if (closed_form && try_closed_form(p)) return Status::optimal;
   if (structured_) {
@@ -202,7 +207,7 @@ bool AxisPlannerQp::try_closed_form(const AxisPlannerProblem& p) noexcept {
   if (!solve_axis_closed_form(p, cf_v_.head(p.T), cf)) return false;
   v_.head(p.T) = cf_v_.head(p.T);
   T_ = p.T;
-  constant_ = 0.5 * p.v_target * p.v_target + 0.5 * p.rho * p.v_prev * p.v_prev;
+  constant_ = objective_constant(p);
   banded_.reset_warm_start();
   banded_.set_working(AxisRow::velocity, 0, cf.terminal_side);
   info_ = Info{};

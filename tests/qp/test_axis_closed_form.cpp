@@ -38,6 +38,17 @@ int near_active_rows(const AxisPlannerProblem& p, const Eigen::VectorXd& v, doub
   return n;
 }
 
+// A planner axis at the planner's limits (1 m/s, 6 m/s^2), no box, from rest at 0.
+AxisPlannerProblem at_planner_limits(int T, double rho, double x_target) {
+  AxisPlannerProblem p;
+  p.T = T;
+  p.rho = rho;
+  p.v_max = 1.0;
+  p.a_max = 6.0;
+  p.x_target = x_target;
+  return p;
+}
+
 // Wide limits: the optimum has no active row (the velocity match is within reach).
 AxisPlannerProblem free_problem(std::mt19937& rng) {
   std::uniform_real_distribution<double> U(-1.0, 1.0);
@@ -134,12 +145,7 @@ TEST(qpAxisClosedForm, ConstrainedProblemsAreRefusedOrExact) {
 }
 
 TEST(qpAxisClosedForm, InvalidOrOutOfScopeInputIsRefused) {
-  AxisPlannerProblem p;
-  p.T = 10;
-  p.rho = 1e-3;
-  p.v_max = 1.0;
-  p.a_max = 6.0;
-  p.x_target = 0.01;
+  const AxisPlannerProblem p = at_planner_limits(10, 1e-3, 0.01);
   Eigen::VectorXd v(10);
   AxisClosedForm cf;
   ASSERT_TRUE(solve_axis_closed_form(p, v, cf));
@@ -161,12 +167,7 @@ TEST(qpAxisClosedForm, InvalidOrOutOfScopeInputIsRefused) {
 }
 
 TEST(qpAxisClosedForm, AxisPlannerQpTakesItAndWarmStartsTheStructuredSolver) {
-  AxisPlannerProblem p;
-  p.T = 40;
-  p.rho = 1e-5;
-  p.v_max = 1.0;
-  p.a_max = 6.0;
-  p.x_target = -0.2;
+  AxisPlannerProblem p = at_planner_limits(40, 1e-5, -0.2);
   p.v_target = -2.5;  // out of the velocity box: pinned at -v_max
   AxisPlannerQp q(50);
   ASSERT_EQ(q.solve(p), Status::optimal);
