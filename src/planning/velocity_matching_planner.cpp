@@ -54,6 +54,47 @@ bool envelope_guess(const qp::AxisPlannerProblem& p, Eigen::VectorXd& v, bool on
   return true;
 }
 
+// A first plan whose terminal velocity points away from a position-box side that the target is
+// near: the fastest climb from rest at that side (n samples, the first increment partial, the
+// rest at a_max) bounds the terminal velocity below both v_o and the box-free reachable range, so
+// the optimum rests on the box (two position rows) and then climbs (n - 1 acceleration rows).
+// The guess: a smooth descent (cubic Hermite in position, no row active) from (x_0, v_prev) to
+// the box side at rest, one sample at rest, the climb. false if that structure does not apply.
+// (Without it such an axis walks the touch point along the box one Goldfarb-Idnani step at a
+// time: 17-24 working-set changes on the thrower's first plans.)
+bool box_climb_guess(const qp::AxisPlannerProblem& p, Eigen::VectorXd& v) {
+  if (!std::isfinite(p.v_max) || !std::isfinite(p.a_max) || p.T < 4) return false;
+  for (const double s : {1.0, -1.0}) {  // the lower side, then the upper side mirrored
+    const double x0 = s * p.x0, vp = s * p.v_prev, xt = s * p.x_target, vt = s * p.v_target;
+    const double side = s > 0.0 ? p.x_min : -p.x_max;
+    if (!std::isfinite(side) || !(vt > 0.0) || !(x0 > side)) continue;
+    const double D = (xt - side) / p.dt;  // the climb's displacement in velocity x samples
+    const double delta = p.a_max * p.dt;
+    if (!(D > 0.0) || D > 0.5 * p.T * (p.T + 1) * delta) continue;
+    int n = 1;
+    while (0.5 * n * (n + 1) * delta < D) ++n;  // n full steps reach D, n - 1 do not
+    const double first = (D - 0.5 * n * (n - 1) * delta) / n;
+    const double u = first + (n - 1) * delta;  // the climb's terminal velocity
+    const int m = p.T - n - 1;                 // descent samples
+    if (!(u < p.v_max) || !(u < vt) || m < 2) continue;
+    const TerminalVelocityRange r = reachable_terminal_velocity(p.T, p.dt, vp, xt - x0, p.v_max, p.a_max);
+    if (!r.feasible || !(u < r.hi)) continue;  // the box is not what bounds the terminal velocity
+    const double tau = m * p.dt;
+    double prev = x0;
+    for (int i = 0; i < m; ++i) {
+      const double h = (i + 1) / static_cast<double>(m), h2 = h * h, h3 = h2 * h;
+      const double x = i + 1 == m ? side
+                                  : (2 * h3 - 3 * h2 + 1) * x0 + (h3 - 2 * h2 + h) * tau * vp + (3 * h2 - 2 * h3) * side;
+      v[i] = s * (x - prev) / p.dt;
+      prev = x;
+    }
+    v[m] = 0.0;
+    for (int k = 0; k < n; ++k) v[m + 1 + k] = s * (first + k * delta);
+    return true;
+  }
+  return false;
+}
+
 std::array<qp::AxisPlannerQp, 6> make_qps(const PlannerConfig& c) {
   c.validate();
   return {qp::AxisPlannerQp(c.T_max), qp::AxisPlannerQp(c.T_max), qp::AxisPlannerQp(c.T_max),
@@ -135,13 +176,25 @@ PlanStatus VelocityMatchingPlanner::plan(const ReferenceState& now, const CatchT
     const double d = p.x_target - p.x0;
     const double slack = 1e-7 * std::max(1.0, std::abs(d));
     const double box_slack = 1e-7 * std::max(1.0, std::abs(p.x_target));
-    if (d < d_lo - slack || d > d_hi + slack || p.x_target < p.x_min - box_slack || p.x_target > p.x_max + box_slack) {
+    // The fastest stop from the current state leaves the box: no target is feasible, so neither
+    // the QP nor the nearest-feasible target is tried (each would only fail, at the cost of a
+    // full solve and a dense fallback).
+    const double stop = braking_stop_position(T, dt, p.x0, p.v_prev, p.a_max);
+    const bool stop_outside = stop < p.x_min - 1e-7 * std::max(1.0, std::abs(p.x_min)) ||
+                              stop > p.x_max + 1e-7 * std::max(1.0, std::abs(p.x_max));
+    if (stop_outside || d < d_lo - slack || d > d_hi + slack || p.x_target < p.x_min - box_slack ||
+        p.x_target > p.x_max + box_slack) {
       o.status = qp::Status::infeasible;
     } else {
-      if (qps_[a].try_closed_form(p)) {
+      // A first plan tries the clipped line (ramps at full acceleration), a re-plan only the
+      // unclipped one: its structured solver is warm (working set and factor from the last tick),
+      // and a clipped attempt that fails, or one that succeeds and leaves the factor cold, would
+      // cost more than the warm solve.
+      if (qps_[a].try_closed_form(p, /*clip=*/!has_plan_)) {
         o.status = qp::Status::optimal;
       } else {
-        if (envelope_guess(p, guess_, /*only_unique=*/has_plan_, /*only_in_box=*/true)) {
+        if (envelope_guess(p, guess_, /*only_unique=*/has_plan_, /*only_in_box=*/true) ||
+            (!has_plan_ && box_climb_guess(p, guess_))) {
           qps_[a].guess_working_set(p, guess_.head(T));
         } else if (!has_plan_) {
           qps_[a].reset_warm_start();  // cold: from the unconstrained optimum, sweeps first
@@ -150,7 +203,7 @@ PlanStatus VelocityMatchingPlanner::plan(const ReferenceState& now, const CatchT
       }
       solve_time_s_ += qps_[a].info().solve_time_s;
     }
-    if (o.status != qp::Status::optimal) {
+    if (o.status != qp::Status::optimal && !stop_outside) {
       // Nearest feasible terminal point: inside the reachable displacement and the box.
       const double lo = std::max(p.x0 + d_lo, p.x_min), hi = std::min(p.x0 + d_hi, p.x_max);
       const double margin = 1e-6 + 1e-3 * std::max(hi - lo, 0.0);

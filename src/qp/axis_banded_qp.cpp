@@ -54,7 +54,6 @@ AxisBandedQp::AxisBandedQp(int T_max, const AxisBandedSettings& settings)
 
 void AxisBandedQp::reset_warm_start() noexcept {
   for (auto& w : ws_) std::fill(w.begin(), w.end(), std::int8_t{0});
-  guessed_ = false;
 }
 
 void AxisBandedQp::guess_working_set(const AxisPlannerProblem& p,
@@ -80,7 +79,6 @@ void AxisBandedQp::guess_working_set(const AxisPlannerProblem& p,
     if (i + 1 < T) mark(ws_[kBox], j, x, p.x_min, p.x_max);
     prev = v[i];
   }
-  guessed_ = true;
 }
 
 int AxisBandedQp::working(AxisRow row, int j) const noexcept {
@@ -157,20 +155,20 @@ int AxisBandedQp::natural(int type, int j) const noexcept {
 }
 
 unsigned AxisBandedQp::signature(int b) const noexcept {
-  auto on = [&](int type, int j) {
-    double lo = 0.0, up = 0.0;
-    return bounds(type, lo, up) && j >= 0 && j <= T_max_ &&
-           ws_[static_cast<std::size_t>(type)][static_cast<std::size_t>(j)] != 0;
+  // The working-set flag first (the common case is inactive), the family's bounds after it.
+  auto on = [&](int type, int j, bool has) {
+    return j >= 0 && j <= T_max_ && ws_[static_cast<std::size_t>(type)][static_cast<std::size_t>(j)] != 0 && has;
   };
-  return (on(kBox, b + 1) ? 1u : 0u) | (on(kVel, b) ? 2u : 0u) | (on(kAcc, b - 1) ? 4u : 0u);
+  return (on(kBox, b + 1, has_box_) ? 1u : 0u) | (on(kVel, b, has_vel_) ? 2u : 0u) |
+         (on(kAcc, b - 1, has_acc_) ? 4u : 0u);
 }
 
 // Appends working-set row (type, i) at KKT row N (a no-op for rows outside the working set).
 void AxisBandedQp::push_row(int type, int i, int& N) noexcept {
+  const int j = T_ - 1 - i + (type == kBox ? 1 : 0);
+  if (ws_[static_cast<std::size_t>(type)][static_cast<std::size_t>(j)] == 0) return;  // the common case
   double lo = 0.0, up = 0.0;
   if (!bounds(type, lo, up)) return;
-  const int j = T_ - 1 - i + (type == kBox ? 1 : 0);
-  if (ws_[static_cast<std::size_t>(type)][static_cast<std::size_t>(j)] == 0) return;
   const auto r = static_cast<std::size_t>(N);
   row_type_[r] = type;
   row_j_[r] = j;
@@ -630,7 +628,7 @@ int AxisBandedQp::sweep_additions(bool apply, int& first) noexcept {
   return count;
 }
 
-// 1b. Primal-dual active-set sweeps (a start from a guessed working set, e.g. a first plan): every
+// 1b. Primal-dual active-set sweeps (after every warm start: carried-over, guessed or empty): every
 // violated row joins the working set and every wrong-sign row leaves it at once, and the equality
 // QP is solved again, while more than one row would change (up to kActiveSetSweeps times). Where
 // Goldfarb-Idnani adds one row per working-set solve, a sweep settles a whole acceleration ramp.
@@ -838,18 +836,13 @@ Status AxisBandedQp::solve(const AxisPlannerProblem& p) noexcept {
   }
   int iters = 0;
   bool changed = false;
-  // A guessed or an empty (cold) working set: the active-set sweeps first.
-  bool guessed = guessed_;
-  guessed_ = false;
-  if (!guessed) {
-    guessed = true;
-    for (std::size_t t = 0; t < 3 && guessed; ++t) {
-      guessed = std::all_of(ws_[t].begin(), ws_[t].begin() + T_ + 1, [](std::int8_t w) { return w == 0; });
-    }
-  }
   s = warm_start(p, dtol, iters);
   int sweep_solves = 0;
-  if (s == Status::optimal && guessed) s = active_set_sweeps(p, dtol, sweep_solves);
+  // The sweeps also follow a warm start: when the structure of the optimum moves (a ramp
+  // lengthens, a touch point shifts), one sweep settles what Goldfarb-Idnani would change one row
+  // per working-set solve (17-28 changes on the thrower's mid-flight re-plans); an unchanged
+  // structure costs one scan.
+  if (s == Status::optimal) s = active_set_sweeps(p, dtol, sweep_solves);
   if (s == Status::optimal) s = dual_iterations(dtol, htrace, iters, changed);
   if (s == Status::optimal && changed) s = polish(dtol);
   if (s != Status::optimal) {

@@ -3,6 +3,7 @@
 
 #include "imacatch/qp/status.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace imacatch::qp {
@@ -22,30 +23,214 @@ bool valid(const AxisPlannerProblem& p, Eigen::Index capacity) {
          p.a_max > 0.0 && p.x_min <= p.x_target && p.x_target <= p.x_max;
 }
 
-// (a_0, mu) of (1) with (2a) (side = 0) or (2b) (side = +-1, u = -side v_max).
-bool stationary_coefficients(const AxisPlannerProblem& p, int side, double& a0, double& mu) {
-  const double T = p.T, rho = p.rho, vp = p.v_prev;
-  const double D = (p.x_target - p.x0) / p.dt;
-  // Row (1): c11 a_0 - c12 mu = r1.
-  const double c11 = T * (T + 1.0) / 2.0, c12 = (T - 1.0) * T * (T + 1.0) / 6.0;
-  const double r1 = D - T * vp;
-  double c21 = T, c22 = T * (T - 1.0) / 2.0, r2 = -side * p.v_max - vp;  // (2b)
-  if (side == 0) {                                                        // (2a)
-    c21 += rho;
-    c22 += rho * T;
-    r2 = p.v_target - vp;
-  }
-  const double det = -c11 * c22 + c12 * c21;
-  if (!(std::abs(det) > 0.0)) return false;
-  a0 = (-r1 * c22 + c12 * r2) / det;
-  mu = (c11 * r2 - c21 * r1) / det;
-  return std::isfinite(a0) && std::isfinite(mu);
+// The clip pattern: samples k < n1 at c1, k >= T - n2 at c2, the others free (a_k = alpha - beta k).
+struct Clip {
+  int n1 = 0, n2 = 0;
+  double c1 = 0.0, c2 = 0.0;
+  bool operator==(const Clip& o) const { return n1 == o.n1 && n2 == o.n2 && c1 == o.c1 && c2 == o.c2; }
+};
+
+// The sums of a pattern over its samples, in closed form: with them the two conditions are
+// sum_k (T - k) a_k = weighted + alpha s0 - beta s1 and sum_k a_k = clipped + alpha n - beta sk.
+struct PatternSums {
+  double n = 0.0, sk = 0.0, s0 = 0.0, s1 = 0.0;  // over the free samples: count, sum k, sum (T-k), sum (T-k) k
+  double clipped = 0.0, weighted = 0.0;         // sum c, sum (T - k) c over the clipped samples
+};
+
+PatternSums sums_of(const AxisPlannerProblem& p, const Clip& c) {
+  const double T = p.T, a = c.n1, b = p.T - c.n2;  // free samples k in [a, b)
+  auto squares = [](double m) { return (m - 1.0) * m * (2.0 * m - 1.0) / 6.0; };  // sum_{k<m} k^2
+  PatternSums s;
+  s.n = b - a;
+  s.sk = (a + b - 1.0) * s.n / 2.0;
+  s.s0 = T * s.n - s.sk;
+  s.s1 = T * s.sk - (squares(b) - squares(a));
+  s.clipped = c.c1 * a + c.c2 * c.n2;
+  s.weighted = c.c1 * (T * a - a * (a - 1.0) / 2.0) + c.c2 * (c.n2 * (c.n2 + 1.0) / 2.0);
+  return s;
 }
 
-// One pass over the samples: v_i = v_prev + (i+1) a_0 - mu i(i+1)/2 (the terminal sample exactly
-// on its bound when pinned) and the planner cost; false at the first inequality row it violates
-// (exact, no tolerance; the pinned terminal velocity row excluded).
-bool evaluate(const AxisPlannerProblem& p, int side, double a0, double mu,
+// (alpha, beta) of (1) with (2a) (side = 0) or (2b) (side = +-1, u = -side v_max) for a pattern.
+bool line_coefficients(const AxisPlannerProblem& p, int side, const Clip& c, double& alpha, double& beta) {
+  const PatternSums s = sums_of(p, c);
+  if (s.n < 1.0) return false;  // (1) would have no unknown (one free sample suffices for (2a))
+  // (1): alpha s0 - beta s1 = D - T v_prev - weighted.
+  const double r1 = (p.x_target - p.x0) / p.dt - p.T * p.v_prev - s.weighted;
+  // (2a): alpha (rho + n) - beta (rho T + sk) = v_o - v_prev - clipped;
+  // (2b): alpha n - beta sk = u - v_prev - clipped.
+  double c21 = s.n, c22 = s.sk, r2 = -side * p.v_max - p.v_prev - s.clipped;
+  if (side == 0) {
+    c21 += p.rho;
+    c22 += p.rho * p.T;
+    r2 = p.v_target - p.v_prev - s.clipped;
+  }
+  const double det = -s.s0 * c22 + s.s1 * c21;
+  if (!(std::abs(det) > 0.0)) return false;
+  alpha = (-r1 * c22 + s.s1 * r2) / det;
+  beta = (s.s0 * r2 - c21 * r1) / det;
+  return std::isfinite(alpha) && std::isfinite(beta);
+}
+
+// The pattern of clamp(alpha - beta k, -delta, delta) in O(1): a line crosses each bound at most
+// once, so the clipped samples are a prefix and a suffix; their lengths come from the crossing
+// points, corrected by a direct test at the boundary (round-off at a tie).
+bool clip_of(const AxisPlannerProblem& p, double alpha, double beta, Clip& c) {
+  const double delta = p.dt * p.a_max;
+  const int T = p.T;
+  auto state = [&](int k) {
+    const double w = alpha - beta * k;
+    return w > delta ? delta : w < -delta ? -delta : 0.0;
+  };
+  c = Clip{};
+  if (!std::isfinite(alpha) || !std::isfinite(beta)) return false;
+  // Samples k with state(k) == s0 from the start (s0 = state(0) != 0): the bound is left where
+  // alpha - beta k crosses +-delta.
+  auto run = [&](int from, int step, double s) {
+    if (s == 0.0) return 0;
+    const double w0 = alpha - beta * from, slope = -beta * step;  // w at from + step m
+    // state stays s while s w > delta, i.e. m < (s w0 - delta) / (-s slope) when s slope < 0.
+    int m = T;
+    if (s * slope < 0.0) {
+      const double x = (s * w0 - delta) / (-s * slope);
+      m = x >= T ? T : static_cast<int>(std::ceil(x));
+    }
+    m = std::clamp(m, 1, T);
+    while (m > 1 && state(from + step * (m - 1)) != s) --m;
+    while (m < T && state(from + step * m) == s) ++m;
+    return m;
+  };
+  c.c1 = state(0);
+  c.n1 = run(0, 1, c.c1);
+  if (c.n1 < T) {
+    c.c2 = state(T - 1);
+    c.n2 = c.c2 != 0.0 && c.c2 != c.c1 ? run(T - 1, -1, c.c2) : 0;
+    if (c.c2 == c.c1) c.c2 = 0.0;  // a line clipped on one side at both ends: not a line
+  }
+  if (c.n1 == 0) c.c1 = 0.0;
+  if (c.n2 == 0) c.c2 = 0.0;
+  return c.n1 + c.n2 <= T && (c.n1 + c.n2 == T || (state(c.n1) == 0.0 && state(T - 1 - c.n2) == 0.0));
+}
+
+double terminal_velocity(const AxisPlannerProblem& p, const Clip& c, double alpha, double beta) {
+  const PatternSums s = sums_of(p, c);
+  return p.v_prev + s.clipped + alpha * s.n - beta * s.sk;
+}
+
+// The terminal velocity row's side for the next step: a free v_{T-1} beyond the box pins it on
+// that side; a pinned row whose multiplier nu (axis_closed_form.hpp, (2b)) is negative is freed.
+int next_terminal_side(const AxisPlannerProblem& p, int side, double v_end, double alpha, double beta) {
+  if (!bounded(p.v_max)) return 0;
+  if (side == 0) return v_end > p.v_max ? -1 : v_end < -p.v_max ? 1 : 0;
+  const double nu = side * ((-side * p.v_max - p.v_target) + p.rho * (alpha - beta * p.T));
+  return nu < 0.0 ? 0 : side;
+}
+
+// The residual of (1) and (2a)/(2b) at a line, clipped (|r_1| / T + |r_2|, velocity units): the
+// merit of the damped steps below; c is the line's pattern.
+double residual(const AxisPlannerProblem& p, int side, const Clip& c, double alpha, double beta) {
+  const PatternSums s = sums_of(p, c);
+  const double weighted = s.weighted + alpha * s.s0 - beta * s.s1, sum = s.clipped + alpha * s.n - beta * s.sk;
+  const double r1 = weighted - ((p.x_target - p.x0) / p.dt - p.T * p.v_prev);
+  const double r2 = side == 0 ? p.rho * (alpha - beta * p.T) + sum - (p.v_target - p.v_prev)
+                              : sum - (-side * p.v_max - p.v_prev);
+  return std::abs(r1) / p.T + std::abs(r2);
+}
+
+// The clipped line for a fixed terminal side by a damped semismooth Newton iteration, from the
+// unclipped line. A step goes to the solution of the 2x2 system for the clip pattern at the
+// current line (the primal-dual active-set step); when that solution has another pattern, the
+// step is halved until the residual falls (a full step can overshoot: it clips a whole ramp at
+// once and the remaining free samples then ask for still more). Converged when the line solves
+// its own pattern's system. clip = false: refuses any clipping.
+bool settle_line(const AxisPlannerProblem& p, bool clip, int side, double& alpha, double& beta, Clip& c,
+                 int& steps) {
+  c = Clip{};
+  ++steps;
+  if (!line_coefficients(p, side, c, alpha, beta)) return false;
+  while (steps < kMaxPatternSteps) {
+    if (!clip_of(p, alpha, beta, c)) return false;
+    if (!clip && (c.n1 > 0 || c.n2 > 0)) return false;
+    double a_new = 0.0, b_new = 0.0;
+    ++steps;
+    if (!line_coefficients(p, side, c, a_new, b_new)) return false;
+    Clip next;
+    if (!clip_of(p, a_new, b_new, next)) return false;
+    if (next == c) {
+      alpha = a_new;
+      beta = b_new;
+      return true;
+    }
+    // Halve the step until the residual falls at a line that keeps enough free samples for the
+    // next 2x2 system (one with the terminal row free, two pinned).
+    const double r0 = residual(p, side, c, alpha, beta);
+    const int min_free = side == 0 ? 1 : 2;
+    auto acceptable = [&](double t) {
+      const double a = alpha + t * (a_new - alpha), b = beta + t * (b_new - beta);
+      Clip at;
+      return clip_of(p, a, b, at) && p.T - at.n1 - at.n2 >= min_free &&
+             residual(p, side, at, a, b) < (1.0 - 1e-4 * t) * r0;
+    };
+    double t = 1.0;
+    while (t > 0.03 && !acceptable(t)) t *= 0.5;
+    if (!(t > 0.03)) return false;
+    alpha += t * (a_new - alpha);
+    beta += t * (b_new - beta);
+  }
+  return false;
+}
+
+// The terminal row's side, then the line: the side from the unclipped free line (pinned where its
+// v_{T-1} leaves the box, as without clipping), the line for it, and the side again from that
+// line (pinned if its free v_{T-1} leaves the box, freed if the pinned row's multiplier is
+// negative), at most twice more.
+bool settle(const AxisPlannerProblem& p, bool clip, int& side, double& alpha, double& beta, Clip& c,
+            int& steps) {
+  side = 0;
+  c = Clip{};
+  ++steps;
+  if (!line_coefficients(p, 0, c, alpha, beta)) return false;
+  side = next_terminal_side(p, 0, terminal_velocity(p, c, alpha, beta), alpha, beta);
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    if (!settle_line(p, clip, side, alpha, beta, c, steps)) return false;
+    const int next = next_terminal_side(p, side, terminal_velocity(p, c, alpha, beta), alpha, beta);
+    if (next == side) return true;
+    side = next;
+  }
+  return false;
+}
+
+// The bang-bang candidate: every sample clipped but one, k (the first k at c1, the rest at
+// c2 = -c1), the terminal row free. (1) fixes a_k in O(1) per k; the one k with |a_k| <= delta
+// is the switch. Then a_k = alpha - beta k and (2a) rho (alpha - beta T) = v_o - v_{T-1} give
+// the line, which must clip the other samples on their sides. For a tiny rho the line is steep
+// (|beta| of order (v_o - v_{T-1}) / (rho T)), which the Newton iteration above reaches only
+// after many halved steps.
+bool bang_bang(const AxisPlannerProblem& p, double& alpha, double& beta, Clip& c) {
+  const double delta = p.dt * p.a_max, T = p.T;
+  const double R1 = (p.x_target - p.x0) / p.dt - T * p.v_prev;
+  for (const double c1 : {delta, -delta}) {
+    for (int k = 0; k < p.T; ++k) {
+      // sum_{k' < k} (T - k') and sum_{k' > k} (T - k').
+      const double before = T * k - k * (k - 1.0) / 2.0, after = (T - k - 1.0) * (T - k) / 2.0;
+      const double ak = (R1 - c1 * before + c1 * after) / (T - k);
+      if (!(std::abs(ak) <= delta)) continue;
+      const double v_end = p.v_prev + c1 * k + ak - c1 * (T - 1.0 - k);
+      if (bounded(p.v_max) && std::abs(v_end) > p.v_max) break;  // would need the pinned row
+      beta = (ak - (p.v_target - v_end) / p.rho) / (T - k);
+      alpha = ak + beta * k;
+      c = Clip{k, p.T - 1 - k, k > 0 ? c1 : 0.0, k < p.T - 1 ? -c1 : 0.0};
+      Clip at;
+      if (clip_of(p, alpha, beta, at) && at == c) return true;
+      break;  // a_k is monotone in k: no other switch on this side
+    }
+  }
+  return false;
+}
+
+// One pass over the samples (the terminal sample exactly on its bound when pinned) and the
+// planner cost; false at the first inequality row it violates (exact, no tolerance; the pinned
+// terminal velocity row excluded).
+bool evaluate(const AxisPlannerProblem& p, int side, const Clip& c, double alpha, double beta,
               Eigen::Ref<Eigen::VectorXd> v, double& cost) {
   const double x_lo = bounded(p.x_min) ? p.x_min : -kInfinity;
   const double x_up = bounded(p.x_max) ? p.x_max : kInfinity;
@@ -55,11 +240,13 @@ bool evaluate(const AxisPlannerProblem& p, int side, double a0, double mu,
   double prev = p.v_prev, x = p.x0, acc2 = 0.0;
   for (int i = 0; i < T; ++i) {
     const bool last = i + 1 == T;
-    const double vi = last && side != 0 ? -side * p.v_max
-                                        : p.v_prev + (i + 1.0) * a0 - mu * (i * (i + 1.0) / 2.0);
+    const double ai = i < c.n1 ? c.c1 : i >= T - c.n2 ? c.c2 : alpha - beta * i;
+    const double vi = last && side != 0 ? -side * p.v_max : prev + ai;
     const double a = vi - prev;
     x += p.dt * vi;
-    const bool ok = std::abs(a) <= dv && ((last && side != 0) || std::abs(vi) <= v_lim) &&
+    // A clipped sample sits on its bound up to the round-off of prev + a_i (and the pinned last
+    // sample up to that of the sum): 1e-12 relative, far below the solvers' 1e-10.
+    const bool ok = std::abs(a) <= dv * (1.0 + 1e-12) && ((last && side != 0) || std::abs(vi) <= v_lim) &&
                     (last || (x >= x_lo && x <= x_up));
     if (!ok) return false;  // not a KKT point of this working set
     v[i] = vi;
@@ -70,30 +257,20 @@ bool evaluate(const AxisPlannerProblem& p, int side, double a0, double mu,
   return true;
 }
 
+int side_of(double clip) { return clip < 0.0 ? 1 : clip > 0.0 ? -1 : 0; }
+
 }  // namespace
 
 bool solve_axis_closed_form(const AxisPlannerProblem& p, Eigen::Ref<Eigen::VectorXd> v,
-                            AxisClosedForm& out) noexcept {
+                            AxisClosedForm& out, bool clip) noexcept {
   if (!valid(p, v.size())) return false;
-  double a0 = 0.0, mu = 0.0, cost = 0.0;
-  const int T = p.T;
-  // 1. No row active, unless its terminal velocity v_{T-1} already leaves the velocity box.
-  if (!stationary_coefficients(p, 0, a0, mu)) return false;
-  const double v_end = p.v_prev + T * a0 - mu * (T * (T - 1.0) / 2.0);
-  int side = 0;
-  if (bounded(p.v_max) && std::abs(v_end) > p.v_max) side = v_end < 0.0 ? 1 : -1;
-  if (side == 0) {
-    if (!evaluate(p, 0, a0, mu, v, cost)) return false;
-    out = AxisClosedForm{0, cost};
-    return true;
-  }
-  // 2. Only the terminal velocity row, on the side the free candidate leaves it.
-  if (!stationary_coefficients(p, side, a0, mu)) return false;
-  if (!evaluate(p, side, a0, mu, v, cost)) return false;
-  const double a_last = v[T - 1] - v[T - 2];
-  const double nu = side * ((v[T - 1] - p.v_target) + p.rho * (a_last - mu));
-  if (!(nu >= 0.0)) return false;
-  out = AxisClosedForm{side, cost};
+  double alpha = 0.0, beta = 0.0, cost = 0.0;
+  int steps = 0, side = 0;
+  Clip c;
+  const bool found = settle(p, clip, side, alpha, beta, c, steps) ||
+                     (clip && (side = 0, bang_bang(p, alpha, beta, c)));
+  if (!found || !evaluate(p, side, c, alpha, beta, v, cost)) return false;
+  out = AxisClosedForm{side, c.n1, side_of(c.c1), c.n2, side_of(c.c2), steps, cost};
   return true;
 }
 

@@ -200,16 +200,18 @@ Status AxisPlannerQp::solve(const AxisPlannerProblem& p, bool closed_form) noexc
 
 // The closed-form path: the optimum when no inequality row (or only the terminal velocity row)
 // is active; its working set becomes the structured solver's warm start.
-bool AxisPlannerQp::try_closed_form(const AxisPlannerProblem& p) noexcept {
+bool AxisPlannerQp::try_closed_form(const AxisPlannerProblem& p, bool clip) noexcept {
   if (!structured_ || !valid(p, T_max_)) return false;
   const auto t0 = std::chrono::steady_clock::now();
   AxisClosedForm cf;
-  if (!solve_axis_closed_form(p, cf_v_.head(p.T), cf)) return false;
+  if (!solve_axis_closed_form(p, cf_v_.head(p.T), cf, clip)) return false;
   v_.head(p.T) = cf_v_.head(p.T);
   T_ = p.T;
   constant_ = objective_constant(p);
-  banded_.reset_warm_start();
+  banded_.reset_warm_start();  // the next tick's warm start: this optimum's working set
   banded_.set_working(AxisRow::velocity, 0, cf.terminal_side);
+  for (int i = 0; i < cf.ramp_start; ++i) banded_.set_working(AxisRow::acceleration, p.T - 1 - i, cf.start_side);
+  for (int i = 0; i < cf.ramp_end; ++i) banded_.set_working(AxisRow::acceleration, i, cf.end_side);
   info_ = Info{};
   info_.status = Status::optimal;
   info_.objective = cf.cost - constant_;

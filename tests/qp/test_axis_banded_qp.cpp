@@ -188,11 +188,12 @@ TEST(qpAxisBanded, RandomisedPaperThrowsReplanEqualTheDenseSolver) {
 }
 
 TEST(qpAxisBanded, ThrowerFirstPlansNeedNoDenseFallback) {
-  // First plans (cold: envelope guess, then the active-set sweeps) of throws from 1.5-2.5 m
-  // (bench_planning's Thrower3DFacing generator, another seed), basket facing: large lateral moves
-  // whose optimum accelerates at a_max at both ends, some against the position box. Before the
-  // sweeps, Goldfarb-Idnani needed 24-34 single-row changes and 2 of 64 such plans exceeded its
-  // budget (dense fallback).
+  // First plans of throws from 1.5-2.5 m (bench_planning's Thrower3DFacing generator, another
+  // seed), basket facing: large lateral moves whose optimum accelerates at a_max at both ends,
+  // some against the position box. The planner takes most axes by the clipped closed form now;
+  // every axis is also solved here by the structured solver alone from a cold (empty) working
+  // set, the sweeps' case. Before the sweeps, Goldfarb-Idnani needed 24-34 single-row changes and
+  // 2 of 64 such plans exceeded its budget (dense fallback).
   using namespace imacatch::planning;
   std::mt19937 rng(12);
   std::uniform_real_distribution<double> U(0.0, 1.0);
@@ -220,16 +221,21 @@ TEST(qpAxisBanded, ThrowerFirstPlansNeedNoDenseFallback) {
       const AxisPlannerQp& q = vm.axis_qp(a);
       if (p.x0 == p.x_target && p.v_prev == 0.0 && p.v_target == 0.0) continue;  // skipped
       EXPECT_NE(q.last_path(), AxisPlannerPath::dense) << "throw " << n << " axis " << a;
-      if (q.last_path() == AxisPlannerPath::structured) ++iterated;
+      AxisPlannerQp cold(cfg.T_max);
+      ASSERT_EQ(cold.solve(p, /*closed_form=*/false), Status::optimal) << "throw " << n << " axis " << a;
+      EXPECT_EQ(cold.last_path(), AxisPlannerPath::structured) << "throw " << n << " axis " << a;
+      if (cold.info().iterations > 2) ++iterated;
       AxisPlannerQp dense(cfg.T_max);
       dense.set_structured(false);
       ASSERT_EQ(dense.solve(p), Status::optimal) << "throw " << n << " axis " << a;
       const Eigen::VectorXd v = vm.current_plan().v.row(a).head(p.T).transpose();
       EXPECT_LT((v - Eigen::VectorXd(dense.v())).lpNorm<Eigen::Infinity>(), 1e-8)
           << "throw " << n << " axis " << a;
+      EXPECT_LT((Eigen::VectorXd(cold.v()) - Eigen::VectorXd(dense.v())).lpNorm<Eigen::Infinity>(), 1e-8)
+          << "throw " << n << " axis " << a;
     }
   }
-  EXPECT_GT(iterated, 32);  // the structured solver did the work on many axes
+  EXPECT_GT(iterated, 32);  // the structured solver's sweeps and iterations did work on many axes
 }
 
 }  // namespace

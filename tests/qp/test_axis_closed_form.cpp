@@ -1,6 +1,6 @@
 // The closed-form planner-axis path (axis_closed_form.hpp) against a cold dense solve: it must
 // return the dense optimum whenever it answers, answer whenever the dense optimum has no active
-// row but (possibly) the terminal velocity, and refuse otherwise.
+// row but acceleration rows and (possibly) the terminal velocity, and refuse otherwise.
 #include "imacatch/qp/axis_closed_form.hpp"
 #include "imacatch/qp/axis_planner_qp.hpp"
 #include "axis_test_utils.hpp"
@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <random>
+#include <vector>
 
 namespace imacatch::qp {
 namespace {
@@ -36,6 +37,32 @@ int near_active_rows(const AxisPlannerProblem& p, const Eigen::VectorXd& v, doub
     prev = v[i];
   }
   return n;
+}
+
+// Position rows and velocity rows other than the terminal one within tol of their bounds at v:
+// the rows the closed form cannot hold.
+int near_active_box_or_speed_rows(const AxisPlannerProblem& p, const Eigen::VectorXd& v, double tol) {
+  int n = 0;
+  double x = p.x0;
+  for (int i = 0; i + 1 < p.T; ++i) {
+    if (std::abs(std::abs(v[i]) - p.v_max) < tol) ++n;
+    x += p.dt * v[i];
+    if (std::abs(x - p.x_min) < tol || std::abs(x - p.x_max) < tol) ++n;
+  }
+  return n;
+}
+
+// Acceleration rows of v at their bounds (within tol), by natural index: side +1 lower, -1 upper.
+std::vector<int> acceleration_sides(const AxisPlannerProblem& p, const Eigen::VectorXd& v, double tol) {
+  std::vector<int> side(static_cast<std::size_t>(p.T), 0);
+  double prev = p.v_prev;
+  const double dv = p.dt * p.a_max;
+  for (int i = 0; i < p.T; ++i) {
+    const double a = v[i] - prev;
+    side[static_cast<std::size_t>(i)] = std::abs(a + dv) < tol ? 1 : std::abs(a - dv) < tol ? -1 : 0;
+    prev = v[i];
+  }
+  return side;
 }
 
 // A planner axis at the planner's limits (1 m/s, 6 m/s^2), no box, from rest at 0.
@@ -137,11 +164,61 @@ TEST(qpAxisClosedForm, ConstrainedProblemsAreRefusedOrExact) {
       EXPECT_NEAR(cf.cost, cost, 1e-9 * std::max(1.0, cost)) << "trial " << trial;
     } else {
       ++refused;
-      EXPECT_GT(near_active_rows(p, ref, 1e-7), 0) << "trial " << trial << " T " << T;
+      // Only a position or a non-terminal velocity row active at the optimum makes it refuse.
+      EXPECT_GT(near_active_box_or_speed_rows(p, ref, 1e-7), 0) << "trial " << trial << " T " << T;
     }
   }
-  EXPECT_GT(answered, 10);
-  EXPECT_GT(refused, 100);
+  EXPECT_GT(answered, 50);
+  EXPECT_GT(refused, 50);
+}
+
+TEST(qpAxisClosedForm, AccelerationRampsEqualTheDenseOptimum) {
+  // A ball beyond the planner's reach (v_o 1.5..5 m/s against v_max = 1 m/s, a_max = 6 m/s^2)
+  // with a small displacement: the optimum runs a full-acceleration ramp into v_max at the end and
+  // often one from v_prev at the start (the thrower's axes). Whenever the dense optimum holds no
+  // position and no non-terminal velocity row, the closed form must answer, with the dense
+  // optimum and its acceleration rows (the ramps) as the working set it reports (within its step
+  // budget).
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  Eigen::VectorXd v(150);
+  int answered = 0, eligible = 0, ramps_both = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    AxisPlannerProblem p = at_planner_limits(std::uniform_int_distribution<int>(10, 150)(rng),
+                                             std::pow(10.0, -5.0 + 3.0 * U(rng)), 0.0);
+    const double sign = U(rng) < 0.5 ? -1.0 : 1.0;
+    p.dt = 0.009 + 0.001 * U(rng);
+    p.x0 = 0.45;
+    p.v_prev = 0.9 * (2.0 * U(rng) - 1.0);
+    p.v_target = sign * (1.5 + 3.5 * U(rng));
+    p.x_target = p.x0 + 0.3 * (2.0 * U(rng) - 1.0) * std::min(1.0, p.T * p.dt);
+    p.x_min = -1.0;
+    p.x_max = 2.0;
+    AxisPlannerQp dense(p.T);
+    dense.set_structured(false);
+    if (dense.solve(p) != Status::optimal) continue;  // unreachable target
+    const Eigen::VectorXd ref = dense.v();
+    if (near_active_box_or_speed_rows(p, ref, 1e-9) > 0) continue;
+    ++eligible;
+    AxisClosedForm cf;
+    if (!solve_axis_closed_form(p, v, cf)) continue;  // the step budget: left to the solvers
+    ++answered;
+    EXPECT_LT((v.head(p.T) - ref).lpNorm<Eigen::Infinity>(), 1e-9) << "trial " << trial;
+    EXPECT_NEAR(cf.cost, dense.cost(), 1e-10 * std::max(1.0, dense.cost())) << "trial " << trial;
+    EXPECT_LE(cf.pattern_steps, kMaxPatternSteps);
+    // The reported ramps are exactly the acceleration rows at their bounds (away from ties).
+    const std::vector<int> sides = acceleration_sides(p, v.head(p.T), 1e-12);
+    for (int i = 0; i < p.T; ++i) {
+      const int expected = i < cf.ramp_start ? cf.start_side : i >= p.T - cf.ramp_end ? cf.end_side : 0;
+      EXPECT_EQ(sides[static_cast<std::size_t>(i)], expected) << "trial " << trial << " i " << i;
+    }
+    if (cf.ramp_start > 0 && cf.ramp_end > 0) ++ramps_both;
+  }
+  EXPECT_GT(eligible, 200);
+  // kMaxPatternSteps leaves about 1 in 1000 of these to the active-set solvers (2 of 1845 on
+  // another seed); without the halved steps or the bang-bang candidate 13-25 % were refused.
+  EXPECT_GE(answered, eligible - 2);
+  EXPECT_GT(ramps_both, 30);
 }
 
 TEST(qpAxisClosedForm, InvalidOrOutOfScopeInputIsRefused) {
@@ -162,7 +239,7 @@ TEST(qpAxisClosedForm, InvalidOrOutOfScopeInputIsRefused) {
   q.x_max = 0.005;  // target outside the box
   EXPECT_FALSE(solve_axis_closed_form(q, v, cf));
   q = p;
-  q.x_target = 1.0;  // unreachable: the unconstrained candidate breaks the velocity box
+  q.x_target = 1.0;  // unreachable: the clipped line cannot keep the velocity box
   EXPECT_FALSE(solve_axis_closed_form(q, v, cf));
 }
 
@@ -179,7 +256,7 @@ TEST(qpAxisClosedForm, AxisPlannerQpTakesItAndWarmStartsTheStructuredSolver) {
   EXPECT_NEAR(q.cost(), cost, 1e-12 + 1e-10 * cost);
   // A failed attempt changes nothing.
   AxisPlannerProblem hard = p;
-  hard.x_target = 0.3;  // 0.3 m up in 0.4 s from rest while ending at -1 m/s: rows active
+  hard.x_target = 0.3;  // 0.3 m up in 0.4 s from rest while ending at -1 m/s: v_max rows active
   const Eigen::VectorXd before = q.v();
   EXPECT_FALSE(q.try_closed_form(hard));
   EXPECT_EQ(Eigen::VectorXd(q.v()), before);

@@ -35,4 +35,12 @@ double best_terminal_velocity(int T, double dt, double v0, double d, double v_ma
 void reachable_displacement(int T, double dt, double v0, double v_max, double a_max, double& d_lo,
                             double& d_hi) noexcept;
 
+// The farthest point of the fastest stop from (x0, v0): braking at a_max, v_i = v0 - sign(v0)
+// (i+1) delta until the sign changes, over at most the first T - 1 samples (the positions that the
+// position box constrains; the last one is the catch). Every sequence within the acceleration
+// limit has, after each of those samples, a position at least as far in the direction of v0
+// (its velocities are at least the braking ones in that direction), so a stop point beyond a
+// position bound makes the problem infeasible whatever the target.
+double braking_stop_position(int T, double dt, double x0, double v0, double a_max) noexcept;
+
 }  // namespace imacatch::planning

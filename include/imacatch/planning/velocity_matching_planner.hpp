@@ -21,14 +21,17 @@
 // trapezoid reference lags the Euler plan by dt (v_prev - v_i) / 2 per accelerating sample, which
 // a saturated axis cannot make up; the residual at t_c was 0.2-1.3 mm (3 mm on a 2-D throw).
 // Axes at rest on their target with zero target velocity skip the QP (v = 0 is the optimum).
-// Each axis first tries the closed form of qp/axis_closed_form.hpp (certified optimum when at most
-// the terminal velocity row is active). Solver warm starts otherwise: the previous tick's working
+// Each axis first tries the closed form of qp/axis_closed_form.hpp (certified optimum when only
+// acceleration rows and the terminal velocity row are active). Solver warm starts otherwise: the previous tick's working
 // set; for the first plan (no plan yet) and for nearest-feasible re-solves the active constraints
 // of a closed-form kinematic envelope with the best reachable terminal velocity
 // (kinematic_bound.hpp); on a re-plan also that envelope when it is the only feasible sequence
 // ending at that velocity (the velocity match out of reach because of the displacement, not of
-// v_max) and stays inside the position box. A target outside the closed-form reachable
-// displacement skips the (certainly infeasible) first QP.
+// v_max) and stays inside the position box; for a first plan whose terminal velocity points away
+// from a box side the target is near, a descent to that side, a sample at rest and the fastest
+// climb (box_climb_guess). A target outside the closed-form reachable displacement, or a state
+// whose fastest stop leaves the position box (kinematic_bound.hpp, braking_stop_position), skips
+// the (certainly infeasible) QP.
 #include "imacatch/planning/plan_types.hpp"
 #include "imacatch/qp/axis_planner_qp.hpp"
 

@@ -22,11 +22,11 @@
 // tick to tick: a warm re-plan whose working set carries over costs one refactorisation of the
 // last block, two triangular solves (with one step of iterative refinement) and a scan of the
 // rows, O(T). Warm start as in DenseQp: the previous working set at once (dependent rows
-// skipped), rows with wrong-sign multipliers dropped, then the ordinary iteration. After
-// guess_working_set() (a cold start, e.g. a first plan) primal-dual active-set sweeps come first:
-// all violated rows join and all wrong-sign rows leave at once, re-solved, while that changes
-// more than two rows and fewer than the sweep before (at most 8 sweeps, their own budget); the
-// Goldfarb-Idnani iteration then starts dual feasible from their result and certifies it. The result is
+// skipped), rows with wrong-sign multipliers dropped; then (whatever the start: a carried-over,
+// guessed or empty working set) primal-dual active-set sweeps: all violated rows join and all
+// wrong-sign rows leave at once, re-solved, while that changes more than two rows and fewer than
+// the sweep before (at most 8 sweeps, their own budget); the Goldfarb-Idnani iteration then
+// starts dual feasible from their result and certifies it. The result is
 // returned as optimal only after the KKT conditions are checked on the final working set:
 // primal feasibility (feas_tol, relative to max(1, |bound|) in the row's own unit) and the signs
 // of the multipliers (dual_tol).
@@ -131,7 +131,6 @@ private:
   Eigen::VectorXd h0_, h1_, h2_, g_;  // pentadiagonal H and gradient over the free y
   // Working set (by time-to-go), the one at entry (restored on failure), multipliers.
   std::array<std::vector<std::int8_t>, 3> ws_, ws_saved_, ws_sweep_;
-  bool guessed_ = false;  // the working set came from guess_working_set: sweep first
   std::array<std::vector<double>, 3> u_;  // >= 0 on the active side
   // KKT in profile storage: row r holds columns first_[r]..r at off_[r]; blocks from the catch.
   std::vector<int> first_, off_, blk_pos_, row_type_, row_j_;

@@ -14,9 +14,9 @@
 // and one Cholesky factor (computed when rho changes) serves every horizon; (3) constraints keep
 // their index as the horizon shrinks, so the previous tick's working set warm-starts the next;
 // (4) A is rebuilt (and its row norms recomputed) only when T or dt changes.
-// Solvers: first the closed form of axis_closed_form.hpp (no inequality row active, or only the
-// terminal velocity row: a 2x2 system and an O(T) check, the optimum itself when it is a KKT
-// point); then AxisBandedQp (axis_banded_qp.hpp: the same problem in scaled positions, where
+// Solvers: first the closed form of axis_closed_form.hpp (only acceleration rows and the terminal
+// velocity row active: a clipped line of accelerations from a few 2x2 solves and an O(T) check,
+// the optimum itself when it is a KKT point); then AxisBandedQp (axis_banded_qp.hpp: the same problem in scaled positions, where
 // every constraint is local, solved by a primal-dual active set on a banded KKT system, O(T) per
 // working-set change, warm-started by time-to-go); if that does not certify an optimum (outside
 // its scope, infeasible problems, a dependent working set, no convergence) DenseQp
@@ -70,7 +70,9 @@ public:
   Status solve(const AxisPlannerProblem& p, bool closed_form = true) noexcept;
   // The closed-form path alone (structured mode only): true if it certified the optimum, which is
   // then in v() (path closed_form); false changes nothing.
-  bool try_closed_form(const AxisPlannerProblem& p) noexcept;
+  // clip = false: the unclipped line only (a cheap refusal; see solve_axis_closed_form), as
+  // solve() tries it; clip = true also acceleration ramps (for a cold start, e.g. a first plan).
+  bool try_closed_form(const AxisPlannerProblem& p, bool clip = false) noexcept;
 
   Eigen::Ref<const Eigen::VectorXd> v() const { return v_.head(T_); }  // v_0..v_{T-1}
   // Of the last solve (either path): status, iterations (working-set solves on the structured
