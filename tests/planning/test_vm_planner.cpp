@@ -5,6 +5,7 @@
 #include "imacatch/planning/fixed_position_planner.hpp"
 #include "imacatch/planning/kinematic_bound.hpp"
 #include "imacatch/planning/velocity_matching_planner.hpp"
+#include "imacatch/qp/axis_planner_qp.hpp"
 #include "planning_checks.hpp"
 
 #include <gtest/gtest.h>
@@ -178,6 +179,69 @@ TEST(KinematicBound, ReachableDisplacementEqualsTheSampleSum) {
       EXPECT_NEAR(lo, lo_ref, 1e-12 * std::max(1.0, std::abs(lo_ref))) << "trial " << trial;
     }
   }
+}
+
+TEST(KinematicBound, BrakingStopPositionEqualsTheSampleSum) {
+  // Against the definition: x0 + dt sum of v0 - sign(v0) (i+1) a_max dt while the sign holds,
+  // over at most the first T - 1 samples.
+  std::mt19937 rng(13);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  for (int trial = 0; trial < 500; ++trial) {
+    const int T = 1 + static_cast<int>(120 * U(rng));
+    const double dt = 0.002 + 0.01 * U(rng), a_max = 0.5 + 30.0 * U(rng);
+    const double x0 = U(rng), v0 = trial % 11 == 0 ? 0.0 : 2.0 * (2.0 * U(rng) - 1.0);
+    double x_ref = x0;
+    for (int i = 0; i + 1 < T; ++i) {
+      const double v = v0 - std::copysign((i + 1) * a_max * dt, v0);
+      if (v0 == 0.0 || v * v0 <= 0.0) break;
+      x_ref += dt * v;
+    }
+    EXPECT_NEAR(braking_stop_position(T, dt, x0, v0, a_max), x_ref, 1e-12) << "trial " << trial;
+  }
+}
+
+TEST(VelocityMatchingPlanner, AStopBeyondThePositionBoxIsInfeasibleWithoutASolve) {
+  // At x = 0.2509 (box from 0.25) moving at -0.15 m/s: braking at 6 m/s^2 stops 1.9 mm further,
+  // outside the box, so every sequence leaves it. The planner brakes at once; the dense QP (the
+  // independent verdict) agrees that the axis problem is infeasible.
+  VelocityMatchingPlanner vm;
+  ReferenceState s = start_state();
+  s.x(0) = 0.2509;
+  s.v(0) = -0.15;
+  const CatchTarget c{0.15, Eigen::Vector3d(0.2976, 0.0, 0.47), Eigen::Vector3d(1.87, 0.0, 0.0)};
+  const double stop = braking_stop_position(15, 0.01, s.x(0), s.v(0), 6.0);
+  ASSERT_LT(stop, 0.25);
+  EXPECT_EQ(vm.plan(s, c), PlanStatus::infeasible);
+  EXPECT_TRUE(vm.outcome(0).braking);
+  EXPECT_FALSE(vm.outcome(0).clamped);  // no nearest-feasible re-solve either
+  qp::AxisPlannerQp dense(vm.config().T_max);
+  dense.set_structured(false);
+  EXPECT_EQ(dense.solve(vm.problem(0)), qp::Status::infeasible);
+  // The braking plan decelerates at a_max to rest (and so leaves the box by the 1.9 mm).
+  const Plan& plan = vm.current_plan();
+  const double dv = vm.config().limits.a_max(0) * plan.dt;
+  for (int i = 0; i < plan.T; ++i) {
+    EXPECT_NEAR(plan.v(0, i), -std::max(0.15 - (i + 1) * dv, 0.0), 1e-12) << "sample " << i;
+  }
+}
+
+TEST(VelocityMatchingPlanner, AFirstPlanRestingOnThePositionBoxStartsFromTheClimb) {
+  // A first plan from x = 0.45 to 4.9 mm above the box's x_min = 0.25 m, arriving at +0.53 m/s:
+  // the basket must rest on the box and climb at a_max (the fastest climb bounds the terminal
+  // velocity at 0.21 m/s). From a cold start Goldfarb-Idnani walked the touch point along the box
+  // (24 working-set changes); from the climb guess it settles at once. Same optimum as dense.
+  VelocityMatchingPlanner vm;
+  const CatchTarget c{0.775, Eigen::Vector3d(0.254851, 0.0, 0.47), Eigen::Vector3d(0.5283, 0.0, 0.0)};
+  ASSERT_EQ(vm.plan(start_state(), c), PlanStatus::catch_plan);
+  const qp::AxisPlannerQp& q = vm.axis_qp(0);
+  ASSERT_EQ(q.last_path(), qp::AxisPlannerPath::structured);
+  EXPECT_LE(q.info().iterations, 3);
+  qp::AxisPlannerQp dense(vm.config().T_max);
+  dense.set_structured(false);
+  ASSERT_EQ(dense.solve(vm.problem(0)), qp::Status::optimal);
+  const Eigen::VectorXd v = vm.current_plan().v.row(0).head(vm.problem(0).T).transpose();
+  EXPECT_LT((v - Eigen::VectorXd(dense.v())).lpNorm<Eigen::Infinity>(), 1e-8);
+  EXPECT_NEAR(v(vm.problem(0).T - 1), 0.2115, 2e-3);  // the climb's terminal velocity
 }
 
 TEST(VelocityMatchingPlanner, UnreachableCatchPlansToTheNearestFeasiblePoint) {
