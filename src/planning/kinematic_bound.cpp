@@ -92,16 +92,14 @@ void reachable_displacement(int T, double dt, double v0, double v_max, double a_
   d_lo = -dt * ramp_sum(T, -v0, v_max, delta);
 }
 
-double braking_stop_position(int T, double dt, double x0, double v0, double a_max) noexcept {
+double lowest_rising_position(int T, double dt, double x0, double v0, double v_max, double a_max) noexcept {
   const double delta = a_max * dt;
-  if (!(delta > 0.0) || v0 == 0.0 || T < 2) return x0;
-  const double speed = std::abs(v0);
-  // Samples i = 0..k-1 still move in v0's direction: speed - (i+1) delta > 0.
-  const double steps = std::ceil(speed / delta) - 1.0;
-  const double k = std::min(steps, static_cast<double>(T - 1));
-  if (!(k > 0.0)) return x0;
-  const double moved = dt * (k * speed - delta * k * (k + 1.0) / 2.0);
-  return x0 + std::copysign(moved, v0);
+  if (T < 2 || !(delta > 0.0)) return x0;
+  // Samples i = 0..k-1 still move down: v0 + (i+1) delta < 0; the lowest point is after the last
+  // of them (at most T - 1 constrained samples), or after sample 0 if none moves down.
+  const double k = v0 < 0.0 ? std::min(std::ceil(-v0 / delta) - 1.0, static_cast<double>(T - 1)) : 0.0;
+  if (!(k > 0.0)) return x0 + dt * std::min(v_max, v0 + delta);
+  return x0 + dt * (k * v0 + delta * k * (k + 1.0) / 2.0);
 }
 
 }  // namespace imacatch::planning

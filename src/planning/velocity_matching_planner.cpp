@@ -176,12 +176,13 @@ PlanStatus VelocityMatchingPlanner::plan(const ReferenceState& now, const CatchT
     const double d = p.x_target - p.x0;
     const double slack = 1e-7 * std::max(1.0, std::abs(d));
     const double box_slack = 1e-7 * std::max(1.0, std::abs(p.x_target));
-    // The fastest stop from the current state leaves the box: no target is feasible, so neither
-    // the QP nor the nearest-feasible target is tried (each would only fail, at the cost of a
-    // full solve and a dense fallback).
-    const double stop = braking_stop_position(T, dt, p.x0, p.v_prev, p.a_max);
-    const bool stop_outside = stop < p.x_min - 1e-7 * std::max(1.0, std::abs(p.x_min)) ||
-                              stop > p.x_max + 1e-7 * std::max(1.0, std::abs(p.x_max));
+    // No sequence from the current state stays in the box (kinematic_bound.hpp): no target is
+    // feasible, so neither the QP nor the nearest-feasible target is tried (each would only fail,
+    // at the cost of a full solve and a dense fallback).
+    const double floor = lowest_rising_position(T, dt, p.x0, p.v_prev, p.v_max, p.a_max);
+    const double ceiling = -lowest_rising_position(T, dt, -p.x0, -p.v_prev, p.v_max, p.a_max);
+    const bool stop_outside = floor < p.x_min - 1e-7 * std::max(1.0, std::abs(p.x_min)) ||
+                              ceiling > p.x_max + 1e-7 * std::max(1.0, std::abs(p.x_max));
     if (stop_outside || d < d_lo - slack || d > d_hi + slack || p.x_target < p.x_min - box_slack ||
         p.x_target > p.x_max + box_slack) {
       o.status = qp::Status::infeasible;

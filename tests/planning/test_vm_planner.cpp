@@ -181,23 +181,75 @@ TEST(KinematicBound, ReachableDisplacementEqualsTheSampleSum) {
   }
 }
 
-TEST(KinematicBound, BrakingStopPositionEqualsTheSampleSum) {
-  // Against the definition: x0 + dt sum of v0 - sign(v0) (i+1) a_max dt while the sign holds,
-  // over at most the first T - 1 samples.
+TEST(KinematicBound, LowestRisingPositionEqualsTheSampleMinimum) {
+  // Against the definition: the minimum over the positions after samples 0..T-2 of the sequence
+  // v_i = min(v_max, v0 + (i+1) a_max dt).
   std::mt19937 rng(13);
   std::uniform_real_distribution<double> U(0.0, 1.0);
   for (int trial = 0; trial < 500; ++trial) {
     const int T = 1 + static_cast<int>(120 * U(rng));
-    const double dt = 0.002 + 0.01 * U(rng), a_max = 0.5 + 30.0 * U(rng);
+    const double dt = 0.002 + 0.01 * U(rng), a_max = 0.5 + 30.0 * U(rng), v_max = 0.3 + 2.0 * U(rng);
     const double x0 = U(rng), v0 = trial % 11 == 0 ? 0.0 : 2.0 * (2.0 * U(rng) - 1.0);
-    double x_ref = x0;
+    double x = x0, lowest = T < 2 ? x0 : std::numeric_limits<double>::infinity();
     for (int i = 0; i + 1 < T; ++i) {
-      const double v = v0 - std::copysign((i + 1) * a_max * dt, v0);
-      if (v0 == 0.0 || v * v0 <= 0.0) break;
-      x_ref += dt * v;
+      x += dt * std::min(v_max, v0 + (i + 1) * a_max * dt);
+      lowest = std::min(lowest, x);
     }
-    EXPECT_NEAR(braking_stop_position(T, dt, x0, v0, a_max), x_ref, 1e-12) << "trial " << trial;
+    EXPECT_NEAR(lowest_rising_position(T, dt, x0, v0, v_max, a_max), lowest, 1e-12) << "trial " << trial;
   }
+}
+
+TEST(KinematicBound, ABoxThatNoSequenceCanKeepIsInfeasibleForTheDenseSolver) {
+  // Soundness against the independent verdict: random states near the lower box side (inside,
+  // on it, just outside, moving either way). Whenever lowest_rising_position says no sequence
+  // stays above x_min, the dense QP reports infeasible; the states it lets through include both
+  // feasible and infeasible ones (the test is one-sided, and must keep feasible ones: a state
+  // just below the box that returns after one sample).
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  int refused = 0, kept_feasible = 0, kept_outside = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    qp::AxisPlannerProblem p;
+    p.T = 2 + static_cast<int>(40 * U(rng));
+    p.dt = 0.01;
+    p.v_max = 1.0;
+    p.a_max = 6.0;
+    p.x_min = 0.25;
+    p.x_max = 0.75;
+    p.x0 = 0.25 + 0.004 * (2.0 * U(rng) - 1.0);
+    p.v_prev = 0.3 * (2.0 * U(rng) - 1.0);
+    p.x_target = 0.26 + 0.1 * U(rng);
+    p.v_target = 2.0 * U(rng);
+    qp::AxisPlannerQp dense(64);
+    dense.set_structured(false);
+    const qp::Status verdict = dense.solve(p);
+    if (lowest_rising_position(p.T, p.dt, p.x0, p.v_prev, p.v_max, p.a_max) < p.x_min) {
+      ++refused;
+      EXPECT_EQ(verdict, qp::Status::infeasible) << "trial " << trial;
+    } else if (verdict == qp::Status::optimal) {
+      ++kept_feasible;
+      if (p.x0 < p.x_min) ++kept_outside;
+    }
+  }
+  EXPECT_GT(refused, 30);
+  EXPECT_GT(kept_feasible, 30);
+  EXPECT_GT(kept_outside, 5);
+}
+
+TEST(VelocityMatchingPlanner, AStateJustOutsideTheBoxThatCanReturnIsStillPlanned) {
+  // At rest 0.3 mm below x_min: x_0 itself is not a constrained position, and the first sample can
+  // already return inside (0.01 s at up to 0.06 m/s), so the problem is feasible (the dense QP,
+  // the independent verdict, solves it) and must not be declared infeasible.
+  VelocityMatchingPlanner vm;
+  ReferenceState s = start_state();
+  s.x(0) = 0.2497;
+  const CatchTarget c{0.3, Eigen::Vector3d(0.30, 0.0, 0.47), Eigen::Vector3d(0.2, 0.0, 0.0)};
+  EXPECT_GE(lowest_rising_position(30, 0.01, s.x(0), 0.0, 1.0, 6.0), 0.25);
+  EXPECT_EQ(vm.plan(s, c), PlanStatus::catch_plan);
+  EXPECT_FALSE(vm.outcome(0).braking);
+  qp::AxisPlannerQp dense(vm.config().T_max);
+  dense.set_structured(false);
+  EXPECT_EQ(dense.solve(vm.problem(0)), qp::Status::optimal);
 }
 
 TEST(VelocityMatchingPlanner, AStopBeyondThePositionBoxIsInfeasibleWithoutASolve) {
@@ -209,8 +261,7 @@ TEST(VelocityMatchingPlanner, AStopBeyondThePositionBoxIsInfeasibleWithoutASolve
   s.x(0) = 0.2509;
   s.v(0) = -0.15;
   const CatchTarget c{0.15, Eigen::Vector3d(0.2976, 0.0, 0.47), Eigen::Vector3d(1.87, 0.0, 0.0)};
-  const double stop = braking_stop_position(15, 0.01, s.x(0), s.v(0), 6.0);
-  ASSERT_LT(stop, 0.25);
+  ASSERT_LT(lowest_rising_position(15, 0.01, s.x(0), s.v(0), 1.0, 6.0), 0.25);
   EXPECT_EQ(vm.plan(s, c), PlanStatus::infeasible);
   EXPECT_TRUE(vm.outcome(0).braking);
   EXPECT_FALSE(vm.outcome(0).clamped);  // no nearest-feasible re-solve either

@@ -35,12 +35,14 @@ double best_terminal_velocity(int T, double dt, double v0, double d, double v_ma
 void reachable_displacement(int T, double dt, double v0, double v_max, double a_max, double& d_lo,
                             double& d_hi) noexcept;
 
-// The farthest point of the fastest stop from (x0, v0): braking at a_max, v_i = v0 - sign(v0)
-// (i+1) delta until the sign changes, over at most the first T - 1 samples (the positions that the
-// position box constrains; the last one is the catch). Every sequence within the acceleration
-// limit has, after each of those samples, a position at least as far in the direction of v0
-// (its velocities are at least the braking ones in that direction), so a stop point beyond a
-// position bound makes the problem infeasible whatever the target.
-double braking_stop_position(int T, double dt, double x0, double v0, double a_max) noexcept;
+// The lowest point, over the positions that the position box constrains (after samples
+// 0..T-2; the last one is the catch), of the sequence that accelerates upwards at a_max from v0
+// (v_i = min(v_max, v0 + (i+1) a_max dt)). Every sequence within the acceleration limit is at
+// least as low after each sample, so no sequence stays above a bound x_min higher than this: the
+// problem is infeasible whatever the target. Moving down, it is the fastest stop's point; at
+// rest or moving up, the position after the first sample (x0 itself is not constrained: a state
+// just below the box may return into it). The mirror, -lowest_rising_position(T, dt, -x0, -v0,
+// ...), bounds x_max. x0 when T < 2 (no constrained position).
+double lowest_rising_position(int T, double dt, double x0, double v0, double v_max, double a_max) noexcept;
 
 }  // namespace imacatch::planning

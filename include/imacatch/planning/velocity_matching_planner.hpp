@@ -30,8 +30,8 @@
 // v_max) and stays inside the position box; for a first plan whose terminal velocity points away
 // from a box side the target is near, a descent to that side, a sample at rest and the fastest
 // climb (box_climb_guess). A target outside the closed-form reachable displacement, or a state
-// whose fastest stop leaves the position box (kinematic_bound.hpp, braking_stop_position), skips
-// the (certainly infeasible) QP.
+// from which no sequence stays in the position box (kinematic_bound.hpp, lowest_rising_position),
+// skips the (certainly infeasible) QP.
 #include "imacatch/planning/plan_types.hpp"
 #include "imacatch/qp/axis_planner_qp.hpp"
 
