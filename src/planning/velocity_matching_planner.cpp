@@ -179,10 +179,10 @@ PlanStatus VelocityMatchingPlanner::plan(const ReferenceState& now, const CatchT
     // No sequence from the current state stays in the box (kinematic_bound.hpp): no target is
     // feasible, so neither the QP nor the nearest-feasible target is tried (each would only fail,
     // at the cost of a full solve and a dense fallback).
-    const double floor = lowest_rising_position(T, dt, p.x0, p.v_prev, p.v_max, p.a_max);
-    const double ceiling = -lowest_rising_position(T, dt, -p.x0, -p.v_prev, p.v_max, p.a_max);
-    const bool stop_outside = floor < p.x_min - 1e-7 * std::max(1.0, std::abs(p.x_min)) ||
-                              ceiling > p.x_max + 1e-7 * std::max(1.0, std::abs(p.x_max));
+    const double lowest = lowest_rising_position(T, dt, p.x0, p.v_prev, p.v_max, p.a_max);
+    const double highest = -lowest_rising_position(T, dt, -p.x0, -p.v_prev, p.v_max, p.a_max);
+    const bool stop_outside = lowest < p.x_min - 1e-7 * std::max(1.0, std::abs(p.x_min)) ||
+                              highest > p.x_max + 1e-7 * std::max(1.0, std::abs(p.x_max));
     if (stop_outside || d < d_lo - slack || d > d_hi + slack || p.x_target < p.x_min - box_slack ||
         p.x_target > p.x_max + box_slack) {
       o.status = qp::Status::infeasible;

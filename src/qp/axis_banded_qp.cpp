@@ -547,6 +547,20 @@ double AxisBandedQp::build_cost(const AxisPlannerProblem& p) noexcept {
   return htrace;
 }
 
+// The working-set rows whose multiplier has the wrong sign (below -dtol).
+int AxisBandedQp::wrong_sign_rows(double dtol) const noexcept {
+  int n = 0;
+  for (int r = 0; r < N_; ++r) {
+    const auto ru = static_cast<std::size_t>(r);
+    const int type = row_type_[ru];
+    if (type >= 0 && !dead_[ru] &&
+        u_[static_cast<std::size_t>(type)][static_cast<std::size_t>(row_j_[ru])] < -dtol) {
+      ++n;
+    }
+  }
+  return n;
+}
+
 // Every working-set row whose multiplier has the wrong sign (below -dtol) leaves; returns the first
 // block whose rows changed (nf_ if none).
 int AxisBandedQp::drop_wrong_sign_rows(double dtol) noexcept {
@@ -639,15 +653,7 @@ Status AxisBandedQp::active_set_sweeps(const AxisPlannerProblem& p, double dtol,
   constexpr int kActiveSetSweeps = 8;
   int last_changes = std::numeric_limits<int>::max();
   for (int sweep = 0; sweep < kActiveSetSweeps; ++sweep) {
-    int changes = 0;
-    for (int r = 0; r < N_; ++r) {
-      const auto ru = static_cast<std::size_t>(r);
-      const int type = row_type_[ru];
-      if (type >= 0 && !dead_[ru] &&
-          u_[static_cast<std::size_t>(type)][static_cast<std::size_t>(row_j_[ru])] < -dtol) {
-        ++changes;
-      }
-    }
+    int changes = wrong_sign_rows(dtol);
     int unused = nf_;
     changes += sweep_additions(false, unused);
     // Few changes, or no progress (the sweeps' one-in-one-out tail): step 2 finishes.
@@ -686,14 +692,7 @@ Status AxisBandedQp::dual_iterations(double dtol, double htrace, int& iters, boo
       if (changed || refined) break;
       if (!solve_eqp(true)) return Status::iteration_limit;
       refined = true;
-      for (int r = 0; r < N_; ++r) {
-        const auto ru = static_cast<std::size_t>(r);
-        const int type = row_type_[ru];
-        if (type >= 0 && !dead_[ru] &&
-            u_[static_cast<std::size_t>(type)][static_cast<std::size_t>(row_j_[ru])] < -dtol) {
-          return Status::iteration_limit;  // round-off flipped a sign: leave it to DenseQp
-        }
-      }
+      if (wrong_sign_rows(dtol) > 0) return Status::iteration_limit;  // round-off flipped a sign: DenseQp
       continue;
     }
     changed = true;
@@ -793,15 +792,7 @@ Status AxisBandedQp::add_row(int pt, int pi, int pside, double htrace, int& iter
 Status AxisBandedQp::polish(double dtol) noexcept {
   if (!solve_eqp(true)) return Status::iteration_limit;
   int pt = -1, pi = 0, pside = 0;
-  if (most_violated(pt, pi, pside)) return Status::iteration_limit;
-  for (int r = 0; r < N_; ++r) {
-    const auto ru = static_cast<std::size_t>(r);
-    const int type = row_type_[ru];
-    if (type < 0 || dead_[ru]) continue;
-    if (u_[static_cast<std::size_t>(type)][static_cast<std::size_t>(row_j_[ru])] < -dtol) {
-      return Status::iteration_limit;
-    }
-  }
+  if (most_violated(pt, pi, pside) || wrong_sign_rows(dtol) > 0) return Status::iteration_limit;
   return Status::optimal;
 }
 

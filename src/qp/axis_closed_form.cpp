@@ -50,24 +50,42 @@ PatternSums sums_of(const AxisPlannerProblem& p, const Clip& c) {
   return s;
 }
 
-// (alpha, beta) of (1) with (2a) (side = 0) or (2b) (side = +-1, u = -side v_max) for a pattern.
-bool line_coefficients(const AxisPlannerProblem& p, int side, const Clip& c, double& alpha, double& beta) {
+// (1) and (2a) (side = 0) or (2b) (side = +-1, u = -side v_max) for a pattern, as a 2x2 linear
+// system in the line: c11 alpha - c12 beta = r1, c21 alpha - c22 beta = r2.
+struct LineSystem {
+  double c11 = 0.0, c12 = 0.0, r1 = 0.0, c21 = 0.0, c22 = 0.0, r2 = 0.0;
+  double n = 0.0;  // the pattern's free samples
+};
+
+LineSystem line_system(const AxisPlannerProblem& p, int side, const Clip& c) {
   const PatternSums s = sums_of(p, c);
-  if (s.n < 1.0) return false;  // (1) would have no unknown (one free sample suffices for (2a))
+  LineSystem L;
+  L.n = s.n;
   // (1): alpha s0 - beta s1 = D - T v_prev - weighted.
-  const double r1 = (p.x_target - p.x0) / p.dt - p.T * p.v_prev - s.weighted;
+  L.c11 = s.s0;
+  L.c12 = s.s1;
+  L.r1 = (p.x_target - p.x0) / p.dt - p.T * p.v_prev - s.weighted;
   // (2a): alpha (rho + n) - beta (rho T + sk) = v_o - v_prev - clipped;
   // (2b): alpha n - beta sk = u - v_prev - clipped.
-  double c21 = s.n, c22 = s.sk, r2 = -side * p.v_max - p.v_prev - s.clipped;
+  L.c21 = s.n;
+  L.c22 = s.sk;
+  L.r2 = -side * p.v_max - p.v_prev - s.clipped;
   if (side == 0) {
-    c21 += p.rho;
-    c22 += p.rho * p.T;
-    r2 = p.v_target - p.v_prev - s.clipped;
+    L.c21 += p.rho;
+    L.c22 += p.rho * p.T;
+    L.r2 = p.v_target - p.v_prev - s.clipped;
   }
-  const double det = -s.s0 * c22 + s.s1 * c21;
+  return L;
+}
+
+// (alpha, beta) solving the pattern's system.
+bool line_coefficients(const AxisPlannerProblem& p, int side, const Clip& c, double& alpha, double& beta) {
+  const LineSystem L = line_system(p, side, c);
+  if (L.n < 1.0) return false;  // (1) would have no unknown (one free sample suffices for (2a))
+  const double det = -L.c11 * L.c22 + L.c12 * L.c21;
   if (!(std::abs(det) > 0.0)) return false;
-  alpha = (-r1 * c22 + s.s1 * r2) / det;
-  beta = (s.s0 * r2 - c21 * r1) / det;
+  alpha = (-L.r1 * L.c22 + L.c12 * L.r2) / det;
+  beta = (L.c11 * L.r2 - L.c21 * L.r1) / det;
   return std::isfinite(alpha) && std::isfinite(beta);
 }
 
@@ -103,8 +121,8 @@ bool clip_of(const AxisPlannerProblem& p, double alpha, double beta, Clip& c) {
   c.n1 = run(0, 1, c.c1);
   if (c.n1 < T) {
     c.c2 = state(T - 1);
+    // (a line clipped on the same side at both ends is clipped throughout: no suffix)
     c.n2 = c.c2 != 0.0 && c.c2 != c.c1 ? run(T - 1, -1, c.c2) : 0;
-    if (c.c2 == c.c1) c.c2 = 0.0;  // a line clipped on one side at both ends: not a line
   }
   if (c.n1 == 0) c.c1 = 0.0;
   if (c.n2 == 0) c.c2 = 0.0;
@@ -128,12 +146,8 @@ int next_terminal_side(const AxisPlannerProblem& p, int side, double v_end, doub
 // The residual of (1) and (2a)/(2b) at a line, clipped (|r_1| / T + |r_2|, velocity units): the
 // merit of the damped steps below; c is the line's pattern.
 double residual(const AxisPlannerProblem& p, int side, const Clip& c, double alpha, double beta) {
-  const PatternSums s = sums_of(p, c);
-  const double weighted = s.weighted + alpha * s.s0 - beta * s.s1, sum = s.clipped + alpha * s.n - beta * s.sk;
-  const double r1 = weighted - ((p.x_target - p.x0) / p.dt - p.T * p.v_prev);
-  const double r2 = side == 0 ? p.rho * (alpha - beta * p.T) + sum - (p.v_target - p.v_prev)
-                              : sum - (-side * p.v_max - p.v_prev);
-  return std::abs(r1) / p.T + std::abs(r2);
+  const LineSystem L = line_system(p, side, c);
+  return std::abs(L.c11 * alpha - L.c12 * beta - L.r1) / p.T + std::abs(L.c21 * alpha - L.c22 * beta - L.r2);
 }
 
 // The clipped line for a fixed terminal side by a damped semismooth Newton iteration, from the
@@ -185,7 +199,6 @@ bool settle_line(const AxisPlannerProblem& p, bool clip, int side, double& alpha
 // negative), at most twice more.
 bool settle(const AxisPlannerProblem& p, bool clip, int& side, double& alpha, double& beta, Clip& c,
             int& steps) {
-  side = 0;
   c = Clip{};
   ++steps;
   if (!line_coefficients(p, 0, c, alpha, beta)) return false;
@@ -206,19 +219,17 @@ bool settle(const AxisPlannerProblem& p, bool clip, int& side, double& alpha, do
 // (|beta| of order (v_o - v_{T-1}) / (rho T)), which the Newton iteration above reaches only
 // after many halved steps.
 bool bang_bang(const AxisPlannerProblem& p, double& alpha, double& beta, Clip& c) {
-  const double delta = p.dt * p.a_max, T = p.T;
-  const double R1 = (p.x_target - p.x0) / p.dt - T * p.v_prev;
+  const double delta = p.dt * p.a_max;
   for (const double c1 : {delta, -delta}) {
     for (int k = 0; k < p.T; ++k) {
-      // sum_{k' < k} (T - k') and sum_{k' > k} (T - k').
-      const double before = T * k - k * (k - 1.0) / 2.0, after = (T - k - 1.0) * (T - k) / 2.0;
-      const double ak = (R1 - c1 * before + c1 * after) / (T - k);
-      if (!(std::abs(ak) <= delta)) continue;
-      const double v_end = p.v_prev + c1 * k + ak - c1 * (T - 1.0 - k);
-      if (bounded(p.v_max) && std::abs(v_end) > p.v_max) break;  // would need the pinned row
-      beta = (ak - (p.v_target - v_end) / p.rho) / (T - k);
-      alpha = ak + beta * k;
       c = Clip{k, p.T - 1 - k, k > 0 ? c1 : 0.0, k < p.T - 1 ? -c1 : 0.0};
+      const PatternSums s = sums_of(p, c);
+      const double ak = line_system(p, 0, c).r1 / (p.T - k);  // (1) with the one free a_k
+      if (!(std::abs(ak) <= delta)) continue;
+      const double v_end = p.v_prev + s.clipped + ak;
+      if (bounded(p.v_max) && std::abs(v_end) > p.v_max) break;  // would need the pinned row
+      beta = (ak - (p.v_target - v_end) / p.rho) / (p.T - k);
+      alpha = ak + beta * k;
       Clip at;
       if (clip_of(p, alpha, beta, at) && at == c) return true;
       break;  // a_k is monotone in k: no other switch on this side

@@ -103,6 +103,7 @@ private:
   Status load_problem(const AxisPlannerProblem& p) noexcept;
   double build_cost(const AxisPlannerProblem& p) noexcept;
   Status warm_start(const AxisPlannerProblem& p, double dtol, int& iters) noexcept;
+  int wrong_sign_rows(double dtol) const noexcept;
   int drop_wrong_sign_rows(double dtol) noexcept;
   int sweep_additions(bool apply, int& first) noexcept;
   Status active_set_sweeps(const AxisPlannerProblem& p, double dtol, int& solves) noexcept;
