@@ -1,6 +1,8 @@
 // Goldfarb-Idnani dual active-set QP solver; see include/imacatch/qp/dense_qp.hpp.
 #include "imacatch/qp/dense_qp.hpp"
 
+#include "pivoted_cholesky.hpp"
+
 #include "imacatch/qp/kkt_check.hpp"
 
 #include <Eigen/Cholesky>
@@ -900,28 +902,7 @@ void DenseQp::apply_q(Eigen::Ref<Eigen::VectorXd> v, bool transpose) noexcept {
 // first pivot below kPolishRankTol * r * max diag M (curvature that Zᵀ H Z, formed in double
 // with |Z| = 1, cannot resolve against round-off in |H|). Returns the rank.
 int DenseQp::pivoted_cholesky(Eigen::Ref<Eigen::MatrixXd> M) noexcept {
-  const int r = static_cast<int>(M.rows());
-  for (int i = 0; i < r; ++i) perm_[static_cast<std::size_t>(i)] = i;
-  const double tol = kPolishRankTol * r * std::max(M.diagonal().maxCoeff(), 0.0);
-  for (int k = 0; k < r; ++k) {
-    int piv = k;
-    for (int i = k + 1; i < r; ++i) {
-      if (M(i, i) > M(piv, piv)) piv = i;
-    }
-    if (!(M(piv, piv) > tol)) return k;
-    if (piv != k) {
-      M.row(k).swap(M.row(piv));
-      M.col(k).swap(M.col(piv));
-      std::swap(perm_[static_cast<std::size_t>(k)], perm_[static_cast<std::size_t>(piv)]);
-    }
-    const double lkk = std::sqrt(M(k, k));
-    M(k, k) = lkk;
-    const int s = r - k - 1;
-    if (s == 0) continue;
-    M.col(k).tail(s) /= lkk;
-    M.bottomRightCorner(s, s).noalias() -= M.col(k).tail(s) * M.col(k).tail(s).transpose();
-  }
-  return r;
+  return detail::pivoted_cholesky<Eigen::MatrixXd>(M, perm_, kPolishRankTol);
 }
 
 double DenseQp::working_set_signature() const noexcept {
@@ -1514,7 +1495,8 @@ Status DenseQp::interior_point_recovery(const QpView& p, bool use_scaled, Status
     bool accepted = accept_interior_point(p, scaled);
     for (double slack_tol : {1e-9, 1e-7, 1e-5}) {  // crossover sets, tight to loose
       if (accepted) break;
-      accepted = ipm_.crossover(view, slack_tol) && accept_interior_point(p, scaled);
+      ipm_.crossover(view, slack_tol);
+      accepted = accept_interior_point(p, scaled);
     }
     if (accepted) {
       info_.interior_point = true;

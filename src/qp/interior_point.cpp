@@ -45,17 +45,9 @@ void InteriorPointQp::resize(int n, int m) {
   best_v_.setZero(c);
   cand_k_.assign(static_cast<std::size_t>(2 * c), 0);
   cand_side_.assign(static_cast<std::size_t>(2 * c), 0);
-  cand_u_.assign(static_cast<std::size_t>(2 * c), 0.0);
-  order_.assign(static_cast<std::size_t>(2 * c), 0);
-  dropped_.assign(static_cast<std::size_t>(2 * c), 0);
-  in_set_.assign(static_cast<std::size_t>(2 * c), 0);
-  blocked_.assign(static_cast<std::size_t>(2 * c), 0);
-  set_.assign(static_cast<std::size_t>(n), 0);
-  QR_.setZero(2 * n, n);
-  tau_.setZero(n);
-  u_.setZero(n);
-  work_.setZero(2 * n);
-  ls_rhs_.setZero(2 * n);
+  ipm_x_.setZero(n);
+  last_x_.setZero(n);
+  face_.resize(n, m);
   yr_.setZero(m);
   fa_.setZero(n);
   fr_.setZero(n);
@@ -452,33 +444,21 @@ void InteriorPointQp::save_best() noexcept {
   best_info_ = info_;
 }
 
-// ---- Crossover: multipliers of the final x by non-negative least squares ------------------
+// ---- Crossover: x onto its face, then multipliers by non-negative least squares ----------
 // Near rows parallel to 1e-7 the interior point's multipliers drift along the dual's near-null
-// direction (|y| 1e5 - 1e8 against O(1) at the optimum), and the certified check then fails
-// on round-off times |y| although x is right. The crossover keeps x and computes new
-// multipliers: the constraints active at x (equalities, and inequality sides whose slack is
-// below slack_tol per unit row norm, relative to max(1, |b| / |a|)) are the columns n_k
-// (inward normals), and
-//   min | N u - (H x + g) |_2   s.t.  u_k >= 0 for inequality sides (equalities free)
-// is solved by Lawson & Hanson's NNLS (Solving Least Squares Problems, 1974, ch. 23): the
-// passive set grows by the column with the largest n_kᵀ (residual); a least-squares solution
-// with a non-positive entry moves back to the boundary and those columns leave. Least squares
-// on the passive set by Householder QR, appended column by column (O(n q) per column; a removal
-// rebuilds it); a column dependent on the passive ones (a part outside their span below
-// ... (see append_column: Tikhonov rows lambda |u|^2 make every column independent and pick,
-// among the near-solutions that rows parallel to 1e-7 allow, the one of moderate norm).
-
-// The inward normal of candidate i (side +1 lower / -1 upper, 0 equality) into col.
-void InteriorPointQp::candidate_normal(const QpView& p, int i, Eigen::Ref<Eigen::VectorXd> col) const noexcept {
-  const int k = cand_k_[static_cast<std::size_t>(i)];
-  const double sign = cand_side_[static_cast<std::size_t>(i)] < 0 ? -1.0 : 1.0;
-  if (k < n_) {
-    col.setZero();
-    col[k] = sign;
-  } else {
-    col = sign * p.A.row(k - n_).transpose();
-  }
-}
+// direction (|y| 1e5 - 1e8 against O(1) at the optimum), and its x, right in the objective to
+// 1e-9 - 1e-12, is off the face its active constraints define by about the same: the certified
+// check then fails on round-off times |y|, or on a stationarity residual that no multiplier set
+// removes. The crossover
+//   1. takes the constraints active at the interior point's x (equalities, and inequality sides
+//      whose slack is below slack_tol per unit row norm, relative to max(1, |b| / |a|)),
+//   2. moves x onto their face, to the minimiser of f there, holding every side that blocks the
+//      way (FaceRefinement::refine, long double; the crossover fails if that finds a descent
+//      ray or runs out of steps),
+//   3. takes the multipliers from non-negative least squares on the sides active at the new x
+//      (slack below kFaceSlackTol; FaceRefinement::multipliers, long double).
+// Measured on near_parallel (n <= 100, seeds 1-9, 108 problems): with multipliers alone by NNLS
+// in double at the interior point's x, 91 certified; with 2 and 3, 105.
 
 // Candidates: equalities, then the inequality sides active at x (see above).
 void InteriorPointQp::crossover_candidates(const QpView& p, double slack_tol) noexcept {
@@ -501,170 +481,25 @@ void InteriorPointQp::crossover_candidates(const QpView& p, double slack_tol) no
   }
 }
 
-// Appends candidate i to the passive set's QR (QR_, tau_, set_, q_pass_). The columns are
-// [n_k; lambda e_q] (Tikhonov rows below the n rows of the normals), so no column is dependent;
-// false only when the set is full.
-bool InteriorPointQp::append_column(const QpView& p, int i) noexcept {
-  const int rows = 2 * n_;
-  if (q_pass_ >= n_) return false;
-  const int q = q_pass_;
-  auto col = QR_.col(q).head(rows);
-  candidate_normal(p, i, col.head(n_));
-  col.tail(n_).setZero();
-  col[n_ + q] = nnls_lambda_;
-  for (int j = 0; j < q; ++j) {  // apply the reflectors H_0 .. H_{q-1}
-    col.tail(rows - j).applyHouseholderOnTheLeft(QR_.col(j).segment(j + 1, rows - j - 1), tau_[j],
-                                                 work_.data());
-  }
-  double beta = 0.0;
-  col.tail(rows - q).makeHouseholderInPlace(tau_[q], beta);
-  col[q] = beta;
-  set_[static_cast<std::size_t>(q)] = i;
-  ++q_pass_;
-  return true;
-}
-
-// The passive set without the columns flagged in dropped_ (QR rebuilt).
-void InteriorPointQp::rebuild_passive(const QpView& p) noexcept {
-  int kept = 0;
-  for (int j = 0; j < q_pass_; ++j) {
-    const int i = set_[static_cast<std::size_t>(j)];
-    if (!dropped_[static_cast<std::size_t>(i)]) order_[static_cast<std::size_t>(kept++)] = i;
-  }
-  q_pass_ = 0;
-  for (int j = 0; j < kept; ++j) {
-    const int i = order_[static_cast<std::size_t>(j)];
-    if (!append_column(p, i)) in_set_[static_cast<std::size_t>(i)] = 0;
-  }
-}
-
-// Least squares on the passive set: u_[j] for set_[j] minimises |N_P u - r|^2 + lambda^2 |u|^2
-// (R u = (Qᵀ [r; 0]).head(q), r = H x + g).
-void InteriorPointQp::passive_least_squares() noexcept {
-  const int rows = 2 * n_;
-  auto b = ls_rhs_.head(rows);
-  b.head(n_) = tmp_n_.head(n_);
-  b.tail(n_).setZero();
-  for (int j = 0; j < q_pass_; ++j) {
-    b.tail(rows - j).applyHouseholderOnTheLeft(QR_.col(j).segment(j + 1, rows - j - 1), tau_[j],
-                                               work_.data());
-  }
-  auto z = u_.head(q_pass_);
-  z = b.head(q_pass_);
-  QR_.topLeftCorner(q_pass_, q_pass_).triangularView<Eigen::Upper>().solveInPlace(z);
-}
-
-// res = r - N_P u into rho_ (u in cand_u_).
-void InteriorPointQp::nnls_residual(const QpView& p) noexcept {
-  auto res = rho_.head(n_);
-  auto col = t_.head(n_);
-  res = tmp_n_.head(n_);
-  for (int j = 0; j < q_pass_; ++j) {
-    const int i = set_[static_cast<std::size_t>(j)];
-    candidate_normal(p, i, col);
-    res -= cand_u_[static_cast<std::size_t>(i)] * col;
-  }
-}
-
-// NNLS start: the right-hand side r = H x + g (tmp_n_), lambda from the largest column norm,
-// all multipliers zero, the equalities passive (free).
-void InteriorPointQp::nnls_start(const QpView& p) noexcept {
-  tmp_n_.head(n_).noalias() = p.H * x_.head(n_);
-  tmp_n_.head(n_) += p.g;
-  double col_scale = 0.0;
-  for (int i = 0; i < n_cand_; ++i) {
-    const int k = cand_k_[static_cast<std::size_t>(i)];
-    col_scale = std::max(col_scale, k < n_ ? 1.0 : p.A.row(k - n_).norm());
-  }
-  nnls_lambda_ = kNnlsRegularisation * std::max(col_scale, 1e-300);
-  for (int i = 0; i < n_cand_; ++i) {
-    const auto si = static_cast<std::size_t>(i);
-    cand_u_[si] = 0.0;
-    in_set_[si] = dropped_[si] = blocked_[si] = 0;
-  }
-  q_pass_ = 0;
-  for (int i = 0; i < n_cand_; ++i) {
-    if (cand_side_[static_cast<std::size_t>(i)] == 0 && append_column(p, i)) {
-      in_set_[static_cast<std::size_t>(i)] = 1;
-    }
-  }
-}
-
-// Lawson-Hanson's inner loop: the least-squares solution on the passive set; while it has a
-// non-positive inequality entry, move from u towards it up to the first such entry (which
-// leaves with any other that reached zero) and solve again.
-void InteriorPointQp::nnls_feasible_least_squares(const QpView& p) noexcept {
-  for (int inner = 0; inner <= n_cand_; ++inner) {
-    passive_least_squares();
-    double alpha = 1.0;
-    int blocking = -1;
-    for (int j = 0; j < q_pass_; ++j) {
-      const auto i = static_cast<std::size_t>(set_[static_cast<std::size_t>(j)]);
-      if (cand_side_[i] != 0 && u_[j] <= 0.0) {
-        const double a = cand_u_[i] / std::max(cand_u_[i] - u_[j], 1e-300);
-        if (a < alpha) {
-          alpha = a;
-          blocking = static_cast<int>(i);
-        }
-      }
-    }
-    bool removed = false;
-    for (int j = 0; j < q_pass_; ++j) {
-      const int i = set_[static_cast<std::size_t>(j)];
-      const auto si = static_cast<std::size_t>(i);
-      cand_u_[si] += alpha * (u_[j] - cand_u_[si]);
-      if (cand_side_[si] != 0 && (i == blocking || cand_u_[si] <= 0.0) &&
-          (blocking >= 0 || u_[j] <= 0.0)) {
-        cand_u_[si] = 0.0;
-        dropped_[si] = 1;
-        in_set_[si] = 0;
-        removed = true;
-      }
-    }
-    if (!removed) return;
-    rebuild_passive(p);
-    for (int i = 0; i < n_cand_; ++i) dropped_[static_cast<std::size_t>(i)] = 0;
-  }
-}
-
-// The non-passive column with the largest n_kᵀ (r - N_P u) above kNnlsTol (relative), or -1.
-int InteriorPointQp::nnls_entering(const QpView& p) noexcept {
-  nnls_residual(p);
-  const double r_scale = std::max(1.0, tmp_n_.head(n_).lpNorm<Eigen::Infinity>());
-  const auto res = rho_.head(n_);
-  auto col = t_.head(n_);
-  int best = -1;
-  double best_w = 0.0;
-  for (int i = 0; i < n_cand_; ++i) {
-    if (in_set_[static_cast<std::size_t>(i)] || blocked_[static_cast<std::size_t>(i)]) continue;
-    candidate_normal(p, i, col);
-    const double w = col.dot(res);
-    if (w > best_w && w > kNnlsTol * r_scale * col.norm()) {
-      best_w = w;
-      best = i;
-    }
-  }
-  return best;
-}
-
 bool InteriorPointQp::crossover(const QpView& p, double slack_tol) noexcept {
+  x_.head(n_) = ipm_x_.head(n_);  // every crossover starts from the interior point's x
   crossover_candidates(p, slack_tol);
-  nnls_start(p);
-  for (int outer = 0; outer <= 3 * n_cand_ + 10; ++outer) {
-    nnls_feasible_least_squares(p);
-    const int entering = nnls_entering(p);
-    if (entering < 0) {  // optimal: the multipliers become v (inward normals: upper sides -u)
-      v_.head(n_ + m_).setZero();
-      for (int i = 0; i < n_cand_; ++i) {
-        const auto si = static_cast<std::size_t>(i);
-        v_[cand_k_[si]] += cand_side_[si] < 0 ? -cand_u_[si] : cand_u_[si];
-      }
-      multipliers();
-      return true;
-    }
-    (append_column(p, entering) ? in_set_ : blocked_)[static_cast<std::size_t>(entering)] = 1;
+  // The sets grow with slack_tol: the same count is the same set, and the same result.
+  if (n_cand_ == last_cand_count_) {
+    x_.head(n_) = last_x_.head(n_);
+    return last_converged_;
   }
-  return false;
+  last_cand_count_ = n_cand_;
+  last_converged_ = false;
+  last_x_.head(n_) = x_.head(n_);
+  if (face_.refine(p, x_.head(n_), cand_k_.data(), cand_side_.data(), n_cand_) !=
+      FaceRefinement::Result::minimiser) {
+    return false;
+  }
+  last_converged_ = face_.multipliers(p, kFaceSlackTol, v_.head(n_ + m_));
+  multipliers();
+  last_x_.head(n_) = x_.head(n_);
+  return last_converged_;
 }
 
 Status InteriorPointQp::solve(const QpView& p) noexcept {
@@ -716,6 +551,8 @@ Status InteriorPointQp::solve(const QpView& p) noexcept {
     v_.head(n_ + m_) = best_v_.head(n_ + m_);
   }
   multipliers();
+  ipm_x_.head(n_) = x_.head(n_);
+  last_cand_count_ = -1;
   return info_.status = status;
 }
 

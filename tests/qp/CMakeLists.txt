@@ -4,6 +4,8 @@ imacatch_add_test(test_qp_dense_hard SOURCES test_dense_qp_hard.cpp DEPS imacatc
 # Certified verdicts (kkt_check.hpp): wrong-sign multipliers, duality gap, Farkas certificates.
 # The interior-point recovery (interior_point.hpp) and its use by DenseQp.
 imacatch_add_test(test_qp_interior_point SOURCES test_interior_point.cpp DEPS imacatch_qp)
+# Its crossover: x onto the face in long double, multipliers by NNLS with the angle rule.
+imacatch_add_test(test_qp_face_refinement SOURCES test_face_refinement.cpp DEPS imacatch_qp)
 imacatch_add_test(test_qp_kkt_check SOURCES test_kkt_check.cpp DEPS imacatch_qp)
 imacatch_add_test(test_qp_hqp SOURCES test_hqp.cpp DEPS imacatch_qp)
 imacatch_add_test(test_qp_axis_planner SOURCES test_axis_planner_qp.cpp DEPS imacatch_qp)

@@ -337,6 +337,8 @@ inline Problem hard_problem(std::mt19937& rng, const HardOptions& o) {
   move_bounds_to_rows(rng, o.free_vars, p, y_b, y_r);
   p.g = -p.H * p.x_star - y_b - p.A.transpose() * y_r;
   p.f_star = static_cast<double>(objective_ld(p, p.x_star));
+  p.y_b_star = y_b;
+  p.y_r_star = y_r;
   return p;
 }
 

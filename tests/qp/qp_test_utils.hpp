@@ -18,6 +18,7 @@ struct Problem {
   Eigen::MatrixXd H, A;
   Eigen::VectorXd g, lb, ub, bl, bu;
   Eigen::VectorXd x_star;  // an optimal point
+  Eigen::VectorXd y_b_star, y_r_star;  // its multipliers (OSQP convention), where the generator keeps them
   double f_star = 0.0;
   int n() const { return static_cast<int>(H.rows()); }
   int m() const { return static_cast<int>(A.rows()); }

@@ -100,10 +100,11 @@ TEST(qpInteriorPoint, GeneratorClassesMatchTheConstructedOptimum) {
   EXPECT_GE(2 * optimal, total);
 }
 
-// Rows parallel to 1e-7: with the recovery, 35 of these 36 problems are certified optimal at the
-// constructed objective (measured), 8 of them only through the interior point (the active-set
-// iteration alone ends ill_conditioned or iteration_limit on those); none is given a false
-// verdict (feasible and bounded: never infeasible / unbounded / non_convex).
+// Rows parallel to 1e-7: with the recovery, all 36 of these problems are certified optimal at
+// the constructed objective (measured; 35 before the crossover's face refinement), 9 of them
+// only through the interior point (the active-set iteration alone ends ill_conditioned or
+// iteration_limit on those); none is given a false verdict (feasible and bounded: never
+// infeasible / unbounded / non_convex).
 TEST(qpInteriorPoint, DenseQpRecoversNearParallelRows) {
   int recovered = 0, not_optimal = 0;
   for (unsigned seed : {25u, 26u, 27u}) {
@@ -138,7 +139,30 @@ TEST(qpInteriorPoint, DenseQpRecoversNearParallelRows) {
     }
   }
   EXPECT_GE(recovered, 6);
-  EXPECT_LE(not_optimal, 2);
+  EXPECT_EQ(not_optimal, 0);
+}
+
+// Larger problems with rows parallel to 1e-7 (seeds 3 and 4, n = 30 and 60): every one is
+// certified optimal at the constructed objective, 10 of the 12 through the interior point and
+// its face crossover (measured; worst objective error 4.5e-10). Before the crossover moved x onto
+// its face in long double (multipliers alone, by NNLS in double at the interior point's x), 3 of
+// these 12 ended ill_conditioned or iteration_limit.
+TEST(qpInteriorPoint, DenseQpSolvesLargerNearParallelProblems) {
+  for (unsigned seed : {3u, 4u}) {
+    std::mt19937 rng(seed);
+    for (int n : {30, 60}) {
+      for (int k = 0; k < 3; ++k) {
+        const Problem p = test::hard_problem(rng, HardClass::near_parallel, n);
+        DenseQp qp;
+        test::load(qp, p);
+        const Status s = qp.solve();
+        ASSERT_EQ(s, Status::optimal) << "seed " << seed << " n=" << n << " #" << k << ": " << to_string(s);
+        EXPECT_LT(objective_error(p, qp.info().objective), 1e-8) << "seed " << seed << " n=" << n;
+        const auto e = test::kkt_error(p, qp.x(), qp.y_bounds(), qp.y_rows());
+        EXPECT_LT(e.max(), 1e-6) << "seed " << seed << " n=" << n << " #" << k;
+      }
+    }
+  }
 }
 
 }  // namespace

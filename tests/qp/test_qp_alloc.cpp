@@ -3,6 +3,7 @@
 #include "alloc_counter.hpp"
 #include "imacatch/qp/axis_planner_qp.hpp"
 #include "imacatch/qp/hqp.hpp"
+#include "imacatch/qp/interior_point.hpp"
 #include "qp_generators.hpp"
 #include "qp_test_utils.hpp"
 
@@ -53,6 +54,24 @@ TEST(qpAllocations, DenseQpInteriorPointRecovery) {
   }
   EXPECT_EQ(s, Status::optimal);
   EXPECT_TRUE(qp.info().interior_point);
+}
+
+// The crossover (the face refinement and its NNLS, both in long double) allocates nothing: a
+// problem with rows parallel to 1e-7 (seed 3, the first of n = 30), crossover after the solve.
+TEST(qpAllocations, InteriorPointCrossover) {
+  std::mt19937 rng(3);
+  test::Problem p;
+  for (int k = 0; k < 4; ++k) p = test::hard_problem(rng, test::HardClass::near_parallel, k < 3 ? 10 : 30);
+  const QpView view{p.H, p.g, p.lb, p.ub, p.A, p.bl, p.bu};
+  InteriorPointQp ipm(p.n(), p.m());
+  ipm.solve(view);
+  bool converged = false;
+  {
+    imacatch::test::AllocationScope scope;
+    converged = ipm.crossover(view, 1e-7);
+    EXPECT_EQ(scope.count(), 0u);
+  }
+  EXPECT_TRUE(converged);
 }
 
 TEST(qpAllocations, DenseQpWarmSolves) { dense_no_alloc(-1, false); }

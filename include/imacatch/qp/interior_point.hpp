@@ -33,14 +33,16 @@
 // factorisation fails at the largest regularisation; the point returned is then the best one
 // seen (smallest of the three residuals' maximum). No infeasibility or unboundedness verdicts:
 // DenseQp uses this only to recover points, and certifies them itself.
-// Crossover (crossover()): new multipliers for the final x by non-negative least squares on the
-// constraints active at x (see the source).
+// Crossover (crossover()): x moved onto the face of the constraints active at the final x and
+// the minimiser of f there, then multipliers by non-negative least squares on the constraints
+// active at the new x, both in long double (FaceRefinement, qp/face_refinement.hpp).
 //
 // Real-time shape: resize(n, m) allocates everything; solve() and crossover() do not throw or
 // log, and allocate nothing for small problems (Eigen's blocked Cholesky may take heap scratch
 // for n above a few hundred). Cost per step O(sum_i nnz_i n + n^3 + n^2 m_e) in long double (M
 // is accumulated row by row, skipping zeros): 1.1-4.3 s at n = 400 (20-65 steps, one problem
 // per generator class); only failed DenseQp solves pay it. Memory: about 4 n^2 long doubles.
+#include "imacatch/qp/face_refinement.hpp"
 #include "imacatch/qp/qp_view.hpp"
 #include "imacatch/qp/status.hpp"
 
@@ -85,9 +87,11 @@ public:
   Eigen::Ref<const Eigen::VectorXd> y_bounds() const { return yb_.head(n_); }
   Eigen::Ref<const Eigen::VectorXd> y_rows() const { return yr_.head(m_); }
   const InteriorPointInfo& info() const { return info_; }
-  // Replaces the multipliers by those of the constraints active at the final x (slack below
-  // slack_tol per unit row norm, relative to max(1, |b| / |a|)), by non-negative least squares
-  // (see the crossover in the source); false if it did not finish (y unchanged).
+  // Moves x from the interior point's onto the face of the constraints active there (slack below
+  // slack_tol per unit row norm, relative to max(1, |b| / |a|)) and replaces the multipliers by
+  // non-negative least squares on the constraints active at the new x (see the crossover in the
+  // source); false if the least squares did not converge (x, y are then its last iterate: the
+  // caller certifies them either way).
   bool crossover(const QpView& p, double slack_tol) noexcept;
 
 private:
@@ -119,15 +123,7 @@ private:
   double complementarity_after(double alpha) const noexcept;
   void take_step(double alpha_p, double alpha_d) noexcept;
   void multipliers() noexcept;
-  void candidate_normal(const QpView& p, int i, Eigen::Ref<Eigen::VectorXd> col) const noexcept;
   void crossover_candidates(const QpView& p, double slack_tol) noexcept;
-  bool append_column(const QpView& p, int i) noexcept;
-  void rebuild_passive(const QpView& p) noexcept;
-  void passive_least_squares() noexcept;
-  void nnls_residual(const QpView& p) noexcept;
-  void nnls_start(const QpView& p) noexcept;
-  void nnls_feasible_least_squares(const QpView& p) noexcept;
-  int nnls_entering(const QpView& p) noexcept;
   bool mehrotra_start(const QpView& p) noexcept;
   void direction(const QpView& p, bool centre_only) noexcept;
   double merit() const noexcept;
@@ -165,18 +161,15 @@ private:
   Eigen::VectorXd best_x_, best_v_;  // the point of the smallest merit so far
   double best_merit_ = 0.0;
   InteriorPointInfo best_info_;
-  // Crossover (NNLS): candidates (constraint, side +1 lower / -1 upper / 0 equality), their
-  // multipliers, flags (passive, leaving, dependent), the passive set and its QR.
-  static constexpr double kNnlsRegularisation = 1e-9;  // lambda relative to the largest column
-  double nnls_lambda_ = 0.0;
-  Eigen::VectorXd ls_rhs_;
-  static constexpr double kNnlsTol = 1e-15;
-  int n_cand_ = 0, q_pass_ = 0;
-  std::vector<int> cand_k_, cand_side_, order_, set_;
-  std::vector<double> cand_u_;
-  std::vector<std::uint8_t> dropped_, in_set_, blocked_;
-  Eigen::MatrixXd QR_;
-  Eigen::VectorXd tau_, u_, work_;
+  // Crossover: the candidate sides at the interior point's x (constraint, side +1 lower / -1
+  // upper / 0 equality), the face refinement and multipliers (long double), and that x.
+  static constexpr double kFaceSlackTol = 1e-9;  // active at the refined x
+  int n_cand_ = 0;
+  std::vector<int> cand_k_, cand_side_;
+  FaceRefinement face_;
+  Eigen::VectorXd ipm_x_, last_x_;  // the interior point's x; the last crossover's
+  int last_cand_count_ = -1;        // its candidate count (-1: none since solve)
+  bool last_converged_ = false;
 };
 
 }  // namespace imacatch::qp
