@@ -331,9 +331,15 @@ FaceRefinement::Result FaceRefinement::refine(const QpView& p, Eigen::Ref<Eigen:
                                               const int* k, const int* side, int count) noexcept {
   begin(p, x);
   for (int i = 0; i < count && n_held_ < held_cap_; ++i) hold(k[i], side[i]);
+  return walk(p, x);
+}
+
+// Steps 1-4 from the held sides: the basis, the projection, then directions and ratio tests
+// until the minimiser on the face; x receives it.
+FaceRefinement::Result FaceRefinement::walk(const QpView& p, Eigen::Ref<Eigen::VectorXd> x) noexcept {
   rebuild_basis(p);
   project(p);
-  const int budget = n_ + m_ + 10;
+  const int budget = steps_ + n_ + m_ + 10;
   for (; steps_ <= budget; ++steps_) {
     bool ray = false;
     if (!direction(p, ray)) break;
@@ -350,6 +356,24 @@ FaceRefinement::Result FaceRefinement::refine(const QpView& p, Eigen::Ref<Eigen:
   if (steps_ > budget) return Result::step_limit;
   x = x_.head(n_).cast<double>();
   return Result::minimiser;
+}
+
+FaceRefinement::Result FaceRefinement::release(const QpView& p, Eigen::Ref<Eigen::VectorXd> x) noexcept {
+  std::fill(held_.begin(), held_.begin() + n_ + m_, std::uint8_t{0});
+  n_held_ = 0;
+  for (int i = 0; i < n_cand_; ++i) {
+    const auto si = static_cast<std::size_t>(i);
+    const int k = cand_k_[si];
+    const double lo = k < n_ ? p.lb[k] : p.bl[k - n_];
+    const double up = k < n_ ? p.ub[k] : p.bu[k - n_];
+    const bool equality = finite_side(lo) && lo == up;
+    if (equality) {
+      if (!held(k, 0)) hold(k, 0);
+    } else if (in_set_[si] && cand_u_[i] > 0.0L) {
+      hold(k, cand_dir_[si]);
+    }
+  }
+  return walk(p, x);
 }
 
 // ---- Multipliers by NNLS (step 5) ---------------------------------------------------------
@@ -549,6 +573,7 @@ bool FaceRefinement::multipliers(const QpView& p, double slack_tol,
     converged = entering < 0;
     if (!converged) enter(entering);
   }
+  residual_ = qrhs_.segment(q_pass_, n_ - q_pass_).norm() / std::max(1.0L, rhs_.head(n_).norm());
   v.head(n_ + m_).setZero();
   for (int i = 0; i < n_cand_; ++i) {
     if (!in_set_[static_cast<std::size_t>(i)]) continue;

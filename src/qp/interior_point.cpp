@@ -456,9 +456,13 @@ void InteriorPointQp::save_best() noexcept {
 //      way (FaceRefinement::refine, long double; the crossover fails if that finds a descent
 //      ray or runs out of steps),
 //   3. takes the multipliers from non-negative least squares on the sides active at the new x
-//      (slack below kFaceSlackTol; FaceRefinement::multipliers, long double).
+//      (slack below kFaceSlackTol; FaceRefinement::multipliers, long double),
+//   4. while that least squares leaves a residual (above kReleaseTol relative: x is not optimal,
+//      the interior point stopped off the optimum or the face was wrong), releases every side
+//      without a positive multiplier and walks to the minimiser on the larger face
+//      (FaceRefinement::release), at most kReleaseRounds times.
 // Measured on near_parallel (n <= 100, seeds 1-9, 108 problems): with multipliers alone by NNLS
-// in double at the interior point's x, 91 certified; with 2 and 3, 105.
+// in double at the interior point's x, 91 certified; with 2 and 3, 105; with 4, 107.
 
 // Candidates: equalities, then the inequality sides active at x (see above).
 void InteriorPointQp::crossover_candidates(const QpView& p, double slack_tol) noexcept {
@@ -497,6 +501,10 @@ bool InteriorPointQp::crossover(const QpView& p, double slack_tol) noexcept {
     return false;
   }
   last_converged_ = face_.multipliers(p, kFaceSlackTol, v_.head(n_ + m_));
+  for (int round = 0; round < kReleaseRounds && face_.residual() > kReleaseTol; ++round) {
+    if (face_.release(p, x_.head(n_)) != FaceRefinement::Result::minimiser) break;
+    last_converged_ = face_.multipliers(p, kFaceSlackTol, v_.head(n_ + m_));
+  }
   multipliers();
   last_x_.head(n_) = x_.head(n_);
   return last_converged_;

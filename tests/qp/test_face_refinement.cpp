@@ -90,6 +90,38 @@ TEST(qpFaceRefinement, BlockingSidesAreHeldOnTheWayToTheVertex) {
   EXPECT_EQ(face.basis_size(), 2);
 }
 
+// A wrong face: from the vertex (0, 2) of the same LP, holding x1 >= 0 and x1 + 2 x2 <= 4, the
+// minimiser on that face is the vertex itself, and the least squares cannot fit the gradient
+// with non-negative multipliers (x1 >= 0 would need -1/2). release() keeps only the row (the
+// side with a positive multiplier) and walks along it to the optimum (1.5, 1.25), where the
+// residual vanishes.
+TEST(qpFaceRefinement, ReleaseLeavesAWrongFace) {
+  Lp p = box_problem(2, 1, 0.0, 3.0);
+  p.ub(0) = 1.5;
+  p.A << 1.0, 2.0;
+  p.bu << 4.0;
+  p.g << -1.0, -1.0;
+  FaceRefinement face(2, 1);
+  Eigen::VectorXd x(2);
+  x << 0.0, 2.0;
+  const int k[] = {0, 2};
+  const int side[] = {1, -1};
+  ASSERT_EQ(face.refine(p.view(), x, k, side, 2), FaceRefinement::Result::minimiser);
+  EXPECT_NEAR(x(0), 0.0, 1e-15);
+  EXPECT_NEAR(x(1), 2.0, 1e-15);
+  Eigen::VectorXd v(3);
+  face.multipliers(p.view(), 1e-9, v);
+  EXPECT_GT(face.residual(), 0.1);
+  ASSERT_EQ(face.release(p.view(), x), FaceRefinement::Result::minimiser);
+  EXPECT_NEAR(x(0), 1.5, 1e-15);
+  EXPECT_NEAR(x(1), 1.25, 1e-15);
+  face.multipliers(p.view(), 1e-9, v);
+  EXPECT_LT(face.residual(), 1e-15);
+  // OSQP's y = -v: x1 <= 1.5 carries 1/2, the row 1/2 (H x + g + y_b + Aᵀ y_r = 0).
+  EXPECT_NEAR(-v(0), 0.5, 1e-14);
+  EXPECT_NEAR(-v(2), 0.5, 1e-14);
+}
+
 // A quadratic on a held equality face whose minimiser (13/3, -2/3, -2/3) leaves the bounds
 // x >= 0: x2 and x3 block and are held; min 1/2 |x|^2 - 5 x1 s.t. x1 + x2 + x3 = 3, x >= 0 has
 // x* = (3, 0, 0) (KKT: x1 - 5 + lambda = 0 with lambda = 2, x2 + lambda - mu2 = 0, mu2 = 2 >= 0).

@@ -165,5 +165,33 @@ TEST(qpInteriorPoint, DenseQpSolvesLargerNearParallelProblems) {
   }
 }
 
+// A problem whose interior point stops 1.6e-3 off in the objective (rows parallel to 1e-7,
+// n = 100: the first near_parallel problem of n = 100 in bench/qp/qp_generator_report 3 100 3):
+// the crossover's first face is wrong and its least squares leaves a residual; releasing the
+// sides without a positive multiplier reaches the optimum (measured: objective error 2.3e-10).
+// Without the release it ended iteration_limit.
+TEST(qpInteriorPoint, DenseQpRecoversAFarInteriorPointByReleasingSides) {
+  std::mt19937 rng(3);  // the report's generation order: every class before near_parallel
+  const HardClass before[] = {HardClass::degenerate_lp, HardClass::low_rank,
+                              HardClass::ill_conditioned, HardClass::nearly_indefinite,
+                              HardClass::unbounded, HardClass::tiny_curvature,
+                              HardClass::equal_cost_lp, HardClass::badly_scaled};
+  for (HardClass c : before) {
+    for (int n : {10, 30, 60, 100}) {
+      for (int k = 0; k < 3; ++k) test::hard_problem(rng, c, n);
+    }
+  }
+  for (int n : {10, 30, 60}) {
+    for (int k = 0; k < 3; ++k) test::hard_problem(rng, HardClass::near_parallel, n);
+  }
+  const Problem p = test::hard_problem(rng, HardClass::near_parallel, 100);
+  DenseQp qp;
+  test::load(qp, p);
+  ASSERT_EQ(qp.solve(), Status::optimal);
+  EXPECT_TRUE(qp.info().interior_point);
+  EXPECT_LT(objective_error(p, qp.info().objective), 1e-8);
+  EXPECT_LT(test::kkt_error(p, qp.x(), qp.y_bounds(), qp.y_rows()).max(), 1e-6);
+}
+
 }  // namespace
 }  // namespace imacatch::qp

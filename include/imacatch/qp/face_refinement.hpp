@@ -53,6 +53,8 @@
 //      multipliers fit to 1e-14). The multipliers it finds are a vertex of the multiplier
 //      polytope and can be large (1e5 - 1e8 with rows parallel to 1e-7); the certified check
 //      that follows counts their round-off.
+//   6. Release (release()): when the least squares leaves a residual, only the equalities and
+//      the sides with a positive multiplier stay held, and steps 1-4 walk on from x.
 // Every quantity (C x, the basis, K, the least squares) is formed in long double from the double data, so the face
 // of rows parallel to 1e-7 is resolved to about 1e7 * 2^-64 ~ 1e-12.
 //
@@ -90,6 +92,13 @@ public:
   // max(1, |b| / |a|)), see step 5. v has n + m entries (bounds, then rows). True if the least
   // squares converged (residual below kNnlsResidualTol, or no column left to enter).
   bool multipliers(const QpView& p, double slack_tol, Eigen::Ref<Eigen::VectorXd> v) noexcept;
+  // After multipliers(): when the least squares leaves a residual (x is not optimal), holds only
+  // the equalities and the sides with a positive multiplier and walks to the minimiser on that
+  // larger face (steps 1-4 from x). The residual r of the least squares is then a feasible
+  // descent direction on it (N_Pᵀ r = 0 on the passive sides, n_kᵀ r <= 0 on the others), so f
+  // decreases: a primal active-set step that releases every side the multipliers do not need.
+  Result release(const QpView& p, Eigen::Ref<Eigen::VectorXd> x) noexcept;
+  double residual() const { return static_cast<double>(residual_); }  // |res| / max(1, |H x + g|)
   int steps() const { return steps_; }          // sides held on the way (after refine)
   int basis_size() const { return rank_; }      // independent held normals
 
@@ -104,6 +113,7 @@ private:
   static constexpr Real kBlockTol = 1e-18L;      // rate that blocks, relative to |c| |dx|
 
   void begin(const QpView& p, const Eigen::Ref<const Eigen::VectorXd>& x) noexcept;
+  Result walk(const QpView& p, Eigen::Ref<Eigen::VectorXd> x) noexcept;
   void hold(int k, int side) noexcept;
   void rebuild_basis(const QpView& p) noexcept;
   bool append_to_basis(const QpView& p, int k, int side) noexcept;
@@ -147,6 +157,7 @@ private:
   RVector x_, c_, v_, z_, grad_, dir_, w_, e_, u_;
   RMatrix HZ_, K_, F_;  // scratch, the reduced Hessian, H = F Fᵀ
   int h_rank_ = 0;
+  Real residual_ = 0.0L;
   std::vector<int> perm_, hperm_;
   // NNLS: candidates (constraint, +1 inward = lower / -1 = upper), u, flags, passive set and its
   // QR (NQ_: R above the diagonal, reflectors below; ntau_), right-hand side and residual.

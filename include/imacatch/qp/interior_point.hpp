@@ -164,6 +164,8 @@ private:
   // Crossover: the candidate sides at the interior point's x (constraint, side +1 lower / -1
   // upper / 0 equality), the face refinement and multipliers (long double), and that x.
   static constexpr double kFaceSlackTol = 1e-9;  // active at the refined x
+  static constexpr int kReleaseRounds = 20;      // release steps when the NNLS leaves a residual
+  static constexpr double kReleaseTol = 1e-13;   // ... above this relative residual
   int n_cand_ = 0;
   std::vector<int> cand_k_, cand_side_;
   FaceRefinement face_;
