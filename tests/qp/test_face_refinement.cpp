@@ -70,16 +70,21 @@ TEST(qpFaceRefinement, NearParallelVertexIsResolvedInLongDouble) {
   EXPECT_GT(double_error, 100.0 * error);  // what the long double buys here (measured ~1e-9)
 }
 
-// An LP from an interior point with nothing held: the projected steepest-descent rays are blocked
-// by x1 <= 1.5, then by x1 + 2 x2 <= 4; the result is the optimal vertex (1.5, 1.25) of
-// max x1 + x2 over {0 <= x1 <= 1.5, 0 <= x2 <= 3, x1 + 2 x2 <= 4} (the other vertices, (0, 2),
-// (0, 0), (1.5, 0), have a smaller objective).
-TEST(qpFaceRefinement, BlockingSidesAreHeldOnTheWayToTheVertex) {
+// max x1 + x2 over {0 <= x1 <= 1.5, 0 <= x2 <= 3, x1 + 2 x2 <= 4}: optimal vertex (1.5, 1.25)
+// (the other vertices, (0, 2), (0, 0), (1.5, 0), have a smaller objective).
+Lp vertex_lp() {
   Lp p = box_problem(2, 1, 0.0, 3.0);
   p.ub(0) = 1.5;
   p.A << 1.0, 2.0;
   p.bu << 4.0;
   p.g << -1.0, -1.0;
+  return p;
+}
+
+// An LP from an interior point with nothing held: the projected steepest-descent rays are blocked
+// by x1 <= 1.5, then by x1 + 2 x2 <= 4; the result is the optimal vertex (1.5, 1.25).
+TEST(qpFaceRefinement, BlockingSidesAreHeldOnTheWayToTheVertex) {
+  const Lp p = vertex_lp();
   FaceRefinement face(2, 1);
   Eigen::VectorXd x(2);
   x << 0.5, 0.5;
@@ -96,11 +101,7 @@ TEST(qpFaceRefinement, BlockingSidesAreHeldOnTheWayToTheVertex) {
 // side with a positive multiplier) and walks along it to the optimum (1.5, 1.25), where the
 // residual vanishes.
 TEST(qpFaceRefinement, ReleaseLeavesAWrongFace) {
-  Lp p = box_problem(2, 1, 0.0, 3.0);
-  p.ub(0) = 1.5;
-  p.A << 1.0, 2.0;
-  p.bu << 4.0;
-  p.g << -1.0, -1.0;
+  const Lp p = vertex_lp();
   FaceRefinement face(2, 1);
   Eigen::VectorXd x(2);
   x << 0.0, 2.0;
