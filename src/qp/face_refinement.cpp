@@ -76,6 +76,7 @@ void FaceRefinement::begin(const QpView& p, const Eigen::Ref<const Eigen::Vector
   x_.head(n_) = x.cast<Real>();
   rank_ = 0;
   n_held_ = 0;
+  rebuilds_ = 0;
   steps_ = 0;
   std::fill(held_.begin(), held_.begin() + n_ + m_, std::uint8_t{0});
 }
@@ -118,6 +119,7 @@ void FaceRefinement::hold(int k, int side) noexcept {
 // W P = Q [R; 0]; the first r pivots with |R_jj| above kDependentTol |R_00| are the basis sides
 // (the rest are dependent), Q explicit (n x n).
 void FaceRefinement::rebuild_basis(const QpView& p) noexcept {
+  ++rebuilds_;
   const int n = n_;
   const int h = n_held_;
   auto W = W_.topLeftCorner(n, h);
@@ -337,9 +339,10 @@ FaceRefinement::Result FaceRefinement::refine(const QpView& p, Eigen::Ref<Eigen:
 // Steps 1-4 from the held sides: the basis, the projection, then directions and ratio tests
 // until the minimiser on the face; x receives it.
 FaceRefinement::Result FaceRefinement::walk(const QpView& p, Eigen::Ref<Eigen::VectorXd> x) noexcept {
+  if (rebuilds_ >= kRebuildBudget) return Result::step_limit;
   rebuild_basis(p);
   project(p);
-  const int budget = steps_ + n_ + m_ + 10;
+  const int budget = kStepBudgetPerSide * (n_ + m_) + 10;  // over refine and every release
   for (; steps_ <= budget; ++steps_) {
     bool ray = false;
     if (!direction(p, ray)) break;
@@ -350,7 +353,10 @@ FaceRefinement::Result FaceRefinement::walk(const QpView& p, Eigen::Ref<Eigen::V
     if (bk < 0) break;  // the minimiser on the face
     if (n_held_ >= held_cap_) return Result::step_limit;
     hold(bk, bside);
-    if (!append_to_basis(p, bk, bside)) rebuild_basis(p);
+    if (!append_to_basis(p, bk, bside)) {
+      if (rebuilds_ >= kRebuildBudget) return Result::step_limit;
+      rebuild_basis(p);
+    }
     project(p);
   }
   if (steps_ > budget) return Result::step_limit;

@@ -59,7 +59,8 @@
 // of rows parallel to 1e-7 is resolved to about 1e7 * 2^-64 ~ 1e-12.
 //
 // Cost O(n^2 h) per held side for the basis (h: held sides), O(n m) per ratio test, O(n^2 (n - r) + (n - r)^3) per
-// direction when H != 0 (r: basis size); at most n + m + 10 steps. Real-time shape: resize(n, m)
+// direction when H != 0 (r: basis size); at most 2 (n + m) + 10 steps and kRebuildBudget pivoted
+// rebuilds within a walk over refine() and every release() after it (then step_limit). Real-time shape: resize(n, m)
 // allocates everything; refine() neither allocates, throws nor logs.
 #include "imacatch/qp/qp_view.hpp"
 
@@ -75,7 +76,7 @@ public:
   enum class Result : std::int8_t {
     minimiser,   // x is the minimiser of f on the final face (every other side holds)
     unbounded,   // a descent ray on the face that no side blocks (x unchanged)
-    step_limit,  // more than n + m + 10 steps (x unchanged)
+    step_limit,  // more than 2 (n + m) + 10 steps (x unchanged)
   };
 
   FaceRefinement() = default;
@@ -107,6 +108,8 @@ private:
   using RMatrix = Eigen::Matrix<Real, Eigen::Dynamic, Eigen::Dynamic>;
   using RVector = Eigen::Matrix<Real, Eigen::Dynamic, 1>;
   static constexpr Real kDependentTol = 1e-14L;  // part outside the basis / largest normal
+  static constexpr int kStepBudgetPerSide = 2;   // steps: 2 (n + m) + 10 over refine + releases
+  static constexpr int kRebuildBudget = 12;      // pivoted rebuilds (O(n^2 h) each) per refine
   static constexpr Real kAppendTol = 1e-9L;     // a blocking side appended without pivoting
   static constexpr Real kRankTol = 1e-15L;       // reduced-Hessian pivots, relative
   static constexpr Real kSlopeTol = 1e-15L;      // gradient on unresolved directions, relative
@@ -158,6 +161,7 @@ private:
   RMatrix HZ_, K_, F_;  // scratch, the reduced Hessian, H = F Fᵀ
   int h_rank_ = 0;
   Real residual_ = 0.0L;
+  int rebuilds_ = 0;
   std::vector<int> perm_, hperm_;
   // NNLS: candidates (constraint, +1 inward = lower / -1 = upper), u, flags, passive set and its
   // QR (NQ_: R above the diagonal, reflectors below; ntau_), right-hand side and residual.
