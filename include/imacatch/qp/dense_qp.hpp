@@ -121,9 +121,11 @@
 // solved again by InteriorPointQp (interior_point.hpp: Mehrotra predictor-corrector), on the
 // Ruiz-scaled problem when scaling is on, then on the original data. Its point is returned as
 // optimal only if it passes the same certified KKT check on the original data (verify_tol,
-// gap_tol), first with the interior point's own multipliers, then with crossover multipliers
-// (InteriorPointQp::crossover: non-negative least squares on the constraints active at its x, at
-// slack tolerances 1e-9, 1e-7, 1e-5); otherwise the active-set status and point stand.
+// gap_tol), first with the interior point's own multipliers, then after a crossover at slack
+// tolerances 1e-9, 1e-7, 1e-5 (InteriorPointQp::crossover: x moved in long double onto the face of
+// the constraints active at its x and to the minimiser there, multipliers by non-negative least
+// squares, sides released while those leave a residual; qp/face_refinement.hpp); otherwise the
+// active-set status and point stand.
 // Info::interior_point says the result came from it, Info::ipm_iterations its steps. Rows
 // parallel to 1e-7 are the case it exists for: the active-set iteration cannot form their
 // working sets in double precision. The warm start keeps the active-set's working set.
