@@ -8,8 +8,49 @@
 
 namespace imacatch::control {
 
-// eq:dm_index with the dynamically consistent pseudo-inverse, and eq:rmm_def.
-DimValue evaluate_dim(const RobotModel& model, const Eigen::Vector3d& u_in) noexcept {
+namespace {
+
+Vec6 linear_direction(const Eigen::Vector3d& uv) noexcept {
+  Vec6 u6 = Vec6::Zero();
+  u6.head<3>() = uv;
+  return u6;
+}
+
+// eq:dm_index, w_fd = |M J^+ u|^2, for the three weighted pseudo-inverses (DimInverse). MinvJt =
+// M^-1 J^T and Linv = J M^-1 J^T are shared with m_u. NaN when a Gram matrix is singular.
+double dm_index(const Mat7& M, const Jacobian& J, const Eigen::Matrix<double, 7, 6>& MinvJt,
+                const Eigen::Matrix<double, 6, 6>& Linv, const Vec6& u6, DimInverse inverse) noexcept {
+  const double nan = std::nan("");
+  if (inverse == DimInverse::dynamic) {  // J^+ = M^-1 J^T Lambda: M J^+ u = J^T Lambda u
+    const Eigen::LLT<Eigen::Matrix<double, 6, 6>> llt6(Linv);
+    if (llt6.info() != Eigen::Success) return nan;
+    return (J.transpose() * llt6.solve(u6)).squaredNorm();
+  }
+  if (inverse == DimInverse::momentum) {  // w = u^T (J M^-2 J^T)^-1 u
+    const Eigen::Matrix<double, 6, 6> G = MinvJt.transpose() * MinvJt;  // J M^-2 J^T (M symmetric)
+    const Eigen::LLT<Eigen::Matrix<double, 6, 6>> llt6(G);
+    if (llt6.info() != Eigen::Success) return nan;
+    return u6.dot(llt6.solve(u6));
+  }
+  const Eigen::Matrix<double, 6, 6> JJt = J * J.transpose();  // Moore-Penrose
+  const Eigen::LLT<Eigen::Matrix<double, 6, 6>> llt6(JJt);
+  if (llt6.info() != Eigen::Success) return nan;
+  return (M * (J.transpose() * llt6.solve(u6))).squaredNorm();
+}
+
+}  // namespace
+
+const char* to_string(DimInverse inverse) noexcept {
+  switch (inverse) {
+    case DimInverse::dynamic: return "dynamic";
+    case DimInverse::momentum: return "momentum";
+    case DimInverse::kinematic: return "kinematic";
+  }
+  return "dynamic";
+}
+
+// eq:dm_index with the chosen pseudo-inverse, and eq:rmm_def.
+DimValue evaluate_dim(const RobotModel& model, const Eigen::Vector3d& u_in, DimInverse inverse) noexcept {
   DimValue out;
   const double un = u_in.norm();
   if (!(un > 0.0) || !std::isfinite(un)) return out;
@@ -20,13 +61,7 @@ DimValue evaluate_dim(const RobotModel& model, const Eigen::Vector3d& u_in) noex
   if (llt.info() != Eigen::Success) return out;
   const Eigen::Matrix<double, 7, 6> MinvJt = llt.solve(J.transpose());
   const Eigen::Matrix<double, 6, 6> Linv = J * MinvJt;  // Lambda^-1 = J M^-1 J^T
-  const Eigen::LLT<Eigen::Matrix<double, 6, 6>> llt6(Linv);
-  if (llt6.info() != Eigen::Success) return out;
-  Vec6 u6 = Vec6::Zero();
-  u6.head<3>() = uv;
-  const Vec6 f = llt6.solve(u6);              // Lambda u
-  const Vec7 p = J.transpose() * f;           // J^T Lambda u = M J^+ u
-  out.w_fd = p.squaredNorm();
+  out.w_fd = dm_index(M, J, MinvJt, Linv, linear_direction(uv), inverse);
   const double inv_mu = uv.dot(Linv.topLeftCorner<3, 3>() * uv);  // u^T Lambda_v^-1 u
   out.m_u = inv_mu > 0.0 ? 1.0 / inv_mu : 0.0;
   out.ok = std::isfinite(out.w_fd) && inv_mu > 0.0;
@@ -64,14 +99,14 @@ bool DynamicImpactMeasureTask::gradient_components(RobotModel& scratch, const Ve
     const int i = ((first + c) % 7 + 7) % 7;
     qh(i) = q(i) + h;
     scratch.update(qh, zero);
-    const DimValue wp = evaluate_dim(scratch, u);
+    const DimValue wp = evaluate_dim(scratch, u, cfg_.inverse);
     double wm_val = w0;
     double denom = h;
     bool ok = wp.ok;
     if (cfg_.central_differences) {
       qh(i) = q(i) - h;
       scratch.update(qh, zero);
-      const DimValue wm = evaluate_dim(scratch, u);
+      const DimValue wm = evaluate_dim(scratch, u, cfg_.inverse);
       ok = ok && wm.ok;
       wm_val = objective_value(wm, cfg_.objective);
       denom = 2.0 * h;

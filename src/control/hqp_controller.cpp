@@ -131,7 +131,7 @@ void HqpController::stage_clik(const CartesianReference& ref) noexcept {
 }
 
 bool HqpController::stage_dim(const Vec7& q, const CartesianReference& ref) noexcept {
-  const DimValue v = evaluate_dim(*model_, ref.u);
+  const DimValue v = evaluate_dim(*model_, ref.u, dim_.config().inverse);
   diag_.w_fd = v.w_fd;
   diag_.m_u = v.m_u;
   const double f = objective_value(v, dim_.config().objective);

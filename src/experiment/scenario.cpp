@@ -110,6 +110,7 @@ void read_controller(YamlReader& top, Scenario& s) {
   YamlReader c = top.child("controller");
   s.velocity_feedforward = c.number("velocity_feedforward", s.velocity_feedforward, 0.0, 2.0);
   s.redundancy_gain = c.number("redundancy_gain", s.redundancy_gain, 0.0, 1000.0);
+  s.dim_inverse = c.choice("dim_inverse", s.dim_inverse, {"dynamic", "momentum", "kinematic"});
   s.cartesian_speed_fraction = c.number("cartesian_speed_fraction", s.cartesian_speed_fraction, 0.1, 1.0);
   c.finish();
 }

@@ -172,6 +172,9 @@ TrialSetup make_trial_setup(const Scenario& sc) {
   p.interpolation = sc.interpolation == "euler" ? planning::InterpolationMode::euler : planning::InterpolationMode::linear;
   p.hqp.velocity_feedforward = sc.velocity_feedforward;
   p.hqp.dim_task.gain = sc.redundancy_gain;
+  p.hqp.dim_task.inverse = sc.dim_inverse == "momentum"    ? control::DimInverse::momentum
+                          : sc.dim_inverse == "kinematic" ? control::DimInverse::kinematic
+                                                          : control::DimInverse::dynamic;
   p.orient_basket = sc.orient_basket;
   p.planner.limits.v_max.tail<3>().setConstant(sc.angular_speed_max_rps);
   // Franka's EE speed reflex (1.7 m/s, 2.5 rad/s): the plan's box corner stays at

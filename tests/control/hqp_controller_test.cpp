@@ -368,10 +368,14 @@ TEST(HqpController, StiffnessPolicyChangesTheDeflectionUnderAPush) {
 }
 
 TEST(HqpController, TickAllocatesNothing) {
-  for (int components : {1, 7}) {
+  for (int run = 0; run < 4; ++run) {
+  // Round-robin and full gradients with the default reading, then the other two readings of J^+.
+  const int components = run == 1 ? 7 : 1;
+  const DimInverse inverse = run == 2 ? DimInverse::momentum : run == 3 ? DimInverse::kinematic : DimInverse::dynamic;
   HqpControllerConfig cc;
   cc.dim = true;
   cc.dim_task.components_per_tick = components;
+  cc.dim_task.inverse = inverse;
   Loop L(no_ball_config(), cc);
   for (int k = 0; k < 10; ++k) L.tick();
   const auto& m = L.tb.measure();
@@ -382,7 +386,7 @@ TEST(HqpController, TickAllocatesNothing) {
     L.ctrl.update(m.q, m.dq, L.ref);
     L.tb.step(L.ctrl.torque());
   }
-  EXPECT_EQ(scope.count(), 0u) << components;
+  EXPECT_EQ(scope.count(), 0u) << components << " " << to_string(inverse);
   EXPECT_TRUE(L.ctrl.diagnostics().dim_active);
   // The DIM gradient ran on the scratch model: the controller's model is still at the measurement.
   const auto& m2 = L.tb.measure();

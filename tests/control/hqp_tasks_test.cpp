@@ -147,18 +147,23 @@ protected:
     scratch_->update(q, Vec7::Zero());
     return evaluate_dim(*scratch_, u).w_fd;
   }
+  // A random pose near q0 and a random impact direction around -z; model_ updated at the pose.
+  Eigen::Vector3d random_pose_and_direction(std::mt19937& rng) {
+    std::normal_distribution<double> N(0, 0.3);
+    Vec7 q = kQ0;
+    for (int i = 0; i < 7; ++i) q(i) += N(rng);
+    const Eigen::Vector3d u = Eigen::Vector3d(N(rng), N(rng), N(rng) - 1.0);
+    model_->update(q, Vec7::Zero());
+    return u;
+  }
   imacatch::test::TestArm arm_;
   std::unique_ptr<RobotModel> model_, scratch_;
 };
 
 TEST_F(DimTest, IndexMatchesItsDefinitionWithTheDynamicallyConsistentInverse) {
   std::mt19937 rng(7);
-  std::normal_distribution<double> N(0, 0.3);
   for (int k = 0; k < 20; ++k) {
-    Vec7 q = kQ0;
-    for (int i = 0; i < 7; ++i) q(i) += N(rng);
-    const Eigen::Vector3d u = Eigen::Vector3d(N(rng), N(rng), N(rng) - 1.0);
-    model_->update(q, Vec7::Zero());
+    const Eigen::Vector3d u = random_pose_and_direction(rng);
     const Eigen::MatrixXd M = model_->mass(), J = model_->jacobian();
     const Eigen::MatrixXd Minv = M.inverse();
     const Eigen::MatrixXd Lambda = (J * Minv * J.transpose()).inverse();
@@ -175,6 +180,75 @@ TEST_F(DimTest, IndexMatchesItsDefinitionWithTheDynamicallyConsistentInverse) {
     EXPECT_NEAR((J * Jplus - Eigen::MatrixXd::Identity(6, 6)).norm(), 0.0, 1e-9);
   }
   EXPECT_FALSE(evaluate_dim(*model_, Eigen::Vector3d::Zero()).ok);
+}
+
+// The three readings of eq:dm_index's J^+ (DimInverse): each w_fd is |M qdot|^2 for the solution
+// of J qdot = u that minimises qdot^T W qdot (W = M, M^2, I). Independent truth: qdot = qdot_p +
+// N z over the SVD null space N of J, z from the weighted normal equations; then the momentum
+// reading is the smallest |M qdot|^2 of all solutions, so it is below the other two.
+TEST_F(DimTest, EachPseudoInverseReadingIsItsWeightedMinimumNormSolution) {
+  std::mt19937 rng(19);
+  for (int k = 0; k < 20; ++k) {
+    const Eigen::Vector3d u = random_pose_and_direction(rng);
+    const Eigen::MatrixXd M = model_->mass(), J = model_->jacobian();
+    Eigen::VectorXd u6 = Eigen::VectorXd::Zero(6);
+    u6.head<3>() = u.normalized();
+    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(J, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    const Eigen::VectorXd qp = svd.solve(u6);
+    const Eigen::MatrixXd Nn = svd.matrixV().rightCols(1);  // J is 6 x 7 of rank 6
+    const auto momentum_of = [&](const Eigen::MatrixXd& W) {
+      const Eigen::VectorXd z = -(Nn.transpose() * W * Nn).ldlt().solve(Nn.transpose() * W * qp);
+      const Eigen::VectorXd dq = qp + Nn * z;
+      EXPECT_NEAR((J * dq - u6).norm(), 0.0, 1e-9);
+      return (M * dq).squaredNorm();
+    };
+    const double w_dyn = momentum_of(M), w_mom = momentum_of(M * M),
+                 w_kin = momentum_of(Eigen::MatrixXd::Identity(7, 7));
+    const DimValue vd = evaluate_dim(*model_, u, DimInverse::dynamic);
+    const DimValue vm = evaluate_dim(*model_, u, DimInverse::momentum);
+    const DimValue vk = evaluate_dim(*model_, u, DimInverse::kinematic);
+    ASSERT_TRUE(vd.ok && vm.ok && vk.ok);
+    EXPECT_NEAR(vd.w_fd, w_dyn, 1e-8 * w_dyn);
+    EXPECT_NEAR(vm.w_fd, w_mom, 1e-8 * w_mom);
+    EXPECT_NEAR(vk.w_fd, w_kin, 1e-8 * w_kin);
+    EXPECT_LE(vm.w_fd, vd.w_fd * (1 + 1e-12));
+    EXPECT_LE(vm.w_fd, vk.w_fd * (1 + 1e-12));
+    // m_u does not depend on the reading.
+    EXPECT_EQ(vd.m_u, vm.m_u);
+    EXPECT_EQ(vd.m_u, vk.m_u);
+    // The momentum reading is the inverse of eq:dyn_impact_ellipsoid's form along u.
+    const Eigen::MatrixXd Minv = M.inverse();
+    EXPECT_NEAR(vm.w_fd, u6.dot((J * Minv * Minv * J.transpose()).ldlt().solve(u6)), 1e-8 * w_mom);
+  }
+}
+
+// The level ascends the index of its own reading: its finite-difference gradient is built from
+// the configured DimInverse (forward differences against central ones of that reading).
+TEST_F(DimTest, GradientFollowsTheConfiguredReading) {
+  for (DimInverse inv : {DimInverse::momentum, DimInverse::kinematic}) {
+    DimTaskConfig c;
+    c.inverse = inv;
+    const DynamicImpactMeasureTask task(c);
+    const Vec7 q = kQ0;
+    const Eigen::Vector3d u(0.1, -0.2, -1.0);
+    model_->update(q, Vec7::Zero());
+    const double w0 = evaluate_dim(*model_, u, inv).w_fd;
+    Vec7 g;
+    ASSERT_TRUE(task.gradient(*scratch_, q, u, w0, g));
+    Vec7 gc, gd;
+    for (int i = 0; i < 7; ++i) {
+      Vec7 qp = q, qm = q;
+      qp(i) += 1e-5;
+      qm(i) -= 1e-5;
+      scratch_->update(qp, Vec7::Zero());
+      const double wp = evaluate_dim(*scratch_, u, inv).w_fd, dp = evaluate_dim(*scratch_, u).w_fd;
+      scratch_->update(qm, Vec7::Zero());
+      gc(i) = (wp - evaluate_dim(*scratch_, u, inv).w_fd) / 2e-5;
+      gd(i) = (dp - evaluate_dim(*scratch_, u).w_fd) / 2e-5;
+    }
+    EXPECT_LT((g - gc).norm(), 1e-5 * gc.norm()) << to_string(inv);
+    EXPECT_GT((g - gd).norm(), 1e-3 * gd.norm()) << to_string(inv);  // not the dynamic reading's
+  }
 }
 
 TEST_F(DimTest, GradientMatchesCentralFiniteDifferences) {

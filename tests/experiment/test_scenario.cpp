@@ -214,6 +214,12 @@ TEST(Scenario, StereoAndRedundancyKeysParseAndValidate) {
   EXPECT_NE(e.find("planner.max_tilt_deg: 90 is out of range"), std::string::npos) << e;
   e = error_of("controller:\n  redundancy_gain: -1\n");
   EXPECT_NE(e.find("controller.redundancy_gain: -1 is out of range"), std::string::npos) << e;
+  // The pseudo-inverse reading of eq:dm_index: dynamic by default, one of three names.
+  EXPECT_EQ(d.dim_inverse, "dynamic");
+  EXPECT_EQ(parse_scenario("controller:\n  dim_inverse: momentum\n", "t.yaml").dim_inverse, "momentum");
+  e = error_of("controller:\n  dim_inverse: walker\n");
+  EXPECT_NE(e.find("controller.dim_inverse"), std::string::npos) << e;
+  EXPECT_NE(e.find("walker"), std::string::npos) << e;
   EXPECT_DOUBLE_EQ(d.cartesian_speed_fraction, 0.9);
   e = error_of("controller:\n  cartesian_speed_fraction: 1.2\n");
   EXPECT_NE(e.find("controller.cartesian_speed_fraction: 1.2 is out of range"), std::string::npos) << e;

@@ -8,8 +8,9 @@
 //
 //   min_qdot  1/2 dt^2 qdot^T grad_w grad_w^T qdot - w dt grad_w^T qdot      (eq:min_mi_index)
 //
-// Pseudo-inverse: the dynamically consistent (inertia-weighted) one, J^+ = M^-1 J^T Lambda with
-// Lambda = (J M^-1 J^T)^-1, as Walker (1994) uses for the dynamic impact measure. Reason: an impulse
+// Pseudo-inverse: a choice (DimInverse below; the paper says only "an appropriate choice"). The
+// default is the dynamically consistent (inertia-weighted) one, J^+ = M^-1 J^T Lambda with
+// Lambda = (J M^-1 J^T)^-1. Reason: an impulse
 // F at the catching point changes the joint velocities by M^-1 J^T F and the catching-point twist
 // by Lambda^-1 F, so the physical joint-velocity jump that goes with a unit twist jump u is
 // exactly M^-1 J^T Lambda u (the Moore-Penrose J^+ u is the minimum-norm kinematic one, not what
@@ -59,14 +60,31 @@
 
 namespace imacatch::control {
 
+// The pseudo-inverse J^+ of eq:dm_index ("an appropriate choice", the paper says, after Walker
+// 1994). Each is the weighted minimum-norm solution qdot of J qdot = u for a weight W, and w_fd =
+// |M J^+ u|^2 is the squared joint momentum of that solution:
+//   dynamic   W = M   (minimum kinetic energy: J^+ = M^-1 J^T Lambda, the dynamically consistent
+//                      inverse) -> w_fd = |J^T Lambda u|^2. The default of earlier sessions.
+//   momentum  W = M^2 (minimum joint-momentum norm: J^+ = M^-2 J^T (J M^-2 J^T)^-1)
+//                      -> w_fd = u^T (J M^-2 J^T)^-1 u, the inverse of the paper's own dynamic
+//                      impact ellipsoid u^T J M^-2 J^T u <= 1 (eq:dyn_impact_ellipsoid) along u:
+//                      the only choice for which eq:dm_index is "the DIM ... of the ellipsoid
+//                      eq:dyn_impact_ellipsoid ... making explicit the impulse direction u".
+//   kinematic W = I   (Moore-Penrose, minimum joint speed) -> w_fd = |M J^T (J J^T)^-1 u|^2.
+enum class DimInverse { dynamic, momentum, kinematic };
+// "dynamic" | "momentum" | "kinematic".
+const char* to_string(DimInverse inverse) noexcept;
+
 struct DimValue {
   double w_fd = 0.0;  // eq:dm_index
   double m_u = 0.0;   // eq:rmm_def (kg)
   bool ok = false;    // false: M or J M^-1 J^T not positive definite (singular arm), or u = 0
 };
 
-// w_fd and m_u from a model already updated at the configuration of interest.
-DimValue evaluate_dim(const RobotModel& model, const Eigen::Vector3d& u) noexcept;
+// w_fd (with the given pseudo-inverse) and m_u from a model already updated at the configuration
+// of interest.
+DimValue evaluate_dim(const RobotModel& model, const Eigen::Vector3d& u,
+                      DimInverse inverse = DimInverse::dynamic) noexcept;
 
 enum class ImpactObjective {
   dim,  // maximise w_fd (eq:dm_index, eq:max_wfd): the paper's level, method suffix -DIM
@@ -77,6 +95,7 @@ double objective_value(const DimValue& v, ImpactObjective objective) noexcept;
 
 struct DimTaskConfig {
   ImpactObjective objective = ImpactObjective::dim;
+  DimInverse inverse = DimInverse::dynamic;  // the J^+ of eq:dm_index (objective dim)
   // RMM: use the robot model's analytic gradient of 1/m_u (RobotModel::
   // inverse_reflected_mass_gradient) when it provides one; finite differences otherwise.
   bool analytic_gradient = true;

@@ -166,6 +166,9 @@ struct Scenario {
   // controller.redundancy_gain: the -DIM/-RMM level's null-space gradient gain (rad^2/s,
   // control::DimTaskConfig::gain; 0 = the paper's pure row, bang-bang).
   double redundancy_gain = control::DimTaskConfig{}.gain;
+  // controller.dim_inverse: the pseudo-inverse of eq:dm_index for -DIM (control::DimInverse:
+  // dynamic | momentum | kinematic; README "DIM: three readings of J^+").
+  std::string dim_inverse = control::to_string(control::DimTaskConfig{}.inverse);
   // controller.cartesian_speed_fraction: the share of Franka's EE speed reflex limits (1.7 m/s,
   // 2.5 rad/s, PANDA.md) that the CLIK twist and the plan's per-axis box corner may use (ours).
   // 0.9 keeps a commanded speed 10 % from the reflex (the project's knife-edge band); 1-D and
