@@ -67,7 +67,7 @@ json summary_json(const json& manifest, const metrics::Summary& s) {
   for (const auto& [reason, n] : s.lock_reasons) j["lock_reasons"][reason] = n;
   j["sim_errors"] = s.sim_errors;
   j["metrics"] = json::object();
-  for (const auto& [name, st] : s.metrics) j["metrics"][name] = {{"n", st.n}, {"median", opt(st.median)}, {"p95", opt(st.p95)}};
+  for (const auto& [name, st] : s.metrics) j["metrics"][name] = {{"n", st.n}, {"median", opt(st.median)}, {"p95", opt(st.p95)}, {"max", opt(st.max)}};
   return j;
 }
 

@@ -136,6 +136,8 @@ void read_perception(YamlReader& top, Scenario& s) {
   pe.stereo_a_position_m = p.vector("stereo_a_position_m", v3(pe.stereo_a_position_m), -10.0, 10.0);
   pe.stereo_b_position_m = p.vector("stereo_b_position_m", v3(pe.stereo_b_position_m), -10.0, 10.0);
   pe.stereo_target_m = p.vector("stereo_target_m", v3(pe.stereo_target_m), -10.0, 10.0);
+  pe.stereo_calibration_half_extent_m =
+      p.number("stereo_calibration_half_extent_m", pe.stereo_calibration_half_extent_m, 0.05, 5.0);
   pe.stereo_focal_px = p.number("stereo_focal_px", pe.stereo_focal_px, 50.0, 1e4);
   pe.stereo_width_px = static_cast<int>(p.integer("stereo_width_px", pe.stereo_width_px, 16, 4096));
   pe.stereo_height_px = static_cast<int>(p.integer("stereo_height_px", pe.stereo_height_px, 16, 4096));

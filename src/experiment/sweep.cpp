@@ -17,6 +17,20 @@ Scenario sweep_scenario(const std::string& path, const Overrides& base, std::int
   return load_scenario(path, ov);
 }
 
+namespace {
+
+// The margins behind a trial's lock / no-lock outcome: the largest reflex signal (Cartesian force
+// or torque, joint external torque) over its threshold, and the largest of every safety signal
+// (reflexes, joint velocity, link torque, EE speeds) over its limit; 1 = at the limit.
+void record_safety_margins(const sim::SafetyPeaks& p, metrics::TrialRecord& record) {
+  const double reflex = std::max({p.cartesian_force_ratio, p.cartesian_torque_ratio, p.joint_torque_ratio});
+  record.values["reflex_ratio_max"] = reflex;
+  record.values["safety_ratio_max"] =
+      std::max({reflex, p.joint_velocity_ratio, p.link_torque_ratio, p.ee_speed_ratio, p.ee_angular_speed_ratio});
+}
+
+}  // namespace
+
 SweepTrial run_sweep_trial(const std::string& path, const Overrides& base, std::int64_t seed0, std::int64_t k) {
   const auto seed = static_cast<std::uint64_t>(seed0 + k);
   SweepTrial out;
@@ -24,6 +38,7 @@ SweepTrial run_sweep_trial(const std::string& path, const Overrides& base, std::
     const Scenario sc = sweep_scenario(path, base, seed0, k);
     const TrialResult r = run_trial(sc);
     out.record = metrics::TrialRecord::from(k, seed, trial_metrics(r, sc), r.sim_error);
+    record_safety_margins(r.safety_peaks, out.record);
     out.wall_s = r.wall_s;
     out.tick_median_us = r.controller_tick.median_us;
     out.tick_max_us = r.controller_tick.max_us;

@@ -277,6 +277,7 @@ StereoSensorConfig make_stereo_sensor_config(const Scenario& sc, const sim::Test
     c.cameras[k] = e;
   }
   c.calibration_centre = pe.stereo_target_m;
+  c.calibration_half_extent_m = pe.stereo_calibration_half_extent_m;
   c.calibration_pairs = pe.calibration_pairs;
   c.calibration_noise_px = pe.calibration_noise_px;
   c.calibration_offset_m = pe.calibration_offset_m;

@@ -16,9 +16,13 @@ const std::vector<std::string>& summary_metric_names() {
   static const std::vector<std::string> names = {"LOI_Ns",     "DRI",         "BTI_ms",         "F_max_N",
                                                  "VME_mps",    "x_err_m",     "ADIM",           "tau_max_Nm",
                                                  "tau_rms_sum_Nm", "t_contact_s", "t_c_est_s",
-                                                 "estimate_error_norm_m", "normal_angle_deg"};
+                                                 "estimate_error_norm_m", "normal_angle_deg",
+                                                 "reflex_ratio_max", "safety_ratio_max"};
   return names;
 }
+
+// Columns a trials.csv written before they existed may lack (read as null).
+bool optional_column(const std::string& name) { return name == "reflex_ratio_max" || name == "safety_ratio_max"; }
 
 std::optional<double> metric_value(const TrialMetrics& m, const std::string& name) {
   if (name == "LOI_Ns") return m.LOI_Ns;
@@ -93,7 +97,10 @@ std::vector<TrialRecord> read_trials_csv(std::istream& in, const std::string& so
   const std::size_t ck = find("k"), cs = find("seed"), cok = find("success"), clk = find("safety_lock"),
                     crs = find("lock_reason"), cer = find("error");
   std::vector<std::pair<std::string, std::size_t>> cm;
-  for (const auto& n : summary_metric_names()) cm.emplace_back(n, find(n));
+  for (const auto& n : summary_metric_names()) {
+    if (optional_column(n) && std::find(header.begin(), header.end(), n) == header.end()) continue;
+    cm.emplace_back(n, find(n));
+  }
 
   std::vector<TrialRecord> out;
   std::size_t line_no = 1;
@@ -172,6 +179,7 @@ Summary summarize(const std::vector<TrialRecord>& records) {
     st.n = v.size();
     st.median = quantile(v, 0.5);
     st.p95 = quantile(v, 0.95);
+    if (!v.empty()) st.max = *std::max_element(v.begin(), v.end());
     s.metrics.emplace_back(n, st);
   }
   return s;

@@ -217,6 +217,11 @@ TEST(Scenario, StereoAndRedundancyKeysParseAndValidate) {
   // The pseudo-inverse reading of eq:dm_index: dynamic by default, one of three names.
   EXPECT_EQ(d.dim_inverse, "dynamic");
   EXPECT_EQ(parse_scenario("controller:\n  dim_inverse: momentum\n", "t.yaml").dim_inverse, "momentum");
+  EXPECT_DOUBLE_EQ(d.perception.stereo_calibration_half_extent_m, 0.4);
+  EXPECT_DOUBLE_EQ(parse_scenario("perception:\n  stereo_calibration_half_extent_m: 0.8\n", "t.yaml")
+                       .perception.stereo_calibration_half_extent_m, 0.8);
+  e = error_of("perception:\n  stereo_calibration_half_extent_m: 0\n");
+  EXPECT_NE(e.find("perception.stereo_calibration_half_extent_m: 0 is out of range"), std::string::npos) << e;
   e = error_of("controller:\n  dim_inverse: walker\n");
   EXPECT_NE(e.find("controller.dim_inverse"), std::string::npos) << e;
   EXPECT_NE(e.find("walker"), std::string::npos) << e;

@@ -1,12 +1,14 @@
 // The trial's metrics.json document built by the library (experiment/trial_document.hpp): the
 // contract's keys, the run's identity, and metrics recomputed independently from the in-memory
 // log (F_max over the window W, VME at the row before contact) within the CSV's rounding.
+#include <algorithm>
 #include <cmath>
 #include <set>
 #include <string>
 
 #include <gtest/gtest.h>
 
+#include "imacatch/experiment/sweep.hpp"
 #include "imacatch/experiment/trial_document.hpp"
 #include "test_paths.hpp"
 
@@ -51,6 +53,33 @@ TEST(TrialDocument, HasTheContractKeysAndIndependentlyRecomputedMetrics) {
   const auto& pre = rows[k0 - 1];
   EXPECT_NEAR(j["VME_mps"].get<double>(), (pre.v_mps - pre.ball_v_mps).norm(), 1e-6);
   EXPECT_EQ(j["success"].get<bool>(), m.success);
+}
+
+// A sweep's trials.csv carries each trial's margins: reflex_ratio_max is the largest of the three
+// reflex signals of metrics.json's safety_margins, safety_ratio_max the largest of all seven.
+TEST(TrialDocument, SweepRecordsTheLargestReflexAndSafetyRatios) {
+  const std::string path = (test::config_dir() / "drop-1d.yaml").string();
+  const experiment::Overrides ov{{"method", "VM-KH"}, {"perception.mode", "direct"}};
+  const experiment::SweepTrial t = experiment::run_sweep_trial(path, ov, 5, 2);  // seed 7
+  experiment::Overrides ov7 = ov;
+  ov7.emplace_back("seed", "7");
+  const experiment::Scenario sc = experiment::load_scenario(path, ov7);
+  const experiment::TrialResult r = experiment::run_trial(sc);
+  const nlohmann::json j = experiment::trial_document(r, sc, experiment::trial_metrics(r, sc))["safety_margins"];
+  const double reflex = std::max({j["cartesian_force_ratio"].get<double>(), j["cartesian_torque_ratio"].get<double>(),
+                                  j["joint_torque_ratio"].get<double>()});
+  double all = reflex;
+  for (const char* k : {"joint_velocity_ratio", "link_torque_ratio", "ee_speed_ratio", "ee_angular_speed_ratio"})
+    all = std::max(all, j[k].get<double>());
+  ASSERT_TRUE(t.record.values.at("reflex_ratio_max").has_value());
+  EXPECT_EQ(*t.record.values.at("reflex_ratio_max"), reflex);
+  EXPECT_EQ(*t.record.values.at("safety_ratio_max"), all);
+  // VM-KH: reflexes far from their thresholds (README: 0.28-0.40), the joint velocity closest
+  // (0.84 of its limit).
+  EXPECT_GT(reflex, 0.1);
+  EXPECT_LT(reflex, 0.6);
+  EXPECT_GT(all, 0.7);
+  EXPECT_EQ(all, j["joint_velocity_ratio"].get<double>());
 }
 
 }  // namespace

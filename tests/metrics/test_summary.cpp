@@ -85,6 +85,28 @@ TEST(Summary, TrialsCsvRoundTripIsExactAndOrderFree) {
   }
 }
 
+// The margin columns came later: a trials.csv without them reads with nulls; the summary's max is
+// the largest non-null value.
+TEST(Summary, OlderTrialsCsvWithoutMarginColumnsReads) {
+  std::ostringstream os;
+  write_trials_csv(records(), os);
+  std::string csv = os.str();
+  std::vector<std::string> lines;
+  std::istringstream ls(csv);
+  for (std::string l; std::getline(ls, l);) lines.push_back(l.substr(0, l.rfind(',', l.rfind(',') - 1)));  // drop 2 columns
+  std::string old;
+  for (const auto& l : lines) old += l + "\n";
+  ASSERT_NE(lines[0].find("normal_angle_deg"), std::string::npos);
+  ASSERT_EQ(lines[0].find("reflex_ratio_max"), std::string::npos);
+  std::istringstream in(old);
+  const auto back = read_trials_csv(in, "old.csv");
+  ASSERT_EQ(back.size(), 5u);
+  EXPECT_FALSE(back[0].values.count("reflex_ratio_max") && back[0].values.at("reflex_ratio_max").has_value());
+  const Summary s = summarize(back);
+  const auto f = std::find_if(s.metrics.begin(), s.metrics.end(), [](const auto& p) { return p.first == "F_max_N"; });
+  EXPECT_DOUBLE_EQ(*f->second.max, 7.0 + 4 + 1.0 / 3.0);
+}
+
 TEST(Summary, MalformedTrialsCsvNamesLineAndColumn) {
   std::ostringstream os;
   write_trials_csv(records(), os);

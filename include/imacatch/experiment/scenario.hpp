@@ -59,6 +59,10 @@ struct PerceptionScenario {
   Eigen::Vector3d stereo_a_position_m{2.3, -0.6, 0.7};  // in front of the robot, facing -x
   Eigen::Vector3d stereo_b_position_m{1.4, -2.6, 0.8};  // upstream of the throws: rays meet at ~64 deg
   Eigen::Vector3d stereo_target_m{0.45, -0.6, 0.6};     // both optical axes; calibration cube centre
+  // Half size of the calibration cube around stereo_target_m in which the (pixel, world) pairs are
+  // drawn (pairs outside a camera's image are dropped). It should hold the flight: outside it
+  // the fitted 3x4 projections extrapolate.
+  double stereo_calibration_half_extent_m = 0.4;
   double stereo_focal_px = 600.0;
   int stereo_width_px = 640, stereo_height_px = 480;
 };

@@ -39,7 +39,7 @@ std::vector<TrialRecord> read_trials_csv(std::istream& in, const std::string& so
 
 struct MetricStat {
   std::size_t n = 0;  // trials where the metric is not null
-  std::optional<double> median, p95;
+  std::optional<double> median, p95, max;
 };
 
 struct Summary {
