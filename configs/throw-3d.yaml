@@ -1,15 +1,20 @@
-# Catching in 3-D (issue 18): the paper's y-z throw (throw-2d.yaml: apex 0.83-0.98 m,
-# 0.96-1.19 m of travel in y) with a lateral component: the release's x velocity is drawn
-# uniformly in +-0.44 m/s, so the ball crosses the 0.35 m catching height up to +-0.30 m to either
-# side of the basket's start plane x = 0.45 m (0.68 s of flight). Seen by two event cameras
-# (perception.cameras: 2, each its own EROS + PUCK, pinhole calibrations fitted on 30 noisy pairs
-# in the catching volume, fused by triangulation) into the 3-D Kalman filter with gravity input.
-# The basket faces the ball at the catch (planner.orient_basket; --set planner.orient_basket=false
-# keeps it horizontal). The catching point is the reachable region's nearest point to the ball's
-# crossing, within the capture radius (catch.capture_radius_m, default: basket half size - 2 ball
-# radii = 0.088 m): the box of the planner and the reach radius below. The thrower 1.5-2.5 m away
-# is configs/throw-3d-thrower.yaml.
-# Every seed draws the release uniformly within the ranges below.
+# Catching in 3-D (issue 18): a thrower 1.5-2.5 m from the robot (ball.throw.distance_from:
+# base; the horizontal distance from the base's z axis to the release) aims at the catching
+# point; every seed draws the distance, the release height, the apex above the release and the
+# aim's offsets (lateral +-0.30 m across the throw, +-0.05 m along it) uniformly in the ranges of
+# `ball.throw` (experiment/thrower.hpp), and the release velocity follows: the ball's centre
+# crosses the catching plane (0.35 m + radius) exactly at the offset aim point. The thrower
+# stands on the radial line through the aim point (bearing -31 deg), 0.92-1.92 m beyond it, so
+# the lateral spread is tangential to the robot (joint 1 covers it) and the along-throw spread
+# radial, where the Panda's speed capacity falls off fast (imacatch pose-capacity --search:
+# score >= 0.73 for x 0.35-0.65 m at y = -0.3 m, none beyond 0.75 m). Any ballistic throw from
+# there arrives fast (README "3-D catching": the physics of the arrival speed).
+# Perception: two event cameras (each its own EROS + PUCK, 3x4 pinhole calibrations fitted on 30
+# noisy pairs, fused by triangulation) into the 3-D Kalman filter with gravity input. Placement
+# (README "3-D catching"): A across the throw and B behind the thrower, 81 deg apart at the
+# stereo target, which is mid-path (also where PUCK's ball radius is taken); the calibration cube
+# (half size 0.8 m) spans the farthest throw's 1.64 m run in x. The lateral throws of the paper's
+# y-z geometry are configs/throw-3d-lateral.yaml.
 scenario: throw-3d
 method: VM-VIC
 duration_s: 2.5
@@ -17,25 +22,21 @@ seed: 1
 
 catch:
   height_m: 0.35
-  # Catching points at most 0.74 m (x-y) from the base's z axis: beyond it the stretched arm
-  # cannot brake the catch velocity inside its joint box (joint 2 runs into its end stop, or the
-  # observer's reflex trips). Identified (README, "3-D catching"): the smallest robust loss
-  # (misses + 10 x locks, worst of R and R +- 0.01 m) over R = 0.66-0.80 m on seeds 1-100
-  # (direct perception, facing); 0.73-0.75 m tie at 0 and the plateau's centre is taken. Checked
-  # on seeds 101-200 and with event perception. The static reach of `imacatch pose-capacity
-  # configs/throw-3d.yaml --reach` (horizontal poses) is 0.765-0.778 m.
-  reach_radius_m: 0.74
 
 ball:
   mass_kg: 0.1
   radius_m: 0.031
   release_over_basket: false
-  release_position_m: [0.45, -1.3, 0.3]
-  release_velocity_mps: [0.0, 1.57, 3.43]
   release_time_s: 0.1
-  randomize:            # uniform +- per component, from the seed
-    position_m: [0.0, 0.05, 0.03]
-    velocity_mps: [0.44, 0.1, 0.12]
+  throw:
+    aim_m: [0.5, -0.3, 0.35]          # nominal catching point (imacatch pose-capacity --search --y -0.3)
+    bearing_deg: -31.0                # aim -> thrower: radial, away from the robot's base
+    distance_m: [1.5, 2.5]
+    distance_from: base               # from the robot's base (the thrower "1.5-2.5 m away"); aim: from the aim point
+    release_height_m: [0.9, 1.1]
+    apex_above_release_m: [0.1, 0.4]
+    lateral_m: 0.3
+    along_m: 0.05
 
 ft_sensor:
   noise_force_N: 0.0
@@ -50,7 +51,7 @@ poc:                    # paper sec:exp:robotparams, multi-axis values
 
 robot:
   safety: true
-  q0_rad: [-1.754404, 0.995841, 1.165251, -1.806890, 2.100256, 1.105038, -1.677807]
+  q0_rad: [0.633045, 1.107664, -1.344527, -2.003017, -1.924175, 1.192441, -1.498597]  # (0.5, -0.3, 0.47): pose-capacity --search --y -0.3
 
 controller:             # the HQP catching controller (sec:method_hqp)
   # CLIK rhs += f * xdot_d. eq:min_kyn_clik as printed (f = 0) lags a moving reference by
@@ -58,14 +59,18 @@ controller:             # the HQP catching controller (sec:method_hqp)
   velocity_feedforward: 1.0
 
 planner:
-  orient_basket: true     # the basket normal against the predicted incoming velocity at t_c
+  orient_basket: true     # the basket normal against the predicted incoming velocity at t_c (false: horizontal)
   interpolation: linear   # 100 Hz plan -> 1 kHz reference: linear (default) | euler
   fp_profile: step        # FP: the reference steps to the predicted point (paper) | time_optimal
 
 perception:
-  mode: events
+  mode: events            # direct: noisy 3-D positions at 500 Hz (rate_hz, noise_m)
   camera: drop_cam
-  cameras: 2              # two event cameras (stereo_* keys: defaults, scenario.hpp)
+  cameras: 2              # A across the throw, B behind the thrower
+  stereo_a_position_m: [2.9, 1.4, 1.2]
+  stereo_b_position_m: [3.8, -2.3, 1.3]
+  stereo_target_m: [1.2, -0.75, 0.8]   # mid-path of the throws
+  stereo_calibration_half_extent_m: 0.8
   event_scene: full # events: full = robot, basket, ball and floor in the event stream; ball = the ball alone (faster)
   rate_hz: 500
   noise_m: 0.002

@@ -15,10 +15,13 @@
 // 16 seeded throws randomised like the paper's (DESIGN.md: the Kalman guess [p_z, pdot_z, p_y,
 // pdot_y] = [0.3, 1, -1.6, 2.5]; the throws rose to 0.84-0.98 m and travelled 1.02-1.12 m in y):
 // release at y in [-1.7, -1.5] m, z in [0.25, 0.45] m, apex and travel drawn in those ranges.
-// Throw3DFacing (issue 18): the same throws with a lateral velocity in +-0.44 m/s (throw-3d.yaml)
+// Throw3DFacing (issue 18): the same throws with a lateral velocity in +-0.44 m/s (throw-3d-lateral.yaml)
 // and the basket facing the ball (planning::to_facing_catch_target, tilt <= 45 degrees): the
 // orientation axes are planned too instead of resting at 0. Throw3DFacing64: 64 more such throws
 // (another seed). Thrower3DFacing: 64 throws from 1.5-2.5 m (thrower_throws below).
+// Throw3DConfigFacing: 64 throws of configs/throw-3d.yaml (the thrower 1.5-2.5 m from the robot,
+// experiment::draw_throw / aimed_throw with the config's ranges), from its start (0.5, -0.3, 0.47).
+#include "imacatch/experiment/thrower.hpp"
 #include "imacatch/planning/catch_target.hpp"
 #include "imacatch/planning/reference_interpolator.hpp"
 #include "imacatch/planning/velocity_matching_planner.hpp"
@@ -69,8 +72,9 @@ std::vector<Flight> paper_like_throws(int count, unsigned seed, double lateral_m
   return out;
 }
 
-// Throws from a thrower 1.5-2.5 m away (throw-3d-thrower.yaml's range): released at 0.9-1.1 m
-// from a point at that distance and an azimuth of +-30 degrees about -y of an aim point within
+// Throws from a thrower 1.5-2.5 m from the aim point (configs/throw-3d.yaml before its distance
+// was read from the robot; a harder set than the config's now): released at 0.9-1.1 m from a
+// point at that distance and an azimuth of +-30 degrees about -y of an aim point within
 // +-0.2 m of the basket's start (x, y), flight times 0.45-0.8 s.
 std::vector<Flight> thrower_throws(int count, unsigned seed) {
   std::mt19937 rng(seed);
@@ -87,6 +91,19 @@ std::vector<Flight> thrower_throws(int count, unsigned seed) {
   return out;
 }
 
+// The throws of configs/throw-3d.yaml: its `ball.throw` ranges, seeds seed0 .. seed0 + count - 1.
+std::vector<Flight> config_thrower_throws(int count, std::uint64_t seed0) {
+  imacatch::experiment::ThrowerScenario t;  // its defaults are the config's ranges; the distance from the base as there
+  t.enabled = true;
+  t.distance_from = imacatch::experiment::ThrowerScenario::From::base;
+  std::vector<Flight> out;
+  for (int n = 0; n < count; ++n) {
+    const auto r = imacatch::experiment::aimed_throw(t, imacatch::experiment::draw_throw(t, seed0 + n), 0.031, kG);
+    out.push_back(Flight{r.position_m, r.velocity_mps});
+  }
+  return out;
+}
+
 // The target the pipeline gives the planner: horizontal (the paper) or facing the ball.
 CatchTarget target_of(const Flight& f, double t, bool facing) {
   const CatchTarget c = f.target(t);
@@ -99,7 +116,8 @@ CatchTarget target_of(const Flight& f, double t, bool facing) {
   return to_facing_catch_target(p, 0.7854, 0.031);
 }
 
-void run(benchmark::State& state, const std::vector<Flight>& flights, bool facing = false) {
+void run(benchmark::State& state, const std::vector<Flight>& flights, bool facing = false,
+         const Eigen::Vector3d& start = Eigen::Vector3d(0.45, 0.0, 0.47)) {
   const PlannerConfig cfg;
   VelocityMatchingPlanner vm(cfg);
   ReferenceInterpolator interp(cfg.T_max, cfg.limits.a_max);
@@ -112,7 +130,7 @@ void run(benchmark::State& state, const std::vector<Flight>& flights, bool facin
                       std::numeric_limits<double>::infinity());
   }
   ReferenceState s0;
-  s0.x << 0.45, 0.0, 0.47, 0.0, 0.0, 0.0;
+  s0.x << start.x(), start.y(), start.z(), 0.0, 0.0, 0.0;
   std::size_t fi = 0;
   int k = 0, max_T = 0;
   interp.reset(s0);
@@ -185,11 +203,15 @@ void BM_VmPlannerSolve_Throw3DFacing64(benchmark::State& state) {  // 64 more la
 void BM_VmPlannerSolve_Thrower3DFacing(benchmark::State& state) {
   run(state, thrower_throws(64, 11), /*facing=*/true);
 }
+void BM_VmPlannerSolve_Throw3DConfigFacing(benchmark::State& state) {
+  run(state, config_thrower_throws(64, 1), /*facing=*/true, Eigen::Vector3d(0.5, -0.3, 0.47));
+}
 BENCHMARK(BM_VmPlannerSolve_Drop1D)->UseManualTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_VmPlannerSolve_Throw2D)->UseManualTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_VmPlannerSolve_Throw2DRandom)->UseManualTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_VmPlannerSolve_Throw3DFacing)->UseManualTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_VmPlannerSolve_Throw3DFacing64)->UseManualTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_VmPlannerSolve_Thrower3DFacing)->UseManualTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_VmPlannerSolve_Throw3DConfigFacing)->UseManualTime()->Unit(benchmark::kMicrosecond);
 
 }  // namespace

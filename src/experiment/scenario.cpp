@@ -178,6 +178,9 @@ void read_thrower(YamlReader& b, ThrowerScenario& t) {
   t.aim_m = r.vector("aim_m", v3(t.aim_m), -3.0, 3.0);
   t.bearing_deg = r.number("bearing_deg", t.bearing_deg, -180.0, 180.0);
   t.distance_m = r.vector("distance_m", Eigen::VectorXd(t.distance_m), 0.3, 10.0);
+  const std::string from = r.choice("distance_from", t.distance_from == ThrowerScenario::From::base ? "base" : "aim",
+                                    {"aim", "base"});
+  t.distance_from = from == "base" ? ThrowerScenario::From::base : ThrowerScenario::From::aim;
   t.release_height_m = r.vector("release_height_m", Eigen::VectorXd(t.release_height_m), 0.0, 3.0);
   t.apex_above_release_m = r.vector("apex_above_release_m", Eigen::VectorXd(t.apex_above_release_m), 0.0, 3.0);
   t.lateral_m = r.number("lateral_m", t.lateral_m, 0.0, 1.0);
@@ -263,6 +266,13 @@ void check_thrower(const Scenario& s, const std::string& source) {
                         "[" + std::to_string(r(0)) + ", " + std::to_string(r(1)) + "] must be [low, high] with low <= high");
   };
   ordered(t.distance_m, "distance_m");
+  // From the base, the nearest thrower must stand beyond the aim point (0.3 m at least, as the
+  // shortest distance from the aim).
+  const double s_min = offset_along_bearing(t, t.distance_m(0));
+  if (!(s_min >= 0.3))
+    throw ConfigError(ErrorSite::in_file(source, "ball.throw.distance_m"),
+                      "the nearest thrower (" + std::to_string(t.distance_m(0)) +
+                          " m from the base) must stand at least 0.3 m beyond the aim point along ball.throw.bearing_deg");
   ordered(t.release_height_m, "release_height_m");
   ordered(t.apex_above_release_m, "apex_above_release_m");
   if (t.release_height_m(0) <= t.aim_m.z() + s.ball.radius_m)

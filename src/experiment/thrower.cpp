@@ -21,13 +21,29 @@ ThrowDraw draw_throw(const ThrowerScenario& t, std::uint64_t seed) {
   return d;
 }
 
-ThrowRelease aimed_throw(const ThrowerScenario& t, const ThrowDraw& d, double ball_radius_m, double g_mps2) {
+namespace {
+Eigen::Vector2d bearing_direction(const ThrowerScenario& t) {
   const double b = t.bearing_deg * M_PI / 180.0;
-  const Eigen::Vector2d out(std::cos(b), std::sin(b)), across(-std::sin(b), std::cos(b));
+  return {std::cos(b), std::sin(b)};
+}
+}  // namespace
+
+double offset_along_bearing(const ThrowerScenario& t, double distance_m) {
+  if (t.distance_from == ThrowerScenario::From::aim) return distance_m;
+  // |a + s o|^2 = D^2  ->  s^2 + 2 (a.o) s + |a|^2 - D^2 = 0, the larger root.
+  const Eigen::Vector2d a = t.aim_m.head<2>(), o = bearing_direction(t);
+  const double p = a.dot(o), disc = p * p - a.squaredNorm() + distance_m * distance_m;
+  if (disc < 0.0) return std::nan("");
+  const double s = -p + std::sqrt(disc);
+  return s >= 0.0 ? s : std::nan("");
+}
+
+ThrowRelease aimed_throw(const ThrowerScenario& t, const ThrowDraw& d, double ball_radius_m, double g_mps2) {
+  const Eigen::Vector2d out = bearing_direction(t), across(-out.y(), out.x());
   ThrowRelease r;
   r.target_m.head<2>() = t.aim_m.head<2>() + d.lateral_m * across - d.along_m * out;
   r.target_m.z() = t.aim_m.z() + ball_radius_m;
-  r.position_m.head<2>() = t.aim_m.head<2>() + d.distance_m * out;
+  r.position_m.head<2>() = t.aim_m.head<2>() + offset_along_bearing(t, d.distance_m) * out;
   r.position_m.z() = d.release_height_m;
   const double vz0 = std::sqrt(2.0 * g_mps2 * d.apex_m);
   const double drop = r.position_m.z() - r.target_m.z();

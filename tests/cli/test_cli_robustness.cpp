@@ -411,7 +411,7 @@ TEST(Issue15Cli, Case10HelpProgressAndPaths) {
 // compare's paths.png adds a top view (x-y) beside the side view (y-z).
 TEST(Issue15Cli, Case10bThreeDimensionalReportAndPaths) {
   const fs::path d = scratch("c10b");
-  const std::string t3 = (imacatch::test::config_dir() / "throw-3d.yaml").string();
+  const std::string t3 = (imacatch::test::config_dir() / "throw-3d-lateral.yaml").string();
   const std::string fast = " --set perception.mode=direct --set duration_s=0.8 --set seed=3";
   const Result run = imacatch("run " + t3 + fast + " --out " + q(d / "run"));
   ASSERT_TRUE(fs::exists(d / "run" / "report.gp")) << run.out;

@@ -248,13 +248,26 @@ TEST(Scenario, StereoAndRedundancyKeysParseAndValidate) {
   EXPECT_NE(e.find("catch.capture_radius_m: -0.01 is out of range"), std::string::npos) << e;
   e = error_of("testbed:\n  basket_half_size_m: 0.08\n");  // the default radius 0.018 m fits, and is kept
   EXPECT_EQ(e, "") << e;
-  const Scenario t = load_scenario((imacatch::test::config_dir() / "throw-3d.yaml").string());
+  const Scenario t = load_scenario((imacatch::test::config_dir() / "throw-3d-lateral.yaml").string());
   EXPECT_EQ(t.perception.cameras, 2);
   EXPECT_EQ(t.estimator.filter, "3d");
   EXPECT_DOUBLE_EQ(t.ball.randomize_velocity_mps.x(), 0.44);
   EXPECT_FALSE(t.ball.thrower.enabled);
-  const Scenario th = load_scenario((imacatch::test::config_dir() / "throw-3d-thrower.yaml").string());
+  const Scenario th = load_scenario((imacatch::test::config_dir() / "throw-3d.yaml").string());
   ASSERT_TRUE(th.ball.thrower.enabled);
+  EXPECT_EQ(th.ball.thrower.distance_from, ThrowerScenario::From::base);  // 1.5-2.5 m from the robot
+  EXPECT_EQ(th.perception.mode, "events");
+  EXPECT_EQ(th.perception.cameras, 2);
+  {  // bench_planning's Throw3DConfigFacing draws the config's throws from ThrowerScenario's defaults
+    const ThrowerScenario def;
+    EXPECT_EQ(th.ball.thrower.aim_m, def.aim_m);
+    EXPECT_EQ(th.ball.thrower.bearing_deg, def.bearing_deg);
+    EXPECT_EQ(th.ball.thrower.distance_m, def.distance_m);
+    EXPECT_EQ(th.ball.thrower.release_height_m, def.release_height_m);
+    EXPECT_EQ(th.ball.thrower.apex_above_release_m, def.apex_above_release_m);
+    EXPECT_EQ(th.ball.thrower.lateral_m, def.lateral_m);
+    EXPECT_EQ(th.ball.thrower.along_m, def.along_m);
+  }
   EXPECT_DOUBLE_EQ(th.ball.thrower.distance_m(0), 1.5);
   EXPECT_DOUBLE_EQ(th.ball.thrower.distance_m(1), 2.5);
   EXPECT_DOUBLE_EQ(th.ball.thrower.lateral_m, 0.3);
@@ -269,6 +282,11 @@ TEST(Scenario, StereoAndRedundancyKeysParseAndValidate) {
   EXPECT_NE(e.find("above the catching plane"), std::string::npos) << e;
   e = error_of("ball:\n  throw:\n    lateral_m: 0.2\n");
   EXPECT_NE(e.find("ball.throw: replaces the release state"), std::string::npos) << e;
+  e = error_of(thr + "    distance_from: robot\n");
+  EXPECT_NE(e.find("ball.throw.distance_from"), std::string::npos) << e;
+  e = error_of(thr + "    distance_from: base\n    distance_m: [0.6, 2.5]\n");  // the aim is 0.58 m out
+  EXPECT_NE(e.find("ball.throw.distance_m"), std::string::npos) << e;
+  EXPECT_NE(e.find("beyond the aim point"), std::string::npos) << e;
   e = error_of(thr + "    distance_m: [1.5]\n");
   EXPECT_NE(e.find("ball.throw.distance_m"), std::string::npos) << e;
   EXPECT_EQ(error_of(thr + "    distance_m: [1.0, 1.2]\n"), "");

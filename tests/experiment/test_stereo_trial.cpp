@@ -21,7 +21,7 @@ using namespace imacatch;
 // tests guard against came at ~0.9 s) keeps the tests short.
 experiment::Scenario throw3d(std::vector<std::pair<std::string, std::string>> ov) {
   ov.insert(ov.begin(), {"duration_s", "1.5"});
-  return experiment::load_scenario((test::config_dir() / "throw-3d.yaml").string(), ov);
+  return experiment::load_scenario((test::config_dir() / "throw-3d-lateral.yaml").string(), ov);
 }
 
 // The estimate's error (estimate - truth) `lead_s` before the first contact; NaN without one.

@@ -67,6 +67,31 @@ TEST(Thrower, TheReleaseStateLandsOnTheDrawnTarget) {
   }
 }
 
+// distance_from = base: the thrower stands `distance` from the robot's base (the world z axis),
+// on the bearing line beyond the aim point; the ball still lands on the drawn target.
+TEST(Thrower, FromTheBaseTheReleaseIsTheDrawnDistanceFromTheRobot) {
+  ThrowerScenario t = paper_like();
+  t.distance_from = ThrowerScenario::From::base;
+  const double b = t.bearing_deg * M_PI / 180.0;
+  const Eigen::Vector2d out(std::cos(b), std::sin(b));
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    const ThrowDraw d = draw_throw(t, seed);
+    const ThrowRelease r = aimed_throw(t, d, kRadius, kG);
+    EXPECT_NEAR(r.position_m.head<2>().norm(), d.distance_m, 1e-12) << "seed " << seed;
+    const Eigen::Vector2d rel = r.position_m.head<2>() - t.aim_m.head<2>();
+    EXPECT_NEAR(rel.normalized().dot(out), 1.0, 1e-12);  // on the bearing, beyond the aim
+    // The default aim (0.5, -0.3) lies almost on the radial line of bearing -31 deg: the thrower
+    // is the aim's 0.583 m from the base nearer than with distance_from = aim.
+    EXPECT_NEAR(rel.norm(), d.distance_m - t.aim_m.head<2>().norm(), 1e-3);
+    const Flight f = integrate(r, t.aim_m.z() + kRadius);
+    EXPECT_LT((f.crossing - r.target_m).norm(), 1e-4) << "seed " << seed;
+  }
+  // A distance shorter than the aim's from the base has no thrower beyond the aim point.
+  EXPECT_TRUE(std::isnan(offset_along_bearing(t, 0.3)));
+  t.distance_from = ThrowerScenario::From::aim;
+  EXPECT_EQ(offset_along_bearing(t, 0.3), 0.3);
+}
+
 TEST(Thrower, DrawsCoverTheirRangesAndRepeatPerSeed) {
   const ThrowerScenario t = paper_like();
   double dmin = 1e9, dmax = -1e9, lmin = 1e9, lmax = -1e9, amin = 1e9, amax = -1e9;
