@@ -3,18 +3,21 @@
 # point; every seed draws the distance, the release height, the apex above the release and the
 # aim's offsets (lateral +-0.30 m across the throw, +-0.05 m along it) uniformly in the ranges of
 # `ball.throw` (experiment/thrower.hpp), and the release velocity follows: the ball's centre
-# crosses the catching plane (0.35 m + radius) exactly at the offset aim point. The thrower
+# crosses the catching plane (0.35 m + radius) exactly at the offset aim point. The release
+# height and apex are the paper's throws' (released near z = 0.3 m, its Kalman guess; apex
+# 0.84-0.98 m): the thrower throws as the paper's did, from further away. The thrower
 # stands on the radial line through the aim point (bearing -31 deg), 0.92-1.92 m beyond it, so
 # the lateral spread is tangential to the robot (joint 1 covers it) and the along-throw spread
 # radial, where the Panda's speed capacity falls off fast (imacatch pose-capacity --search:
-# score >= 0.73 for x 0.35-0.65 m at y = -0.3 m, none beyond 0.75 m). Any ballistic throw from
-# there arrives fast (README "3-D catching": the physics of the arrival speed).
+# score >= 0.73 for x 0.35-0.65 m at y = -0.3 m, none beyond 0.75 m). The throws arrive at
+# 3.3-4.4 m/s (README "3-D catching": the physics of the arrival speed).
 # Perception: two event cameras (each its own EROS + PUCK, 3x4 pinhole calibrations fitted on 30
-# noisy pairs, fused by triangulation) into the 3-D Kalman filter with gravity input. Placement
-# (README "3-D catching"): A across the throw and B behind the thrower, 81 deg apart at the
-# stereo target, which is mid-path (also where PUCK's ball radius is taken); the calibration cube
-# (half size 0.8 m) spans the farthest throw's 1.64 m run in x. The lateral throws of the paper's
-# y-z geometry are configs/throw-3d-lateral.yaml.
+# noisy pairs, fused by triangulation) into the 3-D Kalman filter with gravity input. Placement by
+# scripts/stereo_placement.py (README "3-D catching"): every flight point inside 0.85 of both
+# images, never seen against the grey floor, rays meeting at 70-110 deg at the target (the
+# flights' bounding-box centre, also where PUCK's ball radius is taken), the nearest such pair.
+# The calibration cube (half size 0.8 m) spans the farthest throw's 1.64 m run in x. The lateral
+# throws of the paper's y-z geometry are configs/throw-3d-lateral.yaml.
 scenario: throw-3d
 method: VM-VIC
 duration_s: 2.5
@@ -33,8 +36,8 @@ ball:
     bearing_deg: -31.0                # aim -> thrower: radial, away from the robot's base
     distance_m: [1.5, 2.5]
     distance_from: base               # from the robot's base (the thrower "1.5-2.5 m away"); aim: from the aim point
-    release_height_m: [0.9, 1.1]
-    apex_above_release_m: [0.1, 0.4]
+    release_height_m: [0.27, 0.33]    # the paper's throws: released near z = 0.3 m (its Kalman guess) ...
+    apex_above_release_m: [0.55, 0.65] # ... rising to 0.84-0.98 m (here 0.82-0.98 m)
     lateral_m: 0.3
     along_m: 0.05
 
@@ -66,10 +69,10 @@ planner:
 perception:
   mode: events            # direct: noisy 3-D positions at 500 Hz (rate_hz, noise_m)
   camera: drop_cam
-  cameras: 2              # A across the throw, B behind the thrower
-  stereo_a_position_m: [2.9, 1.4, 1.2]
-  stereo_b_position_m: [3.8, -2.3, 1.3]
-  stereo_target_m: [1.2, -0.75, 0.8]   # mid-path of the throws
+  cameras: 2              # A beyond the thrower's side, B beside the robot (scripts/stereo_placement.py)
+  stereo_a_position_m: [2.5, -2.0, 0.3]
+  stereo_b_position_m: [-0.75, -1.5, 0.5]
+  stereo_target_m: [1.23, -0.66, 0.62]  # the flights' bounding-box centre
   stereo_calibration_half_extent_m: 0.8
   event_scene: full # events: full = robot, basket, ball and floor in the event stream; ball = the ball alone (faster)
   rate_hz: 500

@@ -275,9 +275,12 @@ void check_thrower(const Scenario& s, const std::string& source) {
                           " m from the base) must stand at least 0.3 m beyond the aim point along ball.throw.bearing_deg");
   ordered(t.release_height_m, "release_height_m");
   ordered(t.apex_above_release_m, "apex_above_release_m");
-  if (t.release_height_m(0) <= t.aim_m.z() + s.ball.radius_m)
+  // The ball must come down through the catching plane: every throw's apex above it (a release
+  // below the plane, as the paper's throws from z = 0.3 m, rises through it first).
+  const double lowest_apex = t.release_height_m(0) + t.apex_above_release_m(0);
+  if (lowest_apex <= t.aim_m.z() + s.ball.radius_m)
     throw ConfigError(ErrorSite::in_file(source, "ball.throw.release_height_m"),
-                      "the lowest release (" + std::to_string(t.release_height_m(0)) +
+                      "the lowest apex (lowest release + lowest apex_above_release_m = " + std::to_string(lowest_apex) +
                           " m) must be above the catching plane (aim_m z + ball.radius_m = " +
                           std::to_string(t.aim_m.z() + s.ball.radius_m) + " m)");
   if (s.ball.release_over_basket || !s.ball.randomize_position_m.isZero() || !s.ball.randomize_velocity_mps.isZero())

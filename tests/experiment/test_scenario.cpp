@@ -277,7 +277,7 @@ TEST(Scenario, StereoAndRedundancyKeysParseAndValidate) {
   e = error_of(thr + "    distance_m: [2.5, 1.5]\n");
   EXPECT_NE(e.find("ball.throw.distance_m"), std::string::npos) << e;
   EXPECT_NE(e.find("low <= high"), std::string::npos) << e;
-  e = error_of(thr + "    release_height_m: [0.3, 1.0]\n");
+  e = error_of(thr + "    release_height_m: [0.2, 1.0]\n    apex_above_release_m: [0.1, 0.4]\n");
   EXPECT_NE(e.find("ball.throw.release_height_m"), std::string::npos) << e;
   EXPECT_NE(e.find("above the catching plane"), std::string::npos) << e;
   e = error_of("ball:\n  throw:\n    lateral_m: 0.2\n");

@@ -92,6 +92,28 @@ TEST(Thrower, FromTheBaseTheReleaseIsTheDrawnDistanceFromTheRobot) {
   EXPECT_EQ(offset_along_bearing(t, 0.3), 0.3);
 }
 
+// The default releases (0.27-0.33 m) are below the catching plane (0.381 m): the ball rises
+// through it and is aimed at its descending crossing; a high release (0.9-1.1 m, apex +0.1-0.4 m)
+// lands there too.
+TEST(Thrower, ReleasesBelowOrAboveThePlaneCrossItDescendingAtTheTarget) {
+  for (bool high : {false, true}) {
+    ThrowerScenario t = paper_like();
+    if (high) {
+      t.release_height_m = Eigen::Vector2d(0.9, 1.1);
+      t.apex_above_release_m = Eigen::Vector2d(0.1, 0.4);
+    }
+    for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+      const ThrowDraw d = draw_throw(t, seed);
+      const ThrowRelease r = aimed_throw(t, d, kRadius, kG);
+      EXPECT_EQ(r.position_m.z() < t.aim_m.z() + kRadius, !high);
+      const Flight f = integrate(r, t.aim_m.z() + kRadius);
+      EXPECT_LT((f.crossing - r.target_m).norm(), 1e-4) << "seed " << seed;
+      EXPECT_NEAR(f.t, r.flight_time_s, 1e-4) << "seed " << seed;
+      EXPECT_NEAR(f.apex_z - r.position_m.z(), d.apex_m, 1e-4) << "seed " << seed;
+    }
+  }
+}
+
 TEST(Thrower, DrawsCoverTheirRangesAndRepeatPerSeed) {
   const ThrowerScenario t = paper_like();
   double dmin = 1e9, dmax = -1e9, lmin = 1e9, lmax = -1e9, amin = 1e9, amax = -1e9;
@@ -112,8 +134,8 @@ TEST(Thrower, DrawsCoverTheirRangesAndRepeatPerSeed) {
   EXPECT_LE(lmax, 0.3);
   EXPECT_LT(lmin, -0.29);
   EXPECT_GT(lmax, 0.29);
-  EXPECT_GE(amin, 0.1);
-  EXPECT_LE(amax, 0.4);
+  EXPECT_GE(amin, 0.55);
+  EXPECT_LE(amax, 0.65);
   const ThrowDraw a = draw_throw(t, 7), b = draw_throw(t, 7), c = draw_throw(t, 8);
   EXPECT_EQ(a.distance_m, b.distance_m);
   EXPECT_EQ(a.lateral_m, b.lateral_m);
@@ -122,8 +144,8 @@ TEST(Thrower, DrawsCoverTheirRangesAndRepeatPerSeed) {
   nominal.draw = false;
   const ThrowDraw n = draw_throw(nominal, 7);
   EXPECT_DOUBLE_EQ(n.distance_m, 2.0);
-  EXPECT_DOUBLE_EQ(n.release_height_m, 1.0);
-  EXPECT_DOUBLE_EQ(n.apex_m, 0.25);
+  EXPECT_DOUBLE_EQ(n.release_height_m, 0.30);
+  EXPECT_DOUBLE_EQ(n.apex_m, 0.60);
   EXPECT_EQ(n.lateral_m, 0.0);
   EXPECT_EQ(n.along_m, 0.0);
 }

@@ -11,7 +11,8 @@
 // ball's centre crosses the catching plane z = aim.z + ball radius, descending, exactly there:
 //   vz0 = sqrt(2 g apex),  tau = (vz0 + sqrt(vz0^2 + 2 g (z_r - z_p))) / g,
 //   v_xy = (target_xy - release_xy) / tau.
-// Every seed draws distance, release height and apex uniformly in their ranges and lateral,
+// The release may be below the catching plane (the ball rises through it first); every apex is
+// above it (scenario validation). Every seed draws distance, release height and apex uniformly in their ranges and lateral,
 // along uniformly in [-max, +max]; the arrival speed follows from them.
 #include <cstdint>
 
@@ -27,8 +28,10 @@ struct ThrowerScenario {
   Eigen::Vector2d distance_m{1.5, 2.5};      // horizontal, to the release point from distance_from
   enum class From { aim, base };
   From distance_from = From::aim;            // ball.throw.distance_from: aim | base
-  Eigen::Vector2d release_height_m{0.9, 1.1};
-  Eigen::Vector2d apex_above_release_m{0.1, 0.4};
+  // The paper's throws (sec:exp3D; throw-2d.yaml): released near z = 0.3 m (its Kalman guess),
+  // apex 0.84-0.98 m; here 0.27-0.33 m and 0.55-0.65 m above it (apex 0.82-0.98 m).
+  Eigen::Vector2d release_height_m{0.27, 0.33};
+  Eigen::Vector2d apex_above_release_m{0.55, 0.65};
   double lateral_m = 0.3;                    // aim offset across the throw, uniform +-
   double along_m = 0.05;                     // aim offset along the throw, uniform +-
 };
