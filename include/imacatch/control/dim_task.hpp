@@ -64,7 +64,7 @@ namespace imacatch::control {
 // 1994). Each is the weighted minimum-norm solution qdot of J qdot = u for a weight W, and w_fd =
 // |M J^+ u|^2 is the squared joint momentum of that solution:
 //   dynamic   W = M   (minimum kinetic energy: J^+ = M^-1 J^T Lambda, the dynamically consistent
-//                      inverse) -> w_fd = |J^T Lambda u|^2. The default of earlier sessions.
+//                      inverse) -> w_fd = |J^T Lambda u|^2. The default.
 //   momentum  W = M^2 (minimum joint-momentum norm: J^+ = M^-2 J^T (J M^-2 J^T)^-1)
 //                      -> w_fd = u^T (J M^-2 J^T)^-1 u, the inverse of the paper's own dynamic
 //                      impact ellipsoid u^T J M^-2 J^T u <= 1 (eq:dyn_impact_ellipsoid) along u:

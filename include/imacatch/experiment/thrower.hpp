@@ -12,7 +12,8 @@
 //   vz0 = sqrt(2 g apex),  tau = (vz0 + sqrt(vz0^2 + 2 g (z_r - z_p))) / g,
 //   v_xy = (target_xy - release_xy) / tau.
 // The release may be below the catching plane (the ball rises through it first); every apex is
-// above it (scenario validation). Every seed draws distance, release height and apex uniformly in their ranges and lateral,
+// above it (scenario validation). Every seed draws distance, release height and apex uniformly
+// in their ranges and lateral,
 // along uniformly in [-max, +max]; the arrival speed follows from them.
 #include <cstdint>
 
