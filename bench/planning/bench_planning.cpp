@@ -20,7 +20,9 @@
 // orientation axes are planned too instead of resting at 0. Throw3DFacing64: 64 more such throws
 // (another seed). Thrower3DFacing: 64 throws from 1.5-2.5 m (thrower_throws below).
 // Throw3DConfigFacing: 64 throws of configs/throw-3d.yaml (the thrower 1.5-2.5 m from the robot,
-// experiment::draw_throw / aimed_throw with the config's ranges), from its start (0.5, -0.3, 0.47).
+// experiment::draw_throw / aimed_throw with the config's ranges, seeds 1-64), from its start
+// (0.5, -0.3, 0.47); Throw3DConfigFacing256: 256 more (seeds 1001-1256), not used to design the
+// first-plan warm starts.
 #include "imacatch/experiment/thrower.hpp"
 #include "imacatch/planning/catch_target.hpp"
 #include "imacatch/planning/reference_interpolator.hpp"
@@ -206,6 +208,9 @@ void BM_VmPlannerSolve_Thrower3DFacing(benchmark::State& state) {
 void BM_VmPlannerSolve_Throw3DConfigFacing(benchmark::State& state) {
   run(state, config_thrower_throws(64, 1), /*facing=*/true, Eigen::Vector3d(0.5, -0.3, 0.47));
 }
+void BM_VmPlannerSolve_Throw3DConfigFacing256(benchmark::State& state) {  // 256 more, seeds 1001-1256
+  run(state, config_thrower_throws(256, 1001), /*facing=*/true, Eigen::Vector3d(0.5, -0.3, 0.47));
+}
 BENCHMARK(BM_VmPlannerSolve_Drop1D)->UseManualTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_VmPlannerSolve_Throw2D)->UseManualTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_VmPlannerSolve_Throw2DRandom)->UseManualTime()->Unit(benchmark::kMicrosecond);
@@ -213,5 +218,6 @@ BENCHMARK(BM_VmPlannerSolve_Throw3DFacing)->UseManualTime()->Unit(benchmark::kMi
 BENCHMARK(BM_VmPlannerSolve_Throw3DFacing64)->UseManualTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_VmPlannerSolve_Thrower3DFacing)->UseManualTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_VmPlannerSolve_Throw3DConfigFacing)->UseManualTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_VmPlannerSolve_Throw3DConfigFacing256)->UseManualTime()->Unit(benchmark::kMicrosecond);
 
 }  // namespace

@@ -102,6 +102,27 @@ std::array<qp::AxisPlannerQp, 6> make_qps(const PlannerConfig& c) {
 }
 }  // namespace
 
+// The warm start of an axis's first plan (no working set yet), after try_closed_form(p, clip)
+// refused: the guesses in the order of how closely they are known to hold. (1) The envelope when
+// it is the only feasible sequence ending at the best reachable velocity: then it is the optimum.
+// (2) The descent, rest and climb at a box side (box_climb_guess). (3) The closed form's line,
+// settled on its clip pattern but cutting the velocity or position box, clipped to the velocity
+// box: the optimum's working set but for the rows it cuts and the ramps next to them. (4) Any
+// envelope in the box, an arbitrary feasible sequence. (5) Cold, from the unconstrained optimum.
+// Measured (the 64 throws of BM_VmPlannerSolve_Throw3DConfigFacing, each tick the fastest of 30
+// replays):
+// thrower flight 7's y axis (a reversal: 0.23 m back, +1.03 m/s, v_max 1 m/s, the velocity box
+// cut in mid-course) took 9 working-set solves and 33 us from (4), 2 and 14 us from (3).
+void VelocityMatchingPlanner::first_plan_warm_start(int a) noexcept {
+  const qp::AxisPlannerProblem& p = problems_[a];
+  auto guessed = [&] { qps_[a].guess_working_set(p, guess_.head(p.T)); };
+  if (envelope_guess(p, guess_, /*only_unique=*/true, /*only_in_box=*/true)) return guessed();
+  if (box_climb_guess(p, guess_)) return guessed();
+  if (qps_[a].guess_relaxed_working_set(p)) return;
+  if (envelope_guess(p, guess_, /*only_unique=*/false, /*only_in_box=*/true)) return guessed();
+  qps_[a].reset_warm_start();  // cold: from the unconstrained optimum, sweeps first
+}
+
 VelocityMatchingPlanner::VelocityMatchingPlanner(const PlannerConfig& config)
     : cfg_(config), qps_(make_qps(config)) {
   plan_.v.setZero(6, cfg_.T_max);
@@ -194,11 +215,13 @@ PlanStatus VelocityMatchingPlanner::plan(const ReferenceState& now, const CatchT
       if (qps_[a].try_closed_form(p, /*clip=*/!has_plan_)) {
         o.status = qp::Status::optimal;
       } else {
-        if (envelope_guess(p, guess_, /*only_unique=*/has_plan_, /*only_in_box=*/true) ||
-            (!has_plan_ && box_climb_guess(p, guess_))) {
-          qps_[a].guess_working_set(p, guess_.head(T));
-        } else if (!has_plan_) {
-          qps_[a].reset_warm_start();  // cold: from the unconstrained optimum, sweeps first
+        if (has_plan_) {
+          // A re-plan keeps the last tick's working set unless the envelope is the only choice.
+          if (envelope_guess(p, guess_, /*only_unique=*/true, /*only_in_box=*/true)) {
+            qps_[a].guess_working_set(p, guess_.head(T));
+          }
+        } else {
+          first_plan_warm_start(a);
         }
         o.status = qps_[a].solve(p, /*closed_form=*/false);
       }

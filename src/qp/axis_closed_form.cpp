@@ -238,9 +238,9 @@ bool bang_bang(const AxisPlannerProblem& p, double& alpha, double& beta, Clip& c
   return false;
 }
 
-// One pass over the samples (the terminal sample exactly on its bound when pinned) and the
-// planner cost; false at the first inequality row it violates (exact, no tolerance; the pinned
-// terminal velocity row excluded).
+// One pass over the samples (the terminal sample exactly on its bound when pinned): v and the
+// planner cost; false if the line violates an inequality row (exact, no tolerance; the pinned
+// terminal velocity row excluded). v is written in full either way.
 bool evaluate(const AxisPlannerProblem& p, int side, const Clip& c, double alpha, double beta,
               Eigen::Ref<Eigen::VectorXd> v, double& cost) {
   const double x_lo = bounded(p.x_min) ? p.x_min : -kInfinity;
@@ -249,6 +249,7 @@ bool evaluate(const AxisPlannerProblem& p, int side, const Clip& c, double alpha
   const double dv = bounded(p.a_max) ? p.dt * p.a_max : kInfinity;
   const int T = p.T;
   double prev = p.v_prev, x = p.x0, acc2 = 0.0;
+  bool ok = true;
   for (int i = 0; i < T; ++i) {
     const bool last = i + 1 == T;
     const double ai = i < c.n1 ? c.c1 : i >= T - c.n2 ? c.c2 : alpha - beta * i;
@@ -257,15 +258,14 @@ bool evaluate(const AxisPlannerProblem& p, int side, const Clip& c, double alpha
     x += p.dt * vi;
     // A clipped sample sits on its bound up to the round-off of prev + a_i (and the pinned last
     // sample up to that of the sum): 1e-12 relative, far below the solvers' 1e-10.
-    const bool ok = std::abs(a) <= dv * (1.0 + 1e-12) && ((last && side != 0) || std::abs(vi) <= v_lim) &&
-                    (last || (x >= x_lo && x <= x_up));
-    if (!ok) return false;  // not a KKT point of this working set
+    ok = ok && std::abs(a) <= dv * (1.0 + 1e-12) && ((last && side != 0) || std::abs(vi) <= v_lim) &&
+         (last || (x >= x_lo && x <= x_up));  // otherwise not a KKT point of this working set
     v[i] = vi;
     acc2 += a * a;
     prev = vi;
   }
   cost = 0.5 * (prev - p.v_target) * (prev - p.v_target) + 0.5 * p.rho * acc2;
-  return true;
+  return ok;
 }
 
 int side_of(double clip) { return clip < 0.0 ? 1 : clip > 0.0 ? -1 : 0; }
@@ -275,13 +275,19 @@ int side_of(double clip) { return clip < 0.0 ? 1 : clip > 0.0 ? -1 : 0; }
 bool solve_axis_closed_form(const AxisPlannerProblem& p, Eigen::Ref<Eigen::VectorXd> v,
                             AxisClosedForm& out, bool clip) noexcept {
   if (!valid(p, v.size())) return false;
-  double alpha = 0.0, beta = 0.0, cost = 0.0;
+  double alpha = 0.0, beta = 0.0;
   int steps = 0, side = 0;
   Clip c;
   const bool found = settle(p, clip, side, alpha, beta, c, steps) ||
                      (clip && (side = 0, bang_bang(p, alpha, beta, c)));
-  if (!found || !evaluate(p, side, c, alpha, beta, v, cost)) return false;
-  out = AxisClosedForm{side, c.n1, side_of(c.c1), c.n2, side_of(c.c2), steps, cost};
+  out = AxisClosedForm{};
+  if (!found) return false;
+  out = AxisClosedForm{side, c.n1, side_of(c.c1), c.n2, side_of(c.c2), steps, 0.0};
+  if (!evaluate(p, side, c, alpha, beta, v, out.cost)) {
+    out.cost = 0.0;
+    out.relaxed = true;
+    return false;
+  }
   return true;
 }
 

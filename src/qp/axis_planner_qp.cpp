@@ -204,14 +204,18 @@ bool AxisPlannerQp::try_closed_form(const AxisPlannerProblem& p, bool clip) noex
   if (!structured_ || !valid(p, T_max_)) return false;
   const auto t0 = std::chrono::steady_clock::now();
   AxisClosedForm cf;
-  if (!solve_axis_closed_form(p, cf_v_.head(p.T), cf, clip)) return false;
+  refused_T_ = 0;
+  if (!solve_axis_closed_form(p, cf_v_.head(p.T), cf, clip)) {
+    if (cf.relaxed) {  // cf_v_ holds the relaxed line
+      refused_T_ = p.T;
+      refused_dt_ = p.dt;
+    }
+    return false;
+  }
   v_.head(p.T) = cf_v_.head(p.T);
   T_ = p.T;
   constant_ = objective_constant(p);
-  banded_.reset_warm_start();  // the next tick's warm start: this optimum's working set
-  banded_.set_working(AxisRow::velocity, 0, cf.terminal_side);
-  for (int i = 0; i < cf.ramp_start; ++i) banded_.set_working(AxisRow::acceleration, p.T - 1 - i, cf.start_side);
-  for (int i = 0; i < cf.ramp_end; ++i) banded_.set_working(AxisRow::acceleration, i, cf.end_side);
+  set_closed_form_working_set(cf, p.T);  // the next tick's warm start: this optimum's working set
   info_ = Info{};
   info_.status = Status::optimal;
   info_.objective = cf.cost - constant_;
@@ -219,6 +223,26 @@ bool AxisPlannerQp::try_closed_form(const AxisPlannerProblem& p, bool clip) noex
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   path_ = AxisPlannerPath::closed_form;
   return true;
+}
+
+// The relaxed line clipped to the velocity box: its ramps stay tight where the box does not cut
+// them, the samples beyond the box become velocity rows, and a plateau carries no acceleration
+// row (a ramp row and two velocity rows on one sample would be inconsistent).
+bool AxisPlannerQp::guess_relaxed_working_set(const AxisPlannerProblem& p) noexcept {
+  if (refused_T_ == 0 || refused_T_ != p.T || refused_dt_ != p.dt) return false;
+  auto v = cf_v_.head(p.T);
+  if (std::isfinite(p.v_max)) v = v.cwiseMax(-p.v_max).cwiseMin(p.v_max);
+  banded_.guess_working_set(p, v);
+  return true;
+}
+
+// Working set by time-to-go: the terminal velocity row is j = 0, the ramp at the start of the
+// horizon the largest j.
+void AxisPlannerQp::set_closed_form_working_set(const AxisClosedForm& cf, int T) noexcept {
+  banded_.reset_warm_start();
+  banded_.set_working(AxisRow::velocity, 0, cf.terminal_side);
+  for (int i = 0; i < cf.ramp_start; ++i) banded_.set_working(AxisRow::acceleration, T - 1 - i, cf.start_side);
+  for (int i = 0; i < cf.ramp_end; ++i) banded_.set_working(AxisRow::acceleration, i, cf.end_side);
 }
 
 // Dense (time-reversed) indices are time-to-go: bound j = velocity j, row 1 + 2j = position j,

@@ -295,6 +295,32 @@ TEST(VelocityMatchingPlanner, AFirstPlanRestingOnThePositionBoxStartsFromTheClim
   EXPECT_NEAR(v(vm.problem(0).T - 1), 0.2115, 2e-3);  // the climb's terminal velocity
 }
 
+TEST(VelocityMatchingPlanner, AFirstPlanThatReversesStartsFromTheRelaxedClosedForm) {
+  // A throw of configs/throw-3d.yaml (seed 8) seen first at 0.663 s to go, with the basket at
+  // y = -0.3 m: the catch is 0.23 m further back in y, arriving at +1.03 m/s (v_max 1 m/s). The
+  // y axis must run back at up to v_max and return; the clipped closed form settles but cuts the
+  // velocity box there, and its line clipped to the box starts the structured solver 2 working-set
+  // solves from the optimum (the non-unique envelope: 9). Same optimum as the dense solver.
+  VelocityMatchingPlanner vm;
+  ReferenceState s = start_state();
+  s.x(0) = 0.5;
+  s.x(1) = -0.3;
+  const CatchTarget c{0.6633, Eigen::Vector3d(0.3666, -0.5307, 0.35), Eigen::Vector3d(-0.9, 1.027, -3.18)};
+  ASSERT_EQ(vm.plan(s, c), PlanStatus::catch_plan);
+  const qp::AxisPlannerProblem& p = vm.problem(1);
+  ASSERT_EQ(p.T, 67);
+  const qp::AxisPlannerQp& q = vm.axis_qp(1);
+  ASSERT_EQ(q.last_path(), qp::AxisPlannerPath::structured);
+  EXPECT_LE(q.info().iterations, 2);
+  qp::AxisPlannerQp dense(vm.config().T_max);
+  dense.set_structured(false);
+  ASSERT_EQ(dense.solve(p), qp::Status::optimal);
+  const Eigen::VectorXd v = vm.current_plan().v.row(1).head(p.T).transpose();
+  EXPECT_LT((v - Eigen::VectorXd(dense.v())).lpNorm<Eigen::Infinity>(), 1e-8);
+  EXPECT_NEAR(v.minCoeff(), -1.0, 1e-9);  // the velocity box holds the run back
+  EXPECT_NEAR(v(p.T - 1), 1.0, 1e-9);     // and the arrival
+}
+
 TEST(VelocityMatchingPlanner, UnreachableCatchPlansToTheNearestFeasiblePoint) {
   VelocityMatchingPlanner vm;
   // 0.4 m down in 0.1 s: at most ~0.07 m reachable.

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -262,6 +263,70 @@ TEST(qpAxisClosedForm, AxisPlannerQpTakesItAndWarmStartsTheStructuredSolver) {
   EXPECT_EQ(Eigen::VectorXd(q.v()), before);
   ASSERT_EQ(q.solve(hard), Status::optimal);
   EXPECT_NE(q.last_path(), AxisPlannerPath::closed_form);
+}
+
+// A reversal (the thrower's flight 7, y axis, first plan): 0.23 m back from rest in 0.66 s,
+// arriving at +1.03 m/s with v_max = 1 m/s. The clipped line settles (a ramp down, one up, the
+// terminal row pinned at +v_max) but overshoots -v_max in mid-course. The refusal says so and
+// leaves that line in v; it is the dense optimum of the same problem without the non-terminal
+// velocity rows (the independent truth, DenseQp on the dense form with those bounds removed).
+AxisPlannerProblem reversal_problem() {
+  AxisPlannerProblem p = at_planner_limits(67, 1e-5, -0.5307);
+  p.dt = 0.0099;
+  p.x0 = -0.3;
+  p.v_target = 1.027;
+  p.x_min = -0.65;
+  p.x_max = 0.65;
+  return p;
+}
+
+TEST(qpAxisClosedForm, ARefusalThatCutsTheVelocityBoxLeavesTheRelaxedOptimum) {
+  const AxisPlannerProblem p = reversal_problem();
+  Eigen::VectorXd v(p.T);
+  AxisClosedForm cf;
+  ASSERT_FALSE(solve_axis_closed_form(p, v, cf, /*clip=*/true));
+  ASSERT_TRUE(cf.relaxed);
+  EXPECT_EQ(cf.terminal_side, -1);  // pinned at +v_max
+  EXPECT_LT(v.minCoeff(), -p.v_max - 1e-3);  // it cuts the box
+  DenseProblem d = axis_planner_dense_form(p);
+  d.lb.head(p.T - 1).setConstant(-std::numeric_limits<double>::infinity());
+  d.ub.head(p.T - 1).setConstant(std::numeric_limits<double>::infinity());
+  const test::Problem t = test::to_test_problem(d);
+  DenseQp dense(p.T, static_cast<int>(d.A.rows()));
+  test::load(dense, t);
+  ASSERT_EQ(dense.solve(), Status::optimal);
+  EXPECT_LT((v - Eigen::VectorXd(dense.x())).lpNorm<Eigen::Infinity>(), 1e-8);
+  // A line that does not settle is no relaxed pattern: clip = false refuses the ramps.
+  AxisClosedForm unclipped;
+  EXPECT_FALSE(solve_axis_closed_form(p, v, unclipped, /*clip=*/false));
+  EXPECT_FALSE(unclipped.relaxed);
+}
+
+TEST(qpAxisClosedForm, TheRelaxedLineClippedToTheBoxWarmStartsTheStructuredSolver) {
+  // From that line clipped to the velocity box the structured solver reaches the true optimum
+  // (the dense solve of the full problem) in at most 2 working-set solves; from a cold start it
+  // needs more. Without a relaxed refusal the guess is refused and changes nothing.
+  const AxisPlannerProblem p = reversal_problem();
+  double cost = 0.0;
+  const Eigen::VectorXd ref = dense_optimum(p, cost);
+  AxisPlannerQp q(100);
+  ASSERT_FALSE(q.try_closed_form(p, /*clip=*/true));
+  ASSERT_TRUE(q.guess_relaxed_working_set(p));
+  ASSERT_EQ(q.solve(p, /*closed_form=*/false), Status::optimal);
+  EXPECT_EQ(q.last_path(), AxisPlannerPath::structured);
+  EXPECT_LT((Eigen::VectorXd(q.v()) - ref).lpNorm<Eigen::Infinity>(), 1e-8);
+  const int guessed = q.info().iterations;
+  EXPECT_LE(guessed, 2);  // 3 from the line not clipped to the box, 6 cold
+  AxisPlannerQp cold(100);
+  cold.reset_warm_start();
+  ASSERT_EQ(cold.solve(p, /*closed_form=*/false), Status::optimal);
+  EXPECT_LT((Eigen::VectorXd(cold.v()) - ref).lpNorm<Eigen::Infinity>(), 1e-8);
+  EXPECT_GT(cold.info().iterations, guessed);
+  AxisPlannerProblem easy = p;
+  easy.x_target = -0.2;  // 0.1 m on, ending at +v_max: the clipped line holds
+  ASSERT_TRUE(q.try_closed_form(easy, /*clip=*/true));
+  EXPECT_FALSE(q.guess_relaxed_working_set(easy));
+  EXPECT_FALSE(q.guess_relaxed_working_set(p));  // a refusal of another problem does not carry over
 }
 
 }  // namespace

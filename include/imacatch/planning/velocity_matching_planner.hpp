@@ -67,6 +67,8 @@ public:
   bool last_solved() const noexcept { return solved_; }  // false for frozen / hold ticks
 
 private:
+  void first_plan_warm_start(int axis) noexcept;
+
   PlannerConfig cfg_;
   std::array<qp::AxisPlannerQp, 6> qps_;
   std::array<qp::AxisPlannerProblem, 6> problems_{};

@@ -52,6 +52,11 @@ struct AxisClosedForm {
   int ramp_start = 0, start_side = 0, ramp_end = 0, end_side = 0;
   int pattern_steps = 0;  // 2x2 solves made (each O(T) with its pattern and residual checks)
   double cost = 0.0;      // the planner cost 1/2 (v_{T-1} - v_o)^2 + rho/2 sum a_i^2
+  // On a refusal: true when the line settled on its pattern (the fields above describe it) but
+  // violates a non-terminal velocity or a position row. That pattern is then the optimum's
+  // working set of the problem without those rows: a warm start for the active-set solver, which
+  // only has to add the violated rows and mend the ramps next to them.
+  bool relaxed = false;
 };
 
 // The budget of 2x2 solves (a refusal costs at most this many O(T) passes, plus up to five halved
@@ -60,7 +65,8 @@ inline constexpr int kMaxPatternSteps = 8;
 
 // true: v.head(p.T) is the certified optimum and out describes it. false: no working set of
 // acceleration rows and the terminal velocity row gives a KKT point (or T < 2, invalid data): v
-// is left in an unspecified state. clip = false: only the unclipped line (no acceleration row
+// is left in an unspecified state, except after a refusal with out.relaxed (above): then v holds
+// that relaxed line (the rows it violates included). clip = false: only the unclipped line (no acceleration row
 // active): one or two 2x2 solves and one pass, so that a refusal costs next to nothing (the
 // warm-started structured solver is then cheaper than the clipped iteration).
 bool solve_axis_closed_form(const AxisPlannerProblem& p, Eigen::Ref<Eigen::VectorXd> v,

@@ -23,6 +23,7 @@
 // (Goldfarb-Idnani) on the T-variable velocity problem, whose final working set then seeds the
 // structured solver's next warm start. Both return the same unique optimum (tested to 1e-8).
 #include "imacatch/qp/axis_banded_qp.hpp"
+#include "imacatch/qp/axis_closed_form.hpp"
 #include "imacatch/qp/axis_planner_problem.hpp"
 #include "imacatch/qp/dense_qp.hpp"
 
@@ -73,6 +74,11 @@ public:
   // clip = false: the unclipped line only (a cheap refusal; see solve_axis_closed_form), as
   // solve() tries it; clip = true also acceleration ramps (for a cold start, e.g. a first plan).
   bool try_closed_form(const AxisPlannerProblem& p, bool clip = false) noexcept;
+  // After a try_closed_form(p, ...) refusal whose line settled on its clip pattern but violates
+  // a velocity or position row (AxisClosedForm::relaxed): the rows that line, clipped to the
+  // velocity box, meets with equality become the structured solver's warm start, and true.
+  // Otherwise false and nothing changes.
+  bool guess_relaxed_working_set(const AxisPlannerProblem& p) noexcept;
 
   Eigen::Ref<const Eigen::VectorXd> v() const { return v_.head(T_); }  // v_0..v_{T-1}
   // Of the last solve (either path): status, iterations (working-set solves on the structured
@@ -88,6 +94,7 @@ public:
 
 private:
   void import_dense_working_set(int T) noexcept;
+  void set_closed_form_working_set(const AxisClosedForm& cf, int T) noexcept;
 
   int T_max_;
   DenseQp qp_;
@@ -102,6 +109,8 @@ private:
   double last_dt_ = 0.0;
   double last_rho_ = -1.0;
   double constant_ = 0.0;
+  int refused_T_ = 0;         // horizon of the last try_closed_form() refusal with a relaxed line in cf_v_ (0: none)
+  double refused_dt_ = 0.0;   // its sample time
 };
 
 }  // namespace imacatch::qp
