@@ -60,6 +60,11 @@ controller:             # the HQP catching controller (sec:method_hqp)
   # CLIK rhs += f * xdot_d. eq:min_kyn_clik as printed (f = 0) lags a moving reference by
   # xdot_d / K_p (22 mm at 1 m/s with K_H = 45); f = 1 tracks it (README: both tables).
   velocity_feedforward: 1.0
+  # The share of Franka's EE speed limits (1.7 m/s, 2.5 rad/s) the planner and the CLIK may use.
+  # Identified (scripts/identify_speed_fraction.py --seed 2001 --trials 400 --set
+  # perception.mode=direct; README "3-D catching"): misses + 10 locks + trials within 10 % of a
+  # safety limit, worst of f and its 0.05 neighbours; checked on event seeds 1 and 1001.
+  cartesian_speed_fraction: 0.6
 
 planner:
   orient_basket: true     # the basket normal against the predicted incoming velocity at t_c (false: horizontal)

@@ -21,8 +21,9 @@
 // (another seed). Thrower3DFacing: 64 throws from 1.5-2.5 m (thrower_throws below).
 // Throw3DConfigFacing: 64 throws of configs/throw-3d.yaml (the thrower 1.5-2.5 m from the robot,
 // experiment::draw_throw / aimed_throw with the config's ranges, seeds 1-64), from its start
-// (0.5, -0.3, 0.47); Throw3DConfigFacing256: 256 more (seeds 1001-1256), not used to design the
-// first-plan warm starts.
+// (0.5, -0.3, 0.47), with the config's speed caps (throw3d_config_limits); Throw3DConfigFacing256:
+// 256 more (seeds 1001-1256), not used to design the first-plan warm starts. The other sets plan
+// at the default limits (1 m/s, 6 m/s^2 per linear axis, 2.5 rad/s, 25 rad/s^2).
 #include "imacatch/experiment/thrower.hpp"
 #include "imacatch/planning/catch_target.hpp"
 #include "imacatch/planning/reference_interpolator.hpp"
@@ -118,9 +119,19 @@ CatchTarget target_of(const Flight& f, double t, bool facing) {
   return to_facing_catch_target(p, 0.7854, 0.031);
 }
 
+// The planner limits of configs/throw-3d.yaml's trials (experiment/trial_setup.cpp): the box
+// corners at controller.cartesian_speed_fraction (0.6 there) of Franka's 1.7 m/s and 2.5 rad/s,
+// three linear axes and two orientation axes moving.
+PlannerConfig throw3d_config_limits() {
+  PlannerConfig cfg;
+  const double fraction = 0.6;
+  cap_corner_speed(cfg.limits, 0, 3, fraction * 1.7);
+  cap_corner_speed(cfg.limits, 3, 2, fraction * 2.5);
+  return cfg;
+}
+
 void run(benchmark::State& state, const std::vector<Flight>& flights, bool facing = false,
-         const Eigen::Vector3d& start = Eigen::Vector3d(0.45, 0.0, 0.47)) {
-  const PlannerConfig cfg;
+         const Eigen::Vector3d& start = Eigen::Vector3d(0.45, 0.0, 0.47), const PlannerConfig& cfg = {}) {
   VelocityMatchingPlanner vm(cfg);
   ReferenceInterpolator interp(cfg.T_max, cfg.limits.a_max);
   std::vector<double> us, cold;
@@ -206,10 +217,11 @@ void BM_VmPlannerSolve_Thrower3DFacing(benchmark::State& state) {
   run(state, thrower_throws(64, 11), /*facing=*/true);
 }
 void BM_VmPlannerSolve_Throw3DConfigFacing(benchmark::State& state) {
-  run(state, config_thrower_throws(64, 1), /*facing=*/true, Eigen::Vector3d(0.5, -0.3, 0.47));
+  run(state, config_thrower_throws(64, 1), /*facing=*/true, Eigen::Vector3d(0.5, -0.3, 0.47), throw3d_config_limits());
 }
 void BM_VmPlannerSolve_Throw3DConfigFacing256(benchmark::State& state) {  // 256 more, seeds 1001-1256
-  run(state, config_thrower_throws(256, 1001), /*facing=*/true, Eigen::Vector3d(0.5, -0.3, 0.47));
+  run(state, config_thrower_throws(256, 1001), /*facing=*/true, Eigen::Vector3d(0.5, -0.3, 0.47),
+      throw3d_config_limits());
 }
 BENCHMARK(BM_VmPlannerSolve_Drop1D)->UseManualTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_VmPlannerSolve_Throw2D)->UseManualTime()->Unit(benchmark::kMicrosecond);

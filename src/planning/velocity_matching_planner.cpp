@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace imacatch::planning {
 
@@ -95,6 +96,82 @@ bool box_climb_guess(const qp::AxisPlannerProblem& p, Eigen::VectorXd& v) {
   return false;
 }
 
+// One transition onto a velocity plateau at rate b (plateau_guess below): increments
+// inc[k] = min(delta, b (t - k)), k = 0 .. n - 1, n = ceil(t), with the line's zero t (real)
+// chosen so that they cover c exactly; t, and with it the profile, is continuous in b. Returns n
+// (0 if c <= 0; -1 if n would exceed n_max).
+int transition(double c, double b, double delta, int n_max, double* inc) {
+  if (!(c > 0.0)) return 0;
+  int n = 0;
+  for (double sum = 0.0; sum < c;) {
+    if (++n > n_max) return -1;
+    sum += std::min(delta, b * n);
+  }
+  // On (n - 1, n] the first N_c samples are clipped (t - k >= delta / b), the others follow the
+  // line: C(t) = N_c delta + b ((n - N_c) t - sum_{k = N_c}^{n - 1} k) = c, linear in t.
+  const double r = delta / b;
+  int nc = std::clamp(static_cast<int>(std::floor(n - r)) + 1, 0, n - 1);
+  double t = n;
+  for (int pass = 0; pass < n; ++pass) {
+    t = (c - nc * delta) / (b * (n - nc)) + 0.5 * (nc + n - 1);
+    const int at = std::clamp(static_cast<int>(std::floor(t - r)) + 1, 0, n - 1);
+    if (at >= nc) break;
+    nc = at;
+  }
+  for (int k = 0; k < n; ++k) inc[k] = std::min(delta, b * (t - k));
+  return n;
+}
+
+// A first plan whose optimum runs on a velocity plateau at `level` (+-v_max; the closed form's
+// relaxed line cuts the velocity box on that side only). Stationarity makes the accelerations one
+// line alpha - beta i on every run of free samples (axis_closed_form.hpp), so the transition onto
+// the plateau (from v_prev) and the one off it (to u: v_o inside the box, else its side) fall at
+// one common rate b, clipped at a_max dt, reaching zero at the plateau (transition above). The
+// plateau lengthens as b grows; b comes from bisection so that the sequence meets the
+// displacement. The guess: the clipped samples and the plateau. false if no rate leaves a plateau
+// and meets the displacement, or the sequence leaves the position box. inc: T scratch doubles.
+bool plateau_guess(const qp::AxisPlannerProblem& p, double level, Eigen::VectorXd& v, Eigen::VectorXd& inc) {
+  if (!std::isfinite(p.v_max) || !std::isfinite(p.a_max) || p.T < 4 || !(p.a_max > 0.0)) return false;
+  const double side = level > 0.0 ? 1.0 : -1.0, delta = p.a_max * p.dt;
+  const double u = std::clamp(p.v_target, -p.v_max, p.v_max);
+  const double c1 = side * (level - p.v_prev), c2 = side * (level - u);
+  if (!(c1 >= 0.0) || !(c2 >= 0.0)) return false;
+  // The sequence for rate b; its sum of velocities, or NaN without a plateau sample.
+  auto build = [&](double b) {
+    const int n1 = transition(c1, b, delta, p.T, inc.data());
+    if (n1 < 0) return std::numeric_limits<double>::quiet_NaN();
+    double x = p.v_prev;
+    for (int k = 0; k < n1; ++k) v[k] = x += side * inc[k];
+    const int n2 = transition(c2, b, delta, p.T - n1 - 1, inc.data());
+    if (n2 < 0) return std::numeric_limits<double>::quiet_NaN();
+    for (int k = n1; k < p.T - n2; ++k) v[k] = level;
+    x = u;
+    for (int m = 0; m < n2; ++m) {  // backwards from u at the last sample
+      v[p.T - 1 - m] = x;
+      x += side * inc[m];
+    }
+    return v.head(p.T).sum();
+  };
+  const double D = (p.x_target - p.x0) / p.dt;
+  if (!(side * build(delta) >= side * D)) return false;  // the longest plateau falls short (or none)
+  double lo = 0.0, hi = delta;                               // side * S(b) rises with b
+  for (int it = 0; it < 16; ++it) {
+    const double b = 0.5 * (lo + hi), S = build(b);
+    if (std::isnan(S) || side * S < side * D) {
+      lo = b;
+    } else {
+      hi = b;
+    }
+  }
+  if (std::isnan(build(hi))) return false;
+  double x = p.x0;
+  for (int i = 0; i + 1 < p.T; ++i) {
+    x += p.dt * v[i];
+    if (x < p.x_min || x > p.x_max) return false;
+  }
+  return true;
+}
+
 std::array<qp::AxisPlannerQp, 6> make_qps(const PlannerConfig& c) {
   c.validate();
   return {qp::AxisPlannerQp(c.T_max), qp::AxisPlannerQp(c.T_max), qp::AxisPlannerQp(c.T_max),
@@ -105,19 +182,22 @@ std::array<qp::AxisPlannerQp, 6> make_qps(const PlannerConfig& c) {
 // The warm start of an axis's first plan (no working set yet), after try_closed_form(p, clip)
 // refused: the guesses in the order of how closely they are known to hold. (1) The envelope when
 // it is the only feasible sequence ending at the best reachable velocity: then it is the optimum.
-// (2) The descent, rest and climb at a box side (box_climb_guess). (3) The closed form's line,
-// settled on its clip pattern but cutting the velocity or position box, clipped to the velocity
-// box: the optimum's working set but for the rows it cuts and the ramps next to them. (4) Any
-// envelope in the box, an arbitrary feasible sequence. (5) Cold, from the unconstrained optimum.
+// (2) The descent, rest and climb at a box side (box_climb_guess). (3) When the closed form's
+// line settled on its clip pattern but cuts the velocity box on one side: the plateau there with
+// one ramp rate onto and off it (plateau_guess), else (4) that line clipped to the velocity box
+// (the optimum's working set but for the rows it cuts and the ramps next to them). (5) Any
+// envelope in the box, an arbitrary feasible sequence. (6) Cold, from the unconstrained optimum.
 // Measured (the 64 throws of BM_VmPlannerSolve_Throw3DConfigFacing, each tick the fastest of 30
-// replays):
-// thrower flight 7's y axis (a reversal: 0.23 m back, +1.03 m/s, v_max 1 m/s, the velocity box
-// cut in mid-course) took 9 working-set solves and 33 us from (4), 2 and 14 us from (3).
+// replays): thrower flight 7's y axis (a reversal: 0.23 m back, +1.03 m/s, v_max 1 m/s, the
+// velocity box cut in mid-course) took 9 working-set solves and 33 us from (5), 2 and 14 us from
+// (4), 1 from (3); at throw-3d.yaml's caps (0.589 m/s) 20 solves from (4), 1 from (3).
 void VelocityMatchingPlanner::first_plan_warm_start(int a) noexcept {
   const qp::AxisPlannerProblem& p = problems_[a];
   auto guessed = [&] { qps_[a].guess_working_set(p, guess_.head(p.T)); };
   if (envelope_guess(p, guess_, /*only_unique=*/true, /*only_in_box=*/true)) return guessed();
   if (box_climb_guess(p, guess_)) return guessed();
+  const int cut = qps_[a].relaxed_box_side(p);
+  if (cut != 0 && plateau_guess(p, cut * p.v_max, guess_, scratch_)) return guessed();
   if (qps_[a].guess_relaxed_working_set(p)) return;
   if (envelope_guess(p, guess_, /*only_unique=*/false, /*only_in_box=*/true)) return guessed();
   qps_[a].reset_warm_start();  // cold: from the unconstrained optimum, sweeps first
@@ -127,6 +207,7 @@ VelocityMatchingPlanner::VelocityMatchingPlanner(const PlannerConfig& config)
     : cfg_(config), qps_(make_qps(config)) {
   plan_.v.setZero(6, cfg_.T_max);
   guess_.setZero(cfg_.T_max);
+  scratch_.setZero(cfg_.T_max);
   // Factorise H for rho now (O(T_max^3)), not in the first real-time plan().
   qp::AxisPlannerProblem warm;
   warm.T = 1;

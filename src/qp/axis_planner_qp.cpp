@@ -236,6 +236,13 @@ bool AxisPlannerQp::guess_relaxed_working_set(const AxisPlannerProblem& p) noexc
   return true;
 }
 
+int AxisPlannerQp::relaxed_box_side(const AxisPlannerProblem& p) const noexcept {
+  if (refused_T_ == 0 || refused_T_ != p.T || refused_dt_ != p.dt || !std::isfinite(p.v_max)) return 0;
+  const auto v = cf_v_.head(p.T);
+  const bool above = v.maxCoeff() > p.v_max, below = v.minCoeff() < -p.v_max;
+  return above == below ? 0 : above ? 1 : -1;
+}
+
 // Working set by time-to-go: the terminal velocity row is j = 0, the ramp at the start of the
 // horizon the largest j.
 void AxisPlannerQp::set_closed_form_working_set(const AxisClosedForm& cf, int T) noexcept {

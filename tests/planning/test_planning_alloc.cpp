@@ -46,5 +46,29 @@ TEST(PlanningAllocations, ReplanAndInterpolatorTickAllocateNothing) {
   EXPECT_TRUE(std::isfinite(sink));
 }
 
+// First plans through the plateau and relaxed-line warm starts (configs/throw-3d.yaml's caps, a
+// reversal in y, a tilt on the pitch axis; test_vm_planner.cpp has the same throw): each a cold
+// first plan after reset(), counted after a warm-up.
+TEST(PlanningAllocations, FirstPlansOnAVelocityPlateauAllocateNothing) {
+  PlannerConfig cfg;
+  cap_corner_speed(cfg.limits, 0, 3, 0.6 * 1.7);
+  cap_corner_speed(cfg.limits, 3, 2, 0.6 * 2.5);
+  VelocityMatchingPlanner vm(cfg);
+  ReferenceState s;
+  s.x << 0.5, -0.3, 0.47, 0.0, 0.0, 0.0;
+  CatchTarget c{0.6633, Eigen::Vector3d(0.3666, -0.5307, 0.35), Eigen::Vector3d(-0.9, 1.027, -3.18)};
+  c.orientation = Eigen::Vector3d(0.2684, 0.6482, 0.0);
+  std::size_t counted = 0;
+  for (int run = 0; run < 4; ++run) {
+    vm.reset();
+    c.t_c = 0.6633 - 0.01 * run;  // another horizon each run
+    imacatch::test::AllocationScope scope;
+    ASSERT_EQ(vm.plan(s, c), PlanStatus::catch_plan);
+    if (run > 0) counted += scope.count();
+    EXPECT_EQ(vm.axis_qp(1).info().iterations, 1) << "run " << run;  // the plateau guess held
+  }
+  EXPECT_EQ(counted, 0u);
+}
+
 }  // namespace
 }  // namespace imacatch::planning

@@ -321,6 +321,40 @@ TEST(VelocityMatchingPlanner, AFirstPlanThatReversesStartsFromTheRelaxedClosedFo
   EXPECT_NEAR(v(p.T - 1), 1.0, 1e-9);     // and the arrival
 }
 
+TEST(VelocityMatchingPlanner, AFirstPlanOnAVelocityPlateauStartsFromThePlateauGuess) {
+  // The same throw at configs/throw-3d.yaml's speed caps (box corners at 0.6 of 1.7 m/s and
+  // 2.5 rad/s: 0.589 m/s per linear axis, 1.06 rad/s on the two tilt axes), the basket turning
+  // to face the ball. y runs back on a plateau at -v_max for 22 samples, the pitch axis turns
+  // 0.65 rad on one at +v_max for 52: the relaxed closed-form line cuts the box on one side, and
+  // the plateau guess (one common ramp rate onto and off the plateau) gives each optimum's
+  // working set: one working-set solve (from the relaxed line clipped to the box: 20 and 3).
+  // Same optima as the dense solver.
+  PlannerConfig cfg;
+  cap_corner_speed(cfg.limits, 0, 3, 0.6 * 1.7);
+  cap_corner_speed(cfg.limits, 3, 2, 0.6 * 2.5);
+  VelocityMatchingPlanner vm(cfg);
+  ReferenceState s = start_state();
+  s.x(0) = 0.5;
+  s.x(1) = -0.3;
+  CatchTarget c{0.6633, Eigen::Vector3d(0.3666, -0.5307, 0.35), Eigen::Vector3d(-0.9, 1.027, -3.18)};
+  c.orientation = Eigen::Vector3d(0.2684, 0.6482, 0.0);
+  ASSERT_EQ(vm.plan(s, c), PlanStatus::catch_plan);
+  for (const int a : {1, 4}) {
+    const qp::AxisPlannerProblem& p = vm.problem(a);
+    const qp::AxisPlannerQp& q = vm.axis_qp(a);
+    ASSERT_EQ(q.last_path(), qp::AxisPlannerPath::structured) << "axis " << a;
+    EXPECT_EQ(q.info().iterations, 1) << "axis " << a;
+    qp::AxisPlannerQp dense(vm.config().T_max);
+    dense.set_structured(false);
+    ASSERT_EQ(dense.solve(p), qp::Status::optimal) << "axis " << a;
+    const Eigen::VectorXd v = vm.current_plan().v.row(a).head(p.T).transpose();
+    EXPECT_LT((v - Eigen::VectorXd(dense.v())).lpNorm<Eigen::Infinity>(), 1e-8) << "axis " << a;
+    int plateau = 0;
+    for (int i = 0; i + 1 < p.T; ++i) plateau += std::abs(std::abs(v(i)) - p.v_max) < 1e-9 ? 1 : 0;
+    EXPECT_GE(plateau, a == 1 ? 20 : 50) << "axis " << a;
+  }
+}
+
 TEST(VelocityMatchingPlanner, UnreachableCatchPlansToTheNearestFeasiblePoint) {
   VelocityMatchingPlanner vm;
   // 0.4 m down in 0.1 s: at most ~0.07 m reachable.

@@ -75,6 +75,7 @@ private:
   std::array<AxisOutcome, 6> outcomes_{};
   Plan plan_;
   Eigen::VectorXd guess_;  // T_max: kinematic-envelope warm start of first / clamped solves
+  Eigen::VectorXd scratch_;  // T_max: plateau_guess's increments
   bool has_plan_ = false;
   bool solved_ = false;
   double solve_time_s_ = 0.0;

@@ -79,6 +79,9 @@ public:
   // velocity box, meets with equality become the structured solver's warm start, and true.
   // Otherwise false and nothing changes.
   bool guess_relaxed_working_set(const AxisPlannerProblem& p) noexcept;
+  // The side of the velocity box that relaxed line cuts: +1 above +v_max only, -1 below -v_max
+  // only; 0 for both sides, neither, or no such refusal of p.
+  int relaxed_box_side(const AxisPlannerProblem& p) const noexcept;
 
   Eigen::Ref<const Eigen::VectorXd> v() const { return v_.head(T_); }  // v_0..v_{T-1}
   // Of the last solve (either path): status, iterations (working-set solves on the structured
