@@ -136,34 +136,41 @@ bool plateau_guess(const qp::AxisPlannerProblem& p, double level, Eigen::VectorX
   const double u = std::clamp(p.v_target, -p.v_max, p.v_max);
   const double c1 = side * (level - p.v_prev), c2 = side * (level - u);
   if (!(c1 >= 0.0) || !(c2 >= 0.0)) return false;
-  // The sequence for rate b; its sum of velocities, or NaN without a plateau sample.
-  auto build = [&](double b) {
+  // The sequence for rate b (written to v if `write`); its sum of velocities, or NaN without a
+  // plateau sample. The plateau's part of the sum is closed-form, so a step costs the ramps only.
+  auto build = [&](double b, bool write) {
     const int n1 = transition(c1, b, delta, p.T, inc.data());
     if (n1 < 0) return std::numeric_limits<double>::quiet_NaN();
-    double x = p.v_prev;
-    for (int k = 0; k < n1; ++k) v[k] = x += side * inc[k];
+    double x = p.v_prev, sum = 0.0;
+    for (int k = 0; k < n1; ++k) {
+      x += side * inc[k];
+      sum += x;
+      if (write) v[k] = x;
+    }
     const int n2 = transition(c2, b, delta, p.T - n1 - 1, inc.data());
     if (n2 < 0) return std::numeric_limits<double>::quiet_NaN();
-    for (int k = n1; k < p.T - n2; ++k) v[k] = level;
+    sum += level * (p.T - n1 - n2);
+    if (write) v.segment(n1, p.T - n1 - n2).setConstant(level);
     x = u;
     for (int m = 0; m < n2; ++m) {  // backwards from u at the last sample
-      v[p.T - 1 - m] = x;
+      sum += x;
+      if (write) v[p.T - 1 - m] = x;
       x += side * inc[m];
     }
-    return v.head(p.T).sum();
+    return sum;
   };
   const double D = (p.x_target - p.x0) / p.dt;
-  if (!(side * build(delta) >= side * D)) return false;  // the longest plateau falls short (or none)
+  if (!(side * build(delta, false) >= side * D)) return false;  // the longest plateau falls short (or none)
   double lo = 0.0, hi = delta;                               // side * S(b) rises with b
   for (int it = 0; it < 16; ++it) {
-    const double b = 0.5 * (lo + hi), S = build(b);
+    const double b = 0.5 * (lo + hi), S = build(b, false);
     if (std::isnan(S) || side * S < side * D) {
       lo = b;
     } else {
       hi = b;
     }
   }
-  if (std::isnan(build(hi))) return false;
+  if (std::isnan(build(hi, true))) return false;
   double x = p.x0;
   for (int i = 0; i + 1 < p.T; ++i) {
     x += p.dt * v[i];
